@@ -1,0 +1,191 @@
+"""Critical points: the point of each link nearest each obstacle (Section 5).
+
+One computation serves every objective and both distance models:
+
+* Drake's SceneGraph signed-distance query gives, for every (link capsule,
+  obstacle sphere) pair, the exact distance d, the witness point on the
+  capsule and the unit normal û from the obstacle to the link.
+* The witness point fixes the critical point on the link's axis segment
+  c = a + s·e (s in [0, 1]; a, e the axis start and vector in the world).
+* distance_model "capsule" (default) keeps these. "line" is the paper's model
+  (Section 6.1 numbers, drawback 2): the same axis point is slid, unclamped, to
+  the foot of the perpendicular from the obstacle centre on the infinite line
+  through the link axis, d = |c − o| − r_link − r_obstacle, û = (c − o)/|c − o|.
+  Where that foot lies on the segment both models agree exactly.
+
+The exact capsule distance is kept in either model for collision reporting.
+A point obstacle exactly on a link axis has no direction; then û is a fixed
+unit vector perpendicular to the link (documented fallback, never NaN).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+from pydrake.geometry import GeometryId, QueryObject
+from pydrake.math import RigidTransform
+
+from lwa4_drake.robot import LinkCapsule
+
+
+class DistanceModel(str, Enum):
+    CAPSULE = "capsule"
+    LINE = "line"
+
+
+#: Below this centre-to-axis distance (m) the direction û is taken from the fallback.
+DIRECTION_EPSILON_M = 1e-9
+
+
+@dataclass(frozen=True)
+class ObstacleSphere:
+    name: str
+    centre: np.ndarray
+    radius: float
+    geometry_id: GeometryId
+
+
+@dataclass(frozen=True)
+class PairTable:
+    """The (link, obstacle) pairs in a fixed order; built once per diagram."""
+
+    links: tuple[LinkCapsule, ...]
+    obstacles: tuple[ObstacleSphere, ...]
+    link_of_pair: np.ndarray  # (p,) index into links
+    obstacle_of_pair: np.ndarray  # (p,) index into obstacles
+
+    @classmethod
+    def all_pairs(cls, links, obstacles) -> PairTable:
+        li, oi = np.meshgrid(np.arange(len(links)), np.arange(len(obstacles)), indexing="ij")
+        return cls(tuple(links), tuple(obstacles), li.ravel(), oi.ravel())
+
+    @property
+    def num_pairs(self) -> int:
+        return len(self.link_of_pair)
+
+    @property
+    def keys(self) -> list[str]:
+        """Pair names in the paper's numbering, e.g. "link2/ob1"."""
+        return [
+            f"link{self.links[i].paper_link}/{self.obstacles[j].name}"
+            for i, j in zip(self.link_of_pair, self.obstacle_of_pair, strict=True)
+        ]
+
+    def index_of(self) -> dict[tuple[GeometryId, GeometryId], int]:
+        """(robot geometry, obstacle geometry) -> pair index."""
+        return {
+            (self.links[i].geometry_id, self.obstacles[j].geometry_id): k
+            for k, (i, j) in enumerate(zip(self.link_of_pair, self.obstacle_of_pair, strict=True))
+        }
+
+
+@dataclass(frozen=True)
+class CriticalPoints:
+    """Per-pair results, each array's first axis the pair index."""
+
+    distance: np.ndarray  # (p,) d_ij of the chosen model
+    capsule_distance: np.ndarray  # (p,) exact signed distance from Drake
+    direction: np.ndarray  # (p,3) û_ij, from the obstacle towards the link
+    axis_point: np.ndarray  # (p,3) c, critical point on the link axis
+    surface_point: np.ndarray  # (p,3) c − r û, nearest link surface point (for display)
+    axis_start: np.ndarray  # (p,3) a
+    axis_vector: np.ndarray  # (p,3) e = b − a
+    s: np.ndarray  # (p,) c = a + s e
+    sliding: np.ndarray  # (p,) True where s is free (not clamped at an end)
+    centre_distance: np.ndarray  # (p,) |c − o|
+    obstacle_centre: np.ndarray  # (p,3) o
+    joint_count: np.ndarray  # (p,) joints 1..k move the pair's link
+
+    @classmethod
+    def empty(cls) -> CriticalPoints:
+        """No pairs (a scenario without obstacles)."""
+        none, none3 = np.zeros(0), np.zeros((0, 3))
+        return cls(none, none, none3, none3, none3, none3, none3, none, np.zeros(0, bool),
+                   none, none3, np.zeros(0, int))
+
+
+def perpendicular_unit(e: np.ndarray) -> np.ndarray:
+    """A fixed unit vector perpendicular to each row of e (the direction fallback)."""
+    e_hat = e / np.linalg.norm(e, axis=1, keepdims=True)
+    helper = np.where(np.abs(e_hat[:, [0]]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    u = helper - np.sum(helper * e_hat, axis=1, keepdims=True) * e_hat
+    return u / np.linalg.norm(u, axis=1, keepdims=True)
+
+
+def compute_critical_points(
+    query_object: QueryObject, table: PairTable, model: DistanceModel
+) -> CriticalPoints:
+    """Query SceneGraph for every pair and build the critical points (eqs. 17-18 inputs)."""
+    p = table.num_pairs
+    if p == 0:
+        return CriticalPoints.empty()
+    capsule_distance = np.empty(p)
+    s = np.empty(p)
+    normal = np.empty((p, 3))
+    index_of = table.index_of()
+    robot_ids = {link.geometry_id for link in table.links}
+    found = 0
+    for pair in query_object.ComputeSignedDistancePairwiseClosestPoints(np.inf):
+        if pair.id_A in robot_ids:
+            k = index_of[(pair.id_A, pair.id_B)]
+            witness, n = pair.p_ACa, pair.nhat_BA_W
+        else:
+            k = index_of[(pair.id_B, pair.id_A)]
+            witness, n = pair.p_BCb, -pair.nhat_BA_W
+        link = table.links[table.link_of_pair[k]]
+        capsule_distance[k] = pair.distance
+        s[k] = witness[2] / link.length + 0.5
+        normal[k] = n
+        found += 1
+    if found != p:
+        raise RuntimeError(f"signed-distance query returned {found} of {p} link-obstacle pairs")
+
+    links = [table.links[i] for i in table.link_of_pair]
+    obstacles = [table.obstacles[j] for j in table.obstacle_of_pair]
+    radius = np.array([link.radius for link in links])
+    obstacle_radius = np.array([ob.radius for ob in obstacles])
+    centre = np.array([ob.centre for ob in obstacles])
+    X_WG = [query_object.GetPoseInWorld(link.geometry_id) for link in links]
+    half = np.array([[0.0, 0.0, link.length / 2] for link in links])
+    R = np.array([X.rotation().matrix() for X in X_WG])
+    origin = np.array([X.translation() for X in X_WG])
+    axis_vector = 2.0 * np.einsum("kij,kj->ki", R, half)
+    axis_start = origin - axis_vector / 2
+    length_sq = np.sum(axis_vector**2, axis=1)
+
+    if model is DistanceModel.LINE:
+        s = np.sum((centre - axis_start) * axis_vector, axis=1) / length_sq
+        sliding = np.ones(p, dtype=bool)
+    else:
+        s = np.clip(s, 0.0, 1.0)
+        sliding = (s > 0.0) & (s < 1.0)
+    axis_point = axis_start + s[:, None] * axis_vector
+    offset = axis_point - centre
+    centre_distance = np.linalg.norm(offset, axis=1)
+    if model is DistanceModel.LINE:
+        distance = centre_distance - radius - obstacle_radius
+        direction = offset / np.maximum(centre_distance, DIRECTION_EPSILON_M)[:, None]
+    else:
+        distance = capsule_distance.copy()
+        direction = normal
+    degenerate = ~np.isfinite(direction).all(axis=1) | (
+        np.abs(np.linalg.norm(direction, axis=1) - 1.0) > 1e-6
+    ) | (centre_distance < DIRECTION_EPSILON_M)
+    if degenerate.any():
+        direction = np.where(degenerate[:, None], perpendicular_unit(axis_vector), direction)
+    return CriticalPoints(
+        distance=distance,
+        capsule_distance=capsule_distance,
+        direction=direction,
+        axis_point=axis_point,
+        surface_point=axis_point - radius[:, None] * direction,
+        axis_start=axis_start,
+        axis_vector=axis_vector,
+        s=s,
+        sliding=sliding,
+        centre_distance=centre_distance,
+        obstacle_centre=centre,
+        joint_count=np.array([link.joint_count for link in links]),
+    )

@@ -1,0 +1,56 @@
+"""Obstacles as SceneGraph spheres, and the collision filters that keep queries finite.
+
+A sphere of radius 0 is the paper's point obstacle. Robot-robot and
+obstacle-obstacle pairs are excluded before any query: FCL's signed distance
+can loop forever on capsules that share an endpoint (SPEC §6), and neither kind
+of pair is an obstacle-avoidance pair.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from pydrake.geometry import (
+    CollisionFilterDeclaration,
+    GeometrySet,
+    SceneGraph,
+    Sphere,
+)
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
+
+from lwa4_drake.critical_points import ObstacleSphere
+
+#: Radius (m) of the marker drawn for a point obstacle; it has no effect on the physics.
+POINT_MARKER_RADIUS_M = 0.012
+OBSTACLE_RGBA = np.array([0.95, 0.75, 0.1, 0.9])
+
+
+def add_obstacles(
+    plant: MultibodyPlant, specs: Sequence[tuple[str, Sequence[float], float]]
+) -> list[ObstacleSphere]:
+    """Register (name, centre, radius) spheres on the world body, before Finalize()."""
+    world = plant.world_body()
+    obstacles = []
+    for name, centre, radius in specs:
+        X_WO = RigidTransform(np.asarray(centre, dtype=float))
+        geometry_id = plant.RegisterCollisionGeometry(
+            world, X_WO, Sphere(radius), f"obstacle_{name}", CoulombFriction(0.0, 0.0)
+        )
+        plant.RegisterVisualGeometry(
+            world, X_WO, Sphere(max(radius, POINT_MARKER_RADIUS_M)), f"obstacle_{name}_visual",
+            OBSTACLE_RGBA,
+        )
+        obstacles.append(ObstacleSphere(name, np.asarray(centre, dtype=float), radius, geometry_id))
+    return obstacles
+
+
+def keep_only_robot_obstacle_pairs(
+    scene_graph: SceneGraph, robot_ids: Sequence, obstacle_ids: Sequence
+) -> None:
+    """Exclude robot-robot and obstacle-obstacle pairs from every proximity query."""
+    declaration = CollisionFilterDeclaration().ExcludeWithin(GeometrySet(list(robot_ids)))
+    if obstacle_ids:
+        declaration = declaration.ExcludeWithin(GeometrySet(list(obstacle_ids)))
+    scene_graph.collision_filter_manager().Apply(declaration)

@@ -1,0 +1,117 @@
+"""The Schunk LWA4 in a MultibodyPlant: loading, names, paper link numbers.
+
+The paper numbers the arm's links along the chain; its "link two" is the
+shoulder->elbow segment (Section 6.1). Here each paper link is one capsule of
+the URDF's collision model (SPEC §1):
+
+    paper link 1: base -> shoulder   (body arm_1_link)
+    paper link 2: shoulder -> elbow  (body arm_3_link)
+    paper link 3: elbow -> wrist     (body arm_5_link)
+    paper link 4: wrist -> flange    (body arm_7_link)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib.resources import files
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import Capsule, GeometryId, SceneGraphInspector
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import ModelInstanceIndex
+
+NUM_JOINTS = 7
+JOINT_NAMES = tuple(f"arm_{k}_joint" for k in range(1, NUM_JOINTS + 1))
+BODY_NAMES = tuple(f"arm_{k}_link" for k in range(1, NUM_JOINTS + 1))
+BASE_FRAME = "base_link"
+TOOL_FRAME = "lwa4_tool"
+#: The paper's link number -> the body (arm_k_link, k = 1..7) that carries its capsule.
+PAPER_LINK_BODY = {1: 1, 2: 3, 3: 5, 4: 7}
+#: Initial configuration of Section 6 (degrees).
+Q0_DEG = (0.0, -25.0, 0.0, -35.0, 0.0, -10.0, 0.0)
+
+
+def urdf_path() -> Path:
+    """The shipped URDF, found through the installed package (works non-editable)."""
+    return Path(str(files("lwa4_drake.urdf").joinpath("lwa4.urdf")))
+
+
+def add_lwa4(plant: MultibodyPlant) -> ModelInstanceIndex:
+    """Parse the LWA4 into `plant` and weld its base to the world origin."""
+    (model,) = Parser(plant).AddModels(str(urdf_path()))
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(BASE_FRAME, model))
+    return model
+
+
+@dataclass(frozen=True)
+class LinkCapsule:
+    """One paper link: a capsule whose axis runs from z=0 to z=length in its body.
+
+    `joint_count` is k of arm_k_link: the joints 1..k move this link.
+    `X_BG` places the geometry (centred capsule) in the body frame.
+    """
+
+    paper_link: int
+    joint_count: int
+    geometry_id: GeometryId
+    radius: float
+    length: float
+    X_BG: RigidTransform
+
+
+def link_capsules(
+    plant: MultibodyPlant, inspector: SceneGraphInspector, model: ModelInstanceIndex
+) -> dict[int, LinkCapsule]:
+    """The collision capsule of every paper link, keyed by paper link number."""
+    capsules = {}
+    for link, k in PAPER_LINK_BODY.items():
+        body = plant.GetBodyByName(BODY_NAMES[k - 1], model)
+        (geometry_id,) = plant.GetCollisionGeometriesForBody(body)
+        shape = inspector.GetShape(geometry_id)
+        if not isinstance(shape, Capsule):
+            raise ValueError(f"collision geometry of paper link {link} is not a capsule")
+        capsules[link] = LinkCapsule(
+            paper_link=link,
+            joint_count=k,
+            geometry_id=geometry_id,
+            radius=shape.radius(),
+            length=shape.length(),
+            X_BG=inspector.GetPoseInFrame(geometry_id),
+        )
+    return capsules
+
+
+@dataclass(frozen=True)
+class JointLimits:
+    """Per-joint limits as loaded from the URDF (rad, rad/s, N·m)."""
+
+    position_lower: np.ndarray
+    position_upper: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+
+
+def joint_limits(plant: MultibodyPlant) -> JointLimits:
+    return JointLimits(
+        position_lower=plant.GetPositionLowerLimits(),
+        position_upper=plant.GetPositionUpperLimits(),
+        velocity=plant.GetVelocityUpperLimits(),
+        effort=plant.GetEffortUpperLimits(),
+    )
+
+
+def q0() -> np.ndarray:
+    """Initial configuration of Section 6, in radians."""
+    return np.radians(Q0_DEG)
+
+
+def tool_point_in_last_body(plant: MultibodyPlant, model: ModelInstanceIndex) -> np.ndarray:
+    """Position of the tool frame in arm_7_link (the flange point, SPEC §1)."""
+    context = plant.CreateDefaultContext()
+    X_7T = plant.CalcRelativeTransform(
+        context, plant.GetFrameByName(BODY_NAMES[-1], model), plant.GetFrameByName(TOOL_FRAME, model)
+    )
+    return X_7T.translation()

@@ -1,0 +1,294 @@
+"""Scenario: every setting of one run, as dataclasses loaded from YAML.
+
+Loading goes through `pydrake.common.yaml.yaml_load_typed`; before it, the
+untyped document is checked key by key so that an unknown key or a wrong type
+is reported with its dotted path, and after it the values are range-checked.
+Every problem raises `ScenarioError` with a one-line message naming the file,
+the key and what is wrong.
+"""
+
+
+import dataclasses
+import math
+import types
+import typing
+from dataclasses import dataclass, field
+from importlib.resources import files
+from pathlib import Path
+
+from pydrake.common.yaml import yaml_dump, yaml_dump_typed, yaml_load, yaml_load_typed
+
+from lwa4_drake.critical_points import DistanceModel
+from lwa4_drake.objectives import Objective
+from lwa4_drake.robot import NUM_JOINTS, PAPER_LINK_BODY, Q0_DEG
+from lwa4_drake.systems.controller import NonlinearTerms, NullSpaceLaw
+
+
+class ScenarioError(ValueError):
+    """A scenario file or override that cannot be used; the message is one line."""
+
+
+@dataclass
+class ObstacleSpec:
+    """A sphere obstacle; radius 0 is the paper's point obstacle."""
+
+    name: str = "ob"
+    position: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    radius: float = 0.0
+
+
+@dataclass
+class TrajectorySpec:
+    """Straight tip path from the initial tip position, trapezoidal speed (Fig. 11).
+
+    A zero displacement holds the tip where it starts (Section 6.1).
+    """
+
+    displacement: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    peak_speed: float = 0.24
+    acceleration: float = 0.5
+    start_time: float = 0.0
+
+
+@dataclass
+class GainSpec:
+    """Scalar diagonal gains K_p, K_v of (11) and K_N of (13)."""
+
+    kp: float = 200.0
+    kv: float = 200.0
+    kn: float = 170.0
+
+
+@dataclass
+class AvoidanceSpec:
+    """The null-space objective g (Sections 4.3, 5).
+
+    escape_velocity is v_m of (18); decay_length is λ (m). gain is k of (16) for
+    the gradient objectives; left empty, it is matched to the exponential method:
+    both start with the same escape speed on the initially nearest pair,
+    k = v_m exp(−d0/λ) / φ_unit(d0) (φ_unit the objective's weight for k = 1).
+    links lists the paper links that take part (1..4).
+    """
+
+    objective: str = Objective.EXPONENTIAL.value
+    escape_velocity: float = 20.0
+    decay_length: float = 1.0
+    gain: float | None = None
+    distance_floor: float = 1e-3
+    distance_model: str = DistanceModel.CAPSULE.value
+    links: list[int] = field(default_factory=lambda: [1, 2, 3, 4])
+
+
+@dataclass
+class ControlSpec:
+    """Controller options (Section 4, SPEC §2-§3)."""
+
+    gains: GainSpec = field(default_factory=GainSpec)
+    nonlinear_terms: str = NonlinearTerms.GRAVITY.value
+    null_space: str = NullSpaceLaw.PAPER.value
+    active_joints: list[int] = field(default_factory=lambda: list(range(1, NUM_JOINTS + 1)))
+    task_axes: list[str] = field(default_factory=lambda: ["x", "y", "z"])
+    period: float = 0.001
+    damping_threshold: float = 0.02
+    max_damping: float = 0.02
+
+
+@dataclass
+class Scenario:
+    name: str = "custom"
+    description: str = ""
+    duration: float = 5.0
+    q0_deg: list[float] = field(default_factory=lambda: list(Q0_DEG))
+    obstacles: list[ObstacleSpec] = field(default_factory=list)
+    trajectory: TrajectorySpec = field(default_factory=TrajectorySpec)
+    control: ControlSpec = field(default_factory=ControlSpec)
+    avoidance: AvoidanceSpec = field(default_factory=AvoidanceSpec)
+    log_period: float = 0.001
+    #: A run whose joint speed exceeds this (rad/s) is stopped as diverged.
+    divergence_speed: float = 100.0
+
+
+AXES = ("x", "y", "z")
+
+
+def shipped_scenarios() -> dict[str, Path]:
+    """The experiments shipped with the package, by name."""
+    folder = files("lwa4_drake.scenarios")
+    return {
+        Path(str(entry)).stem: Path(str(entry))
+        for entry in folder.iterdir()
+        if str(entry).endswith(".yaml")
+    }
+
+
+def resolve(name_or_path: str) -> Path:
+    """A shipped scenario's name, or a path to a YAML file."""
+    shipped = shipped_scenarios()
+    if name_or_path in shipped:
+        return shipped[name_or_path]
+    path = Path(name_or_path)
+    if not path.is_file():
+        names = ", ".join(sorted(shipped))
+        raise ScenarioError(f"{name_or_path}: no such file or shipped scenario (shipped: {names})")
+    return path
+
+
+def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
+    """Load, apply `key=value` overrides (dotted keys, YAML values), check, return."""
+    path = resolve(name_or_path)
+    try:
+        document = yaml_load(filename=str(path), private=True) or {}
+    except Exception as error:  # noqa: BLE001 - any parser error becomes one line
+        raise ScenarioError(f"{path}: malformed YAML: {_first_line(error)}") from None
+    return scenario_from_document(document, str(path), overrides)
+
+
+def scenario_from_document(document, source: str, overrides: list[str] = ()) -> Scenario:
+    if not isinstance(document, dict):
+        raise ScenarioError(f"{source}: the document must be a mapping of scenario keys")
+    for item in overrides:
+        key, sep, text = item.partition("=")
+        if not sep or not key:
+            raise ScenarioError(f"--set {item!r}: expected key=value")
+        try:
+            value = yaml_load(data=f"value: {text}", private=True)["value"]
+        except Exception as error:  # noqa: BLE001
+            raise ScenarioError(f"--set {key}: malformed value: {_first_line(error)}") from None
+        _assign(document, key.split("."), value, f"--set {key}")
+    _check_keys(document, Scenario, source, "")
+    try:
+        scenario = yaml_load_typed(schema=Scenario, data=yaml_dump(document))
+    except Exception as error:  # noqa: BLE001
+        raise ScenarioError(f"{source}: {_first_line(error)}") from None
+    check_scenario(scenario, source)
+    return scenario
+
+
+def scenario_yaml(scenario: Scenario) -> str:
+    """The resolved scenario as YAML (every key, defaults included)."""
+    return yaml_dump_typed(scenario)
+
+
+def _first_line(error: Exception) -> str:
+    return " ".join(str(error).split())
+
+
+def _assign(document: dict, keys: list[str], value, where: str) -> None:
+    node = document
+    for key in keys[:-1]:
+        child = node.setdefault(key, {})
+        if not isinstance(child, dict):
+            raise ScenarioError(f"{where}: {key} is not a mapping")
+        node = child
+    node[keys[-1]] = value
+
+
+def _check_keys(node, schema, source: str, prefix: str) -> None:
+    """Unknown keys and wrong shapes, named by dotted path."""
+    hints = typing.get_type_hints(schema)
+    if not isinstance(node, dict):
+        raise ScenarioError(f"{source}: {prefix or 'document'}: expected a mapping")
+    for key, value in node.items():
+        path = f"{prefix}{key}"
+        if key not in hints:
+            known = ", ".join(hints)
+            raise ScenarioError(f"{source}: {path}: unknown key (known: {known})")
+        _check_value(value, hints[key], source, path)
+
+
+def _check_value(value, hint, source: str, path: str) -> None:
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if dataclasses.is_dataclass(hint):
+        _check_keys(value, hint, source, f"{path}.")
+    elif origin is list:
+        if not isinstance(value, list):
+            raise ScenarioError(f"{source}: {path}: expected a list, got {value!r}")
+        for i, item in enumerate(value):
+            _check_value(item, args[0], source, f"{path}[{i}]")
+    elif origin in (typing.Union, types.UnionType):
+        if value is not None:
+            _check_value(value, next(a for a in args if a is not type(None)), source, path)
+    elif hint is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ScenarioError(f"{source}: {path}: expected a number, got {value!r}")
+    elif hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ScenarioError(f"{source}: {path}: expected an integer, got {value!r}")
+    elif hint is str and not isinstance(value, str):
+        raise ScenarioError(f"{source}: {path}: expected a string, got {value!r}")
+
+
+def check_scenario(s: Scenario, source: str) -> None:
+    """Range checks; the first problem found raises ScenarioError."""
+
+    def fail(key: str, message: str) -> typing.NoReturn:
+        raise ScenarioError(f"{source}: {key}: {message}")
+
+    def finite(key: str, value: float) -> None:
+        if not math.isfinite(value):
+            fail(key, f"must be finite, got {value}")
+
+    def positive(key: str, value: float) -> None:
+        finite(key, value)
+        if value <= 0:
+            fail(key, f"must be > 0, got {value}")
+
+    def non_negative(key: str, value: float) -> None:
+        finite(key, value)
+        if value < 0:
+            fail(key, f"must be >= 0, got {value}")
+
+    def choice(key: str, value: str, enum) -> None:
+        options = [m.value for m in enum]
+        if value not in options:
+            fail(key, f"must be one of {', '.join(options)}, got {value!r}")
+
+    def vector(key: str, values: list[float], size: int) -> None:
+        if len(values) != size:
+            fail(key, f"must have {size} entries, got {len(values)}")
+        for i, v in enumerate(values):
+            finite(f"{key}[{i}]", v)
+
+    positive("duration", s.duration)
+    positive("log_period", s.log_period)
+    positive("divergence_speed", s.divergence_speed)
+    vector("q0_deg", s.q0_deg, NUM_JOINTS)
+    names = [ob.name for ob in s.obstacles]
+    for i, ob in enumerate(s.obstacles):
+        vector(f"obstacles[{i}].position", ob.position, 3)
+        non_negative(f"obstacles[{i}].radius", ob.radius)
+        if not ob.name or "/" in ob.name or names.count(ob.name) > 1:
+            fail(f"obstacles[{i}].name", f"must be unique, non-empty, without '/': {ob.name!r}")
+    t = s.trajectory
+    vector("trajectory.displacement", t.displacement, 3)
+    positive("trajectory.peak_speed", t.peak_speed)
+    positive("trajectory.acceleration", t.acceleration)
+    non_negative("trajectory.start_time", t.start_time)
+    c = s.control
+    for name in ("kp", "kv", "kn"):
+        positive(f"control.gains.{name}", getattr(c.gains, name))
+    choice("control.nonlinear_terms", c.nonlinear_terms, NonlinearTerms)
+    choice("control.null_space", c.null_space, NullSpaceLaw)
+    positive("control.period", c.period)
+    positive("control.damping_threshold", c.damping_threshold)
+    non_negative("control.max_damping", c.max_damping)
+    if not c.active_joints or any(j not in range(1, NUM_JOINTS + 1) for j in c.active_joints) \
+            or len(set(c.active_joints)) != len(c.active_joints):
+        fail("control.active_joints", f"must be distinct joints from 1 to {NUM_JOINTS}")
+    if not c.task_axes or any(a not in AXES for a in c.task_axes) \
+            or len(set(c.task_axes)) != len(c.task_axes):
+        fail("control.task_axes", "must be distinct axes among x, y, z")
+    if len(c.task_axes) >= len(c.active_joints):
+        fail("control.task_axes", "need fewer task axes than active joints (a redundant task)")
+    a = s.avoidance
+    choice("avoidance.objective", a.objective, Objective)
+    choice("avoidance.distance_model", a.distance_model, DistanceModel)
+    non_negative("avoidance.escape_velocity", a.escape_velocity)
+    positive("avoidance.decay_length", a.decay_length)
+    positive("avoidance.distance_floor", a.distance_floor)
+    if a.gain is not None:
+        non_negative("avoidance.gain", a.gain)
+    if any(link not in PAPER_LINK_BODY for link in a.links) or len(set(a.links)) != len(a.links):
+        fail("avoidance.links", f"must be distinct paper links among {sorted(PAPER_LINK_BODY)}")
+    if s.log_period < c.period:
+        fail("log_period", f"must be >= control.period ({c.period})")

@@ -1,0 +1,1 @@
+"""Package data: the shipped scenario files (Section 6 of the paper)."""

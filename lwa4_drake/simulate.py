@@ -1,0 +1,180 @@
+"""Run a scenario: build its diagram, simulate, return the logged TimeSeries.
+
+The plant is continuous; it is integrated by fixed-step RK3 with steps of at
+most 1 ms that land on every control sample. A monitor stops the run at once
+when the state or the torque stops being finite or a joint speed exceeds the
+scenario's divergence_speed; the series up to that point is kept and the
+status says "diverged". An exception inside a block ends the run the same way
+with status "failed".
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.systems.analysis import Simulator, SimulatorConfig, ApplySimulatorConfig
+from pydrake.systems.framework import EventStatus
+
+from lwa4_drake.atomic import write_atomically
+from lwa4_drake.diagram import Handles, build_diagram, distance_weight
+from lwa4_drake.objectives import Objective
+from lwa4_drake.scenario import Scenario
+
+#: Longest integration step (s); the control period is split into equal steps no longer.
+MAX_INTEGRATION_STEP_S = 1e-3
+
+
+@dataclass
+class TimeSeries:
+    """Everything a run logged, one row per log sample (pair axes: see pair_keys)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qdot: np.ndarray
+    torque: np.ndarray
+    tip_position: np.ndarray
+    x_desired: np.ndarray
+    task_error: np.ndarray
+    null_space_error: np.ndarray
+    damping: np.ndarray
+    g: np.ndarray
+    distances: np.ndarray  # (T, p), the scenario's distance model
+    capsule_distances: np.ndarray  # (T, p), exact
+    critical_points: np.ndarray  # (T, p, 3)
+    directions: np.ndarray  # (T, p, 3)
+    obstacle_centres: np.ndarray  # (p, 3)
+    pair_keys: list[str] = field(default_factory=list)
+    objective_gain: float = 0.0
+    status: str = "ok"
+    message: str = ""
+    wall_time_s: float = 0.0
+
+    def save(self, path: Path) -> None:
+        """Write as .npz, atomically."""
+        arrays = {f.name: np.asarray(getattr(self, f.name)) for f in fields(self)}
+
+        def write(tmp: Path) -> None:
+            with open(tmp, "wb") as stream:
+                np.savez_compressed(stream, **arrays)
+
+        write_atomically(path, write)
+
+    @classmethod
+    def load(cls, path: Path) -> TimeSeries:
+        with np.load(path) as data:
+            values = {f.name: data[f.name] for f in fields(cls)}
+        values["pair_keys"] = [str(k) for k in values["pair_keys"]]
+        for name in ("objective_gain", "wall_time_s"):
+            values[name] = float(values[name])
+        for name in ("status", "message"):
+            values[name] = str(values[name])
+        return cls(**values)
+
+
+def integration_step(control_period: float) -> float:
+    return control_period / math.ceil(control_period / MAX_INTEGRATION_STEP_S - 1e-9)
+
+
+def resolve_gain(scenario: Scenario, handles: Handles, objective_context) -> float:
+    """v_m for the exponential objective; k for the others (given, or matched at start)."""
+    a = scenario.avoidance
+    if Objective(a.objective) is Objective.EXPONENTIAL:
+        return a.escape_velocity
+    if a.gain is not None:
+        return a.gain
+    distances = handles.objective.result(objective_context).points.distance
+    if distances.size == 0:
+        return 0.0
+    d0 = max(float(distances.min()), a.distance_floor)
+    return distance_weight(scenario).matched_gain(d0, a.escape_velocity)
+
+
+def simulate(
+    scenario: Scenario,
+    meshcat: Meshcat | None = None,
+    progress: Callable[[float, float], None] | None = None,
+) -> TimeSeries:
+    """Simulate `scenario` for its duration; see the module docstring for stops."""
+    diagram, handles = build_diagram(scenario, meshcat)
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(
+        SimulatorConfig(
+            integration_scheme="runge_kutta3",
+            max_step_size=integration_step(scenario.control.period),
+            use_error_control=False,
+            publish_every_time_step=False,
+        ),
+        simulator,
+    )
+    root = simulator.get_mutable_context()
+    plant, objective = handles.plant, handles.objective
+    plant_context = plant.GetMyContextFromRoot(root)
+    plant.SetPositions(plant_context, handles.q0)
+    objective_context = objective.GetMyContextFromRoot(root)
+    gain = resolve_gain(scenario, handles, objective_context)
+    objective.set_gain(objective_context, gain)
+    hold_context = handles.hold.GetMyContextFromRoot(root)
+    outcome = {"status": "ok", "message": ""}
+
+    def monitor(context):
+        state = plant.GetPositionsAndVelocities(plant_context)
+        torque = hold_context.get_discrete_state_vector().value()
+        if not (np.isfinite(state).all() and np.isfinite(torque).all()):
+            outcome.update(status="diverged",
+                           message=f"non-finite state or torque at t = {context.get_time():.4f} s")
+        elif np.abs(state[plant.num_positions():]).max() > scenario.divergence_speed:
+            outcome.update(status="diverged",
+                           message=f"joint speed above {scenario.divergence_speed} rad/s "
+                                   f"at t = {context.get_time():.4f} s")
+        if outcome["status"] != "ok":
+            return EventStatus.ReachedTermination(diagram, outcome["message"])
+        if progress is not None:
+            progress(context.get_time(), scenario.duration)
+        return EventStatus.DidNothing()
+
+    simulator.set_monitor(monitor)
+    start = time.perf_counter()
+    try:
+        simulator.AdvanceTo(scenario.duration)
+    except RuntimeError as error:
+        outcome.update(status="failed", message=" ".join(str(error).split())[:300])
+    series = _collect(handles, root, gain, scenario)
+    series.status, series.message = outcome["status"], outcome["message"]
+    series.wall_time_s = time.perf_counter() - start
+    return series
+
+
+def _collect(handles: Handles, root, gain: float, scenario: Scenario) -> TimeSeries:
+    logs = {key: logger.FindLog(root) for key, logger in
+            handles.loggers.items()}
+    count = min(log.num_samples() for log in logs.values())
+    data = {key: log.data()[:, :count].T for key, log in logs.items()}
+    nq = handles.plant.num_positions()
+    p = handles.pair_table.num_pairs
+    table = handles.pair_table
+    return TimeSeries(
+        t=logs["state"].sample_times()[:count],
+        q=data["state"][:, :nq],
+        qdot=data["state"][:, nq:],
+        torque=data["torque"],
+        tip_position=data["tip_position"],
+        x_desired=data["x_desired"],
+        task_error=data["task_error"],
+        null_space_error=data["null_space_error"],
+        damping=data["damping"][:, 0],
+        g=data["g"],
+        distances=data["distances"],
+        capsule_distances=data["capsule_distances"],
+        critical_points=data["critical_points"].reshape(count, p, 3),
+        directions=data["directions"].reshape(count, p, 3),
+        obstacle_centres=np.array([table.obstacles[j].centre for j in table.obstacle_of_pair]
+                                  ).reshape(p, 3),
+        pair_keys=table.keys,
+        objective_gain=gain,
+    )

@@ -1,0 +1,1 @@
+"""Drake LeafSystems of the paper's control diagram."""
