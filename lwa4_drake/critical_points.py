@@ -129,11 +129,13 @@ def compute_critical_points(
     found = 0
     for pair in query_object.ComputeSignedDistancePairwiseClosestPoints(np.inf):
         if pair.id_A in robot_ids:
-            k = index_of[(pair.id_A, pair.id_B)]
+            k = index_of.get((pair.id_A, pair.id_B))
             witness, n = pair.p_ACa, pair.nhat_BA_W
         else:
-            k = index_of[(pair.id_B, pair.id_A)]
+            k = index_of.get((pair.id_B, pair.id_A))
             witness, n = pair.p_BCb, -pair.nhat_BA_W
+        if k is None:  # a link that does not take part
+            continue
         link = table.links[table.link_of_pair[k]]
         capsule_distance[k] = pair.distance
         s[k] = witness[2] / link.length + 0.5

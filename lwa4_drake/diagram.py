@@ -62,6 +62,7 @@ class Handles:
     trajectory: LineTrajectory
     hold: ZeroOrderHold
     pair_table: PairTable
+    chain: ChainKinematics
     loggers: dict[str, VectorLogSink]
     q0: np.ndarray
     tip0: np.ndarray
@@ -151,4 +152,4 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     diagram = builder.Build()
     diagram.set_name(scenario.name)
     return diagram, Handles(plant, scene_graph, controller, objective, trajectory, hold, table,
-                            loggers, q0, tip0, tool_point)
+                            chain, loggers, q0, tip0, tool_point)

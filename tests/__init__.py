@@ -1,0 +1,1 @@
+"""lwa4_drake test suite."""
