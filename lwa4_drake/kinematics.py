@@ -25,6 +25,13 @@ import numpy as np
 from pydrake.math import RigidTransform
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b over the last axis, broadcasting (np.cross costs ~10x more in overhead)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0), axis=-1)
+
+
 @dataclass(frozen=True)
 class JointScrews:
     """World axes (n,3) and axis points (n,3) of the n revolute joints, in chain order."""
@@ -51,7 +58,7 @@ class JointScrews:
         """(k, 3, n) translational Jacobians of k world points; point i moves with
         joints 1..joint_counts[i]."""
         lever = points[:, None, :] - self.origins[None, :, :]  # (k, n, 3)
-        columns = np.cross(self.axes[None, :, :], lever)  # (k, n, 3)
+        columns = cross(self.axes[None, :, :], lever)  # (k, n, 3)
         columns *= self._moving_mask(joint_counts)[:, :, None]
         return columns.transpose(0, 2, 1)
 
@@ -61,15 +68,15 @@ class JointScrews:
         """(k, 3, n) time derivatives J̇ of the same Jacobians along q̇."""
         rates = self.axes * qdot[:, None]  # z_i q̇_i, (n, 3)
         omega_before = np.cumsum(rates, axis=0) - rates  # ω_j⁻
-        axis_rates = np.cross(omega_before, self.axes)  # ż_j
-        moments = np.cross(rates, self.origins)  # q̇_i z_i × o_i
-        origin_rates = np.cross(omega_before, self.origins) - (
+        axis_rates = cross(omega_before, self.axes)  # ż_j
+        moments = cross(rates, self.origins)  # q̇_i z_i × o_i
+        origin_rates = cross(omega_before, self.origins) - (
             np.cumsum(moments, axis=0) - moments
         )  # ȯ_j
         J = self.jacobians(points, joint_counts)
         point_rates = J @ qdot  # ṗ, (k, 3)
         lever = points[:, None, :] - self.origins[None, :, :]
-        columns = np.cross(axis_rates[None], lever) + np.cross(
+        columns = cross(axis_rates[None], lever) + cross(
             self.axes[None], point_rates[:, None, :] - origin_rates[None]
         )
         columns *= self._moving_mask(joint_counts)[:, :, None]

@@ -1,6 +1,10 @@
 """Obstacles as SceneGraph spheres, and the collision filters that keep queries finite.
 
-A sphere of radius 0 is the paper's point obstacle. Robot-robot and
+A sphere of radius 0 is the paper's point obstacle. Like the paper's model
+("there is no collision model in the simulation"), obstacles exert no force:
+they carry proximity geometry for the distance queries, with a point-contact
+stiffness so small (1e-12 N/m) that the plant's contact forces are nil and a
+link passes through. Robot-robot and
 obstacle-obstacle pairs are excluded before any query: FCL's signed distance
 can loop forever on capsules that share an endpoint (SPEC §6), and neither kind
 of pair is an obstacle-avoidance pair.
@@ -12,8 +16,10 @@ from collections.abc import Sequence
 
 import numpy as np
 from pydrake.geometry import (
+    AddContactMaterial,
     CollisionFilterDeclaration,
     GeometrySet,
+    ProximityProperties,
     SceneGraph,
     Sphere,
 )
@@ -25,6 +31,15 @@ from lwa4_drake.critical_points import ObstacleSphere
 #: Radius (m) of the marker drawn for a point obstacle; it has no effect on the physics.
 POINT_MARKER_RADIUS_M = 0.012
 OBSTACLE_RGBA = np.array([0.95, 0.75, 0.1, 0.9])
+#: Point-contact stiffness (N/m) of an obstacle: no force reaches the plant.
+NO_CONTACT_STIFFNESS = 1e-12
+
+
+def forceless_proximity() -> ProximityProperties:
+    properties = ProximityProperties()
+    AddContactMaterial(dissipation=0.0, point_stiffness=NO_CONTACT_STIFFNESS,
+                       friction=CoulombFriction(0.0, 0.0), properties=properties)
+    return properties
 
 
 def add_obstacles(
@@ -36,7 +51,7 @@ def add_obstacles(
     for name, centre, radius in specs:
         X_WO = RigidTransform(np.asarray(centre, dtype=float))
         geometry_id = plant.RegisterCollisionGeometry(
-            world, X_WO, Sphere(radius), f"obstacle_{name}", CoulombFriction(0.0, 0.0)
+            world, X_WO, Sphere(radius), f"obstacle_{name}", forceless_proximity()
         )
         plant.RegisterVisualGeometry(
             world, X_WO, Sphere(max(radius, POINT_MARKER_RADIUS_M)), f"obstacle_{name}_visual",

@@ -9,7 +9,7 @@ obstacles:
 trajectory:
   displacement: [-0.6, 0.0, 0.0]
   peak_speed: 0.24
-  acceleration: 0.5
+  acceleration: 0.3
 control:
   gains: {kp: 200.0, kv: 200.0, kn: 170.0}
   nonlinear_terms: gravity

@@ -1,0 +1,84 @@
+"""TimeSeries -> the metrics dict written as metrics.json.
+
+Distances are reported in the scenario's distance model ("min_distance_m",
+"..._by_pair_m"); collision and initial penetration are always judged on the
+exact capsules ("min_capsule_distance_m", "collided", "initial_penetration").
+Joint-limit violations are counted, never clipped (SPEC §1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lwa4_drake.info import drake_version
+from lwa4_drake.robot import JOINT_NAMES, JointLimits
+from lwa4_drake.scenario import Scenario
+from lwa4_drake.simulate import TimeSeries
+
+#: Metrics about "after 4 s" follow the paper's Fig. 12 statement.
+SETTLING_TIME_S = 4.0
+
+
+def _by_pair(keys: list[str], values: np.ndarray) -> dict[str, float]:
+    return {key: float(v) for key, v in zip(keys, values, strict=True)}
+
+
+def _violations(values: np.ndarray, lower: np.ndarray, upper: np.ndarray, dt: float) -> dict:
+    """Per joint with any violation: the largest excess and the time spent outside."""
+    excess = np.maximum(values - upper, lower - values)
+    report = {}
+    for j, name in enumerate(JOINT_NAMES):
+        outside = excess[:, j] > 0
+        if outside.any():
+            report[name] = {"max_excess": float(excess[outside, j].max()),
+                            "duration_s": float(outside.sum() * dt)}
+    return report
+
+
+def compute_metrics(series: TimeSeries, scenario: Scenario, limits: JointLimits) -> dict:
+    t = series.t
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    error = np.linalg.norm(series.task_error, axis=1)
+    after = t >= SETTLING_TIME_S
+    has_pairs = series.distances.size > 0
+    capsule = series.capsule_distances
+    collided = bool(has_pairs and (capsule < 0).any())
+    status = series.status if series.status != "ok" else ("collided" if collided else "ok")
+    metrics = {
+        "scenario": scenario.name,
+        "status": status,
+        "message": series.message,
+        "objective": scenario.avoidance.objective,
+        "distance_model": scenario.avoidance.distance_model,
+        "escape_velocity": scenario.avoidance.escape_velocity,
+        "objective_gain": series.objective_gain,
+        "sim_time_s": float(t[-1]) if t.size else 0.0,
+        "wall_time_s": series.wall_time_s,
+        "max_tracking_error_m": float(error.max()) if t.size else None,
+        "max_tracking_error_after_4s_m": float(error[after].max()) if after.any() else None,
+        "final_tracking_error_m": float(error[-1]) if t.size else None,
+        "min_distance_m": float(series.distances.min()) if has_pairs else None,
+        "min_capsule_distance_m": float(capsule.min()) if has_pairs else None,
+        "min_distance_by_pair_m": _by_pair(series.pair_keys, series.distances.min(axis=0))
+        if has_pairs else {},
+        "time_of_min_distance_by_pair_s": _by_pair(
+            series.pair_keys, t[series.distances.argmin(axis=0)]) if has_pairs else {},
+        "initial_distance_by_pair_m": _by_pair(series.pair_keys, series.distances[0])
+        if has_pairs else {},
+        "final_distance_by_pair_m": _by_pair(series.pair_keys, series.distances[-1])
+        if has_pairs else {},
+        "collided": collided,
+        "initial_penetration": bool(has_pairs and (capsule[0] <= 0).any()),
+        "max_null_space_error": float(np.linalg.norm(series.null_space_error, axis=1).max())
+        if t.size else None,
+        "max_joint_speed_rad_s": float(np.abs(series.qdot).max()) if t.size else None,
+        "max_abs_torque_nm": float(np.abs(series.torque).max()) if t.size else None,
+        "damping_active_s": float((series.damping > 0).sum() * dt),
+        "joint_limit_violations": {
+            "position": _violations(series.q, limits.position_lower, limits.position_upper, dt),
+            "velocity": _violations(series.qdot, -limits.velocity, limits.velocity, dt),
+            "effort": _violations(series.torque, -limits.effort, limits.effort, dt),
+        },
+        "drake_version": drake_version(),
+    }
+    return metrics
