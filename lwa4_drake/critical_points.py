@@ -22,10 +22,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import Enum
+from functools import cached_property
 
 import numpy as np
 from pydrake.geometry import GeometryId, QueryObject
-from pydrake.math import RigidTransform
 
 from lwa4_drake.robot import LinkCapsule
 
@@ -49,7 +49,10 @@ class ObstacleSphere:
 
 @dataclass(frozen=True)
 class PairTable:
-    """The (link, obstacle) pairs in a fixed order; built once per diagram."""
+    """The (link, obstacle) pairs in a fixed order, with their static geometry.
+
+    Built once per diagram; per-pair arrays are indexed by the pair number.
+    """
 
     links: tuple[LinkCapsule, ...]
     obstacles: tuple[ObstacleSphere, ...]
@@ -73,11 +76,34 @@ class PairTable:
             for i, j in zip(self.link_of_pair, self.obstacle_of_pair, strict=True)
         ]
 
-    def index_of(self) -> dict[tuple[GeometryId, GeometryId], int]:
-        """(robot geometry, obstacle geometry) -> pair index."""
+    @cached_property
+    def lookup(self) -> dict[tuple[GeometryId, GeometryId], tuple[int, bool]]:
+        """(id_A, id_B) in either order -> (pair index, whether A is the robot)."""
+        table = {}
+        for k, (i, j) in enumerate(zip(self.link_of_pair, self.obstacle_of_pair, strict=True)):
+            robot, obstacle = self.links[i].geometry_id, self.obstacles[j].geometry_id
+            table[(robot, obstacle)] = (k, True)
+            table[(obstacle, robot)] = (k, False)
+        return table
+
+    @cached_property
+    def geometry(self) -> dict[str, np.ndarray]:
+        """Per-pair static arrays: body, axis ends in the body frame, radii, centres."""
+        links = [self.links[i] for i in self.link_of_pair]
+        obstacles = [self.obstacles[j] for j in self.obstacle_of_pair]
+        ends = [
+            [link.X_BG.multiply([0.0, 0.0, sign * link.length / 2]) for sign in (-1.0, 1.0)]
+            for link in links
+        ]
         return {
-            (self.links[i].geometry_id, self.obstacles[j].geometry_id): k
-            for k, (i, j) in enumerate(zip(self.link_of_pair, self.obstacle_of_pair, strict=True))
+            "body": np.array([link.joint_count - 1 for link in links], dtype=int),
+            "joint_count": np.array([link.joint_count for link in links], dtype=int),
+            "start_B": np.array([e[0] for e in ends]).reshape(-1, 3),
+            "end_B": np.array([e[1] for e in ends]).reshape(-1, 3),
+            "length": np.array([link.length for link in links]),
+            "link_radius": np.array([link.radius for link in links]),
+            "obstacle_radius": np.array([ob.radius for ob in obstacles]),
+            "centre": np.array([ob.centre for ob in obstacles]).reshape(-1, 3),
         }
 
 
@@ -115,66 +141,57 @@ def perpendicular_unit(e: np.ndarray) -> np.ndarray:
 
 
 def compute_critical_points(
-    query_object: QueryObject, table: PairTable, model: DistanceModel
+    query_object: QueryObject, table: PairTable, body_poses: np.ndarray, model: DistanceModel
 ) -> CriticalPoints:
-    """Query SceneGraph for every pair and build the critical points (eqs. 17-18 inputs)."""
+    """Query SceneGraph for every pair and build the critical points (inputs of eqs. 17-18).
+
+    `body_poses` (n, 3, 4) are the chain's body poses (ChainKinematics.body_poses).
+    """
     p = table.num_pairs
     if p == 0:
         return CriticalPoints.empty()
-    capsule_distance = np.empty(p)
-    s = np.empty(p)
+    geo = table.geometry
+    capsule_distance = np.full(p, np.nan)
+    witness_z = np.empty(p)
     normal = np.empty((p, 3))
-    index_of = table.index_of()
-    robot_ids = {link.geometry_id for link in table.links}
-    found = 0
+    lookup = table.lookup
     for pair in query_object.ComputeSignedDistancePairwiseClosestPoints(np.inf):
-        if pair.id_A in robot_ids:
-            k = index_of.get((pair.id_A, pair.id_B))
-            witness, n = pair.p_ACa, pair.nhat_BA_W
-        else:
-            k = index_of.get((pair.id_B, pair.id_A))
-            witness, n = pair.p_BCb, -pair.nhat_BA_W
-        if k is None:  # a link that does not take part
+        entry = lookup.get((pair.id_A, pair.id_B))
+        if entry is None:  # a link that does not take part
             continue
-        link = table.links[table.link_of_pair[k]]
+        k, robot_is_A = entry
         capsule_distance[k] = pair.distance
-        s[k] = witness[2] / link.length + 0.5
-        normal[k] = n
-        found += 1
-    if found != p:
-        raise RuntimeError(f"signed-distance query returned {found} of {p} link-obstacle pairs")
+        if robot_is_A:
+            witness_z[k] = pair.p_ACa[2]
+            normal[k] = pair.nhat_BA_W
+        else:
+            witness_z[k] = pair.p_BCb[2]
+            normal[k] = -pair.nhat_BA_W
+    if np.isnan(capsule_distance).any():
+        raise RuntimeError("the signed-distance query missed a link-obstacle pair")
 
-    links = [table.links[i] for i in table.link_of_pair]
-    obstacles = [table.obstacles[j] for j in table.obstacle_of_pair]
-    radius = np.array([link.radius for link in links])
-    obstacle_radius = np.array([ob.radius for ob in obstacles])
-    centre = np.array([ob.centre for ob in obstacles])
-    X_WG = [query_object.GetPoseInWorld(link.geometry_id) for link in links]
-    half = np.array([[0.0, 0.0, link.length / 2] for link in links])
-    R = np.array([X.rotation().matrix() for X in X_WG])
-    origin = np.array([X.translation() for X in X_WG])
-    axis_vector = 2.0 * np.einsum("kij,kj->ki", R, half)
-    axis_start = origin - axis_vector / 2
-    length_sq = np.sum(axis_vector**2, axis=1)
-
+    X = body_poses[geo["body"]]
+    axis_start = np.einsum("kij,kj->ki", X[:, :, :3], geo["start_B"]) + X[:, :, 3]
+    axis_vector = np.einsum("kij,kj->ki", X[:, :, :3], geo["end_B"] - geo["start_B"])
+    centre, radius = geo["centre"], geo["link_radius"]
     if model is DistanceModel.LINE:
-        s = np.sum((centre - axis_start) * axis_vector, axis=1) / length_sq
+        s = np.sum((centre - axis_start) * axis_vector, axis=1) / geo["length"] ** 2
         sliding = np.ones(p, dtype=bool)
     else:
-        s = np.clip(s, 0.0, 1.0)
+        s = np.clip(witness_z / geo["length"] + 0.5, 0.0, 1.0)
         sliding = (s > 0.0) & (s < 1.0)
     axis_point = axis_start + s[:, None] * axis_vector
     offset = axis_point - centre
-    centre_distance = np.linalg.norm(offset, axis=1)
+    centre_distance = np.sqrt(np.sum(offset * offset, axis=1))
     if model is DistanceModel.LINE:
-        distance = centre_distance - radius - obstacle_radius
+        distance = centre_distance - radius - geo["obstacle_radius"]
         direction = offset / np.maximum(centre_distance, DIRECTION_EPSILON_M)[:, None]
     else:
-        distance = capsule_distance.copy()
+        distance = capsule_distance
         direction = normal
-    degenerate = ~np.isfinite(direction).all(axis=1) | (
-        np.abs(np.linalg.norm(direction, axis=1) - 1.0) > 1e-6
-    ) | (centre_distance < DIRECTION_EPSILON_M)
+    degenerate = (centre_distance < DIRECTION_EPSILON_M) | ~(
+        np.abs(np.sum(direction * direction, axis=1) - 1.0) < 1e-6
+    )
     if degenerate.any():
         direction = np.where(degenerate[:, None], perpendicular_unit(axis_vector), direction)
     return CriticalPoints(
@@ -189,5 +206,5 @@ def compute_critical_points(
         sliding=sliding,
         centre_distance=centre_distance,
         obstacle_centre=centre,
-        joint_count=np.array([link.joint_count for link in links]),
+        joint_count=geo["joint_count"],
     )

@@ -106,7 +106,8 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     q0 = np.radians(scenario.q0_deg)
     plant_context = plant.CreateDefaultContext()
     plant.SetPositions(plant_context, q0)
-    tip0 = chain.body_poses(plant_context)[-1].multiply(tool_point)
+    last = chain.body_poses(plant_context)[-1]
+    tip0 = last[:, :3] @ tool_point + last[:, 3]
 
     t = scenario.trajectory
     trajectory = builder.AddNamedSystem(

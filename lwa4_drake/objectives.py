@@ -34,7 +34,7 @@ from enum import Enum
 import numpy as np
 
 from lwa4_drake.critical_points import CriticalPoints
-from lwa4_drake.kinematics import JointScrews
+from lwa4_drake.kinematics import JointScrews, moving_mask, skew
 
 
 class Objective(str, Enum):
@@ -93,18 +93,17 @@ def objective_vector(
     if points.distance.size == 0:
         return np.zeros(n), np.zeros(n)
     u, e = points.direction, points.axis_vector
-    counts = points.joint_count
-    J_c = screws.jacobians(points.axis_point, counts)
-    J_a = screws.jacobians(points.axis_start, counts)
-    J_e = screws.jacobians(points.axis_start + e, counts) - J_a
-    J_c_dot = screws.jacobian_derivatives(points.axis_point, counts, qdot)
+    mask = moving_mask(points.joint_count, n)
+    J_c, J_c_dot = screws.jacobians_and_rates(points.axis_point, mask, qdot)
+    J_e = -(skew(e) @ screws.axes.T) * mask  # ė = J_e q̇, columns z_j × e
 
     phi, dphi = weight(points.distance, gain)
     JTu = np.einsum("pin,pi->pn", J_c, u)
     g = phi @ JTu
 
     c_rate = J_c @ qdot  # velocity of the material point at c
-    a_rate, e_rate = J_a @ qdot, J_e @ qdot
+    e_rate = J_e @ qdot
+    a_rate = c_rate - points.s[:, None] * e_rate
     s_rate = np.where(
         points.sliding,
         (np.sum((points.obstacle_centre - points.axis_start) * e_rate, axis=1)
@@ -116,9 +115,10 @@ def objective_vector(
     u_rate = (w_rate - u * np.sum(u * w_rate, axis=1, keepdims=True)) / np.maximum(
         points.centre_distance, RATE_DISTANCE_FLOOR_M
     )[:, None]
-    g_dot = (dphi * d_rate) @ JTu + phi @ (
-        np.einsum("pin,pi->pn", J_c_dot, u)
-        + s_rate[:, None] * np.einsum("pin,pi->pn", J_e, u)
-        + np.einsum("pin,pi->pn", J_c, u_rate)
+    # Σ_p [φ'ḋ J_cᵀû + φ (J̇_cᵀû + ṡ J_eᵀû + J_cᵀu̇)], as one contraction per term.
+    g_dot = (dphi * d_rate) @ JTu + np.einsum(
+        "pin,pi->n", J_c_dot, phi[:, None] * u
+    ) + np.einsum("pin,pi->n", J_e, (phi * s_rate)[:, None] * u) + np.einsum(
+        "pin,pi->n", J_c, phi[:, None] * u_rate
     )
     return g, g_dot

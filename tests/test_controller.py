@@ -7,6 +7,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from lwa4_drake.diagram import build_diagram
+from lwa4_drake.kinematics import moving_mask
 from lwa4_drake.pseudo_inverse import Damping, null_space_projector, pseudo_inverse
 from lwa4_drake.scenario import scenario_from_document
 from lwa4_drake.simulate import simulate
@@ -61,7 +62,11 @@ def task_residual(handles, root):
     forces = plant.CalcGravityGeneralizedForces(plant_context) - plant.CalcBiasTerm(plant_context)
     qddot = np.linalg.solve(M, terms.torque + forces)
     qdot = plant.GetVelocities(plant_context)
-    J, J_dot = tip_jacobian_at(handles, plant_context, qdot)
+    poses = handles.chain.body_poses(plant_context)
+    tip = poses[-1, :, :3] @ handles.tool_point + poses[-1, :, 3]
+    J, J_dot = handles.chain.screws(poses).jacobians_and_rates(tip[None], moving_mask(
+        np.array([7]), 7), qdot)
+    J, J_dot = J[0], J_dot[0]
     traj_context = handles.trajectory.GetMyContextFromRoot(root)
     xdot_d = handles.trajectory.GetOutputPort("xdot_desired").Eval(traj_context)
     xddot_d = handles.trajectory.GetOutputPort("xddot_desired").Eval(traj_context)
@@ -69,15 +74,6 @@ def task_residual(handles, root):
     e_ddot = xddot_d - (J @ qddot + J_dot @ qdot)
     e_dot = xdot_d - J @ qdot
     return e_ddot + s.kv * e_dot + s.kp * terms.task_error, terms
-
-
-def tip_jacobian_at(handles, plant_context, qdot):
-    chain = handles.chain
-    poses = chain.body_poses(plant_context)
-    screws = chain.screws(poses)
-    tip = poses[-1].multiply(handles.tool_point)[None]
-    return (screws.jacobians(tip, np.array([7]))[0],
-            screws.jacobian_derivatives(tip, np.array([7]), qdot)[0])
 
 
 @pytest.mark.parametrize("law", ["strict", "paper"])

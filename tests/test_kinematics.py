@@ -5,30 +5,41 @@ from __future__ import annotations
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from lwa4_drake.kinematics import moving_mask
 from lwa4_drake.robot import BODY_NAMES
 from tests.conftest import random_configuration
 
 
-def screws_at(arm, q):
+def point_jacobian(arm, q, k, p_B, qdot=None):
+    """(J, J̇ or None, p_W, plant_context) of point p_B fixed in arm_k_link."""
     _, plant_context, _ = arm.contexts(q)
     poses = arm.chain.body_poses(plant_context)
-    return arm.chain.screws(poses), poses, plant_context
+    p_W = poses[k - 1, :, :3] @ p_B + poses[k - 1, :, 3]
+    screws = arm.chain.screws(poses)
+    mask = moving_mask(np.array([k]), 7)
+    if qdot is None:
+        return screws.jacobians(p_W[None], mask)[0], None, p_W, plant_context
+    J, J_dot = screws.jacobians_and_rates(p_W[None], mask, qdot)
+    return J[0], J_dot[0], p_W, plant_context
+
+
+def drake_frame(arm, k):
+    return arm.plant.GetBodyByName(BODY_NAMES[k - 1], arm.model).body_frame()
 
 
 def test_jacobians_match_drake(arm, rng):
     plant = arm.plant
     for _ in range(30):
         q = random_configuration(rng, arm)
-        screws, poses, plant_context = screws_at(arm, q)
         for k in range(1, 8):
             p_B = rng.normal(size=3) * 0.2
-            p_W = poses[k - 1].multiply(p_B)
-            J = screws.jacobians(p_W[None], np.array([k]))[0]
-            frame = plant.GetBodyByName(BODY_NAMES[k - 1], arm.model).body_frame()
+            J, _, _, plant_context = point_jacobian(arm, q, k, p_B)
             J_drake = plant.CalcJacobianTranslationalVelocity(
-                plant_context, JacobianWrtVariable.kV, frame, p_B, plant.world_frame(),
-                plant.world_frame())
+                plant_context, JacobianWrtVariable.kV, drake_frame(arm, k), p_B,
+                plant.world_frame(), plant.world_frame())
             np.testing.assert_allclose(J, J_drake, atol=1e-12)
+            J_both, _, _, _ = point_jacobian(arm, q, k, p_B, np.ones(7))
+            np.testing.assert_array_equal(J_both, J)
 
 
 def test_jacobian_rate_matches_central_difference_and_drake_bias(arm, rng):
@@ -39,20 +50,13 @@ def test_jacobian_rate_matches_central_difference_and_drake_bias(arm, rng):
         qdot = rng.normal(size=7)
         k = int(rng.integers(1, 8))
         p_B = rng.normal(size=3) * 0.2
-
-        def jacobian(qq):
-            screws, poses, _ = screws_at(arm, qq)
-            return screws.jacobians(poses[k - 1].multiply(p_B)[None], np.array([k]))[0]
-
-        screws, poses, plant_context = screws_at(arm, q)
-        p_W = poses[k - 1].multiply(p_B)
-        J_dot = screws.jacobian_derivatives(p_W[None], np.array([k]), qdot)[0]
-        reference = (jacobian(q + h * qdot) - jacobian(q - h * qdot)) / (2 * h)
+        _, J_dot, _, plant_context = point_jacobian(arm, q, k, p_B, qdot)
+        reference = (point_jacobian(arm, q + h * qdot, k, p_B)[0]
+                     - point_jacobian(arm, q - h * qdot, k, p_B)[0]) / (2 * h)
         np.testing.assert_allclose(J_dot, reference, atol=1e-7)
 
         plant.SetVelocities(plant_context, qdot)
-        frame = plant.GetBodyByName(BODY_NAMES[k - 1], arm.model).body_frame()
         bias = plant.CalcBiasTranslationalAcceleration(
-            plant_context, JacobianWrtVariable.kV, frame, p_B, plant.world_frame(),
+            plant_context, JacobianWrtVariable.kV, drake_frame(arm, k), p_B, plant.world_frame(),
             plant.world_frame()).ravel()
         np.testing.assert_allclose(J_dot @ qdot, bias, atol=1e-10)

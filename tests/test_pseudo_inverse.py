@@ -11,19 +11,14 @@ from lwa4_drake.pseudo_inverse import (
     pseudo_inverse_rate,
 )
 from tests.conftest import random_configuration
+from tests.test_kinematics import point_jacobian
 
 UNDAMPED = Damping(threshold=1e-12, max_damping=0.0)
 
 
 def tip_jacobian(arm, q, qdot=None):
-    _, plant_context, _ = arm.contexts(q)
-    poses = arm.chain.body_poses(plant_context)
-    screws = arm.chain.screws(poses)
-    tip = poses[-1].multiply(arm.tool_point)[None]
-    J = screws.jacobians(tip, np.array([7]))[0]
-    if qdot is None:
-        return J
-    return J, screws.jacobian_derivatives(tip, np.array([7]), qdot)[0]
+    J, J_dot, _, _ = point_jacobian(arm, q, 7, arm.tool_point, qdot)
+    return J if qdot is None else (J, J_dot)
 
 
 def test_identities_19_to_25(arm, rng):

@@ -27,7 +27,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem
 
-from lwa4_drake.kinematics import ChainKinematics
+from lwa4_drake.kinematics import ChainKinematics, moving_mask
 from lwa4_drake.pseudo_inverse import (
     Damping,
     null_space_projector,
@@ -153,22 +153,20 @@ class TaskSpaceController(LeafSystem):
         plant_context = declare_plant_context_cache(self, plant, self.state_port)
         tool_point = np.asarray(tool_point, dtype=float)
         q_hold = np.asarray(q_hold, dtype=float)
-        last = np.array([n])
+        tip_mask = moving_mask(np.array([n]), n)
 
         def compute(context) -> ControlTerms:
             pc = plant_context.Eval(context)
             state = self.state_port.Eval(context)
             q, qdot = state[:nq], state[nq:]
             poses = chain.body_poses(pc)
-            screws = chain.screws(poses)
-            tip = poses[-1].multiply(tool_point)
-            J = screws.jacobians(tip[None], last)[0]
-            J_dot = screws.jacobian_derivatives(tip[None], last, qdot)[0]
+            tip = poses[-1, :, :3] @ tool_point + poses[-1, :, 3]
+            J, J_dot = chain.screws(poses).jacobians_and_rates(tip[None], tip_mask, qdot)
             N = -plant.CalcGravityGeneralizedForces(pc)
             if settings.nonlinear_terms is NonlinearTerms.FULL:
                 N = N + plant.CalcBiasTerm(pc)
             return task_space_law(
-                q, qdot, plant.CalcMassMatrix(pc), N, tip, J, J_dot,
+                q, qdot, plant.CalcMassMatrix(pc), N, tip, J[0], J_dot[0],
                 self.x_port.Eval(context), self.xdot_port.Eval(context),
                 self.xddot_port.Eval(context), self.g_port.Eval(context),
                 self.g_dot_port.Eval(context), q_hold, settings,

@@ -66,8 +66,9 @@ class NullSpaceObjective(LeafSystem):
 
         def compute(context) -> ObjectiveResult:
             qdot = self.state_port.Eval(context)[self._nq :]
-            screws = chain.screws(chain.body_poses(plant_context.Eval(context)))
-            points = compute_critical_points(self.query_port.Eval(context), table, model)
+            poses = chain.body_poses(plant_context.Eval(context))
+            points = compute_critical_points(self.query_port.Eval(context), table, poses, model)
+            screws = chain.screws(poses)
             gain = context.get_numeric_parameter(self._gain).GetAtIndex(0)
             g, g_dot = objective_vector(points, screws, qdot, weight, gain)
             return ObjectiveResult(points, g, g_dot)
