@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
+from pathlib import Path
 
 from lwa4_drake.scenario import ScenarioError
 
@@ -23,6 +25,86 @@ def _info(args) -> int:
     return 0
 
 
+class ProgressBar:
+    """A one-line progress bar on stderr, shown once a run has taken a second."""
+
+    def __init__(self, label: str, width: int = 30) -> None:
+        self.label, self.width = label, width
+        self.start = time.perf_counter()
+        self.last = 0.0
+
+    def __call__(self, sim_time: float, duration: float) -> None:
+        now = time.perf_counter()
+        if now - self.start < 1.0 or now - self.last < 0.2:
+            return
+        self.last = now
+        done = int(self.width * min(sim_time / duration, 1.0)) if duration > 0 else self.width
+        bar = "#" * done + "." * (self.width - done)
+        print(f"\r{self.label} [{bar}] {sim_time:6.2f}/{duration:.2f} s", end="", file=sys.stderr,
+              flush=True)
+
+    def close(self) -> None:
+        if self.last:
+            print(file=sys.stderr)
+
+
+def _run(args) -> int:
+    from lwa4_drake.run_folder import run_to_folder
+    from lwa4_drake.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario, args.set)
+    out = Path(args.out or f"runs/{scenario.name}")
+    progress = ProgressBar(scenario.name)
+    try:
+        metrics = run_to_folder(scenario, out, replay=not args.no_replay, progress=progress)
+    finally:
+        progress.close()
+    summary = (f"{scenario.name}: {metrics['status']}; max tracking error "
+               f"{_mm(metrics['max_tracking_error_m'])}, min distance "
+               f"{_mm(metrics['min_distance_m'])}; wrote {out}/")
+    print(summary)
+    if metrics["status"] in ("diverged", "failed"):
+        print(f"lwa4-sim: run {metrics['status']}: {metrics['message']}", file=sys.stderr)
+        return EXIT_RUN_FAILED
+    return 0
+
+
+def _mm(value) -> str:
+    return "n/a" if value is None else f"{1e3 * value:.3f} mm"
+
+
+def _validate(args) -> int:
+    from lwa4_drake.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario, args.set)
+    print(f"{args.scenario}: ok (scenario {scenario.name!r}, {len(scenario.obstacles)} obstacles, "
+          f"{scenario.duration:g} s)")
+    return 0
+
+
+def _print_row(row: dict, done: int, total: int) -> None:
+    detail = row.get("error") or ""
+    print(f"[{done}/{total}] {row['folder']}: {row['status']} {detail}".rstrip(), file=sys.stderr)
+
+
+def _sweep(args) -> int:
+    from lwa4_drake.experiments import run_sweep
+
+    out = Path(args.out or f"runs/sweep_{args.name}")
+    batch = run_sweep(args.name, out, args.values, args.jobs, args.replay, _print_row)
+    failed = [row for row in batch.ordered_rows() if row["status"] == "error"]
+    print(f"sweep {args.name}: {len(batch.rows) - len(failed)} of {len(batch.jobs)} members ran; "
+          f"wrote {out}/summary.csv and {out}/{args.name}_sweep.png")
+    return EXIT_RUN_FAILED if failed else 0
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError("must be >= 1")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="lwa4-sim",
@@ -32,6 +114,27 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True)
     info = commands.add_parser("info", help="print the robot model: DH table, masses, limits, tip")
     info.set_defaults(handler=_info)
+
+    run = commands.add_parser("run", help="run one scenario into a folder")
+    run.add_argument("scenario", help="a shipped scenario name or a YAML file")
+    run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                     help="override a scenario key (dotted, YAML value); repeatable")
+    run.add_argument("--out", help="output folder (default runs/NAME)")
+    run.add_argument("--no-replay", action="store_true", help="do not write replay.html")
+    run.set_defaults(handler=_run)
+
+    validate = commands.add_parser("validate", help="check a scenario file without running it")
+    validate.add_argument("scenario")
+    validate.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    validate.set_defaults(handler=_validate)
+
+    sweep = commands.add_parser("sweep", help="Fig. 16 (escape) or Fig. 17 (speed) sweep")
+    sweep.add_argument("name", choices=["escape", "speed"])
+    sweep.add_argument("--values", type=float, nargs="+", help="values to sweep")
+    sweep.add_argument("--jobs", type=_positive_int, help="parallel processes (default: cores)")
+    sweep.add_argument("--out", help="output folder (default runs/sweep_NAME)")
+    sweep.add_argument("--replay", action="store_true", help="also write each member's replay")
+    sweep.set_defaults(handler=_sweep)
     return parser
 
 

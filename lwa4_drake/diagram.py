@@ -15,17 +15,17 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, SceneGraph
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink, ZeroOrderHold
 
 from lwa4_drake.critical_points import DistanceModel, PairTable
 from lwa4_drake.kinematics import ChainKinematics
 from lwa4_drake.objectives import DistanceWeight, Objective
-from lwa4_drake.obstacles import add_obstacles, keep_only_robot_obstacle_pairs
 from lwa4_drake.pseudo_inverse import Damping
-from lwa4_drake.robot import JOINT_NAMES, add_lwa4, link_capsules, tool_point_in_last_body
+from lwa4_drake.robot import JOINT_NAMES, tool_point_in_last_body
 from lwa4_drake.scenario import AXES, Scenario
+from lwa4_drake.scene import add_scene
 from lwa4_drake.systems.controller import (
     ControllerSettings,
     NonlinearTerms,
@@ -91,16 +91,11 @@ def distance_weight(scenario: Scenario) -> DistanceWeight:
 def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[Diagram, Handles]:
     """Wire the scenario's diagram; `meshcat` adds a visualizer (for replays)."""
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
-    plant.set_name("lwa4_plant")
-    model = add_lwa4(plant)
-    obstacles = add_obstacles(plant, [(o.name, o.position, o.radius) for o in scenario.obstacles])
-    plant.Finalize()
-    capsules = link_capsules(plant, scene_graph.model_inspector(), model)
-    keep_only_robot_obstacle_pairs(
-        scene_graph, [c.geometry_id for c in capsules.values()], [o.geometry_id for o in obstacles]
+    scene = add_scene(builder, scenario)
+    plant, scene_graph, model = scene.plant, scene.scene_graph, scene.model
+    table = PairTable.all_pairs(
+        [scene.capsules[link] for link in scenario.avoidance.links], scene.obstacles
     )
-    table = PairTable.all_pairs([capsules[link] for link in scenario.avoidance.links], obstacles)
     chain = ChainKinematics(plant, [plant.GetJointByName(name, model) for name in JOINT_NAMES])
     tool_point = tool_point_in_last_body(plant, model)
     q0 = np.radians(scenario.q0_deg)

@@ -13,6 +13,7 @@ the URDF's collision model (SPEC §1):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 from importlib.resources import files
 from pathlib import Path
 
@@ -101,6 +102,15 @@ def joint_limits(plant: MultibodyPlant) -> JointLimits:
         velocity=plant.GetVelocityUpperLimits(),
         effort=plant.GetEffortUpperLimits(),
     )
+
+
+@cache
+def default_joint_limits() -> JointLimits:
+    """The URDF's limits, from a plant of its own."""
+    plant = MultibodyPlant(0.0)
+    add_lwa4(plant)
+    plant.Finalize()
+    return joint_limits(plant)
 
 
 def q0() -> np.ndarray:

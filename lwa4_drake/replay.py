@@ -1,0 +1,120 @@
+"""A self-contained Meshcat HTML replay of a saved run (no server, no internet).
+
+The arm and obstacles come from the scenario's scene; their motion from the
+saved TimeSeries, published frame by frame into a Meshcat recording. The
+desired path (blue, as in the paper's Fig. 14) and the tip's trace (red) are
+lines; each obstacle-to-critical-point segment is drawn in the colour of its
+distance band (red < 20 mm, orange < 50 mm, green beyond), animated with the
+arm. `Meshcat.StaticHtml()` then inlines everything into one file.
+"""
+
+from __future__ import annotations
+
+import html
+import logging
+import re
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import (
+    Cylinder,
+    Meshcat,
+    MeshcatVisualizer,
+    MeshcatVisualizerParams,
+    Rgba,
+    Role,
+)
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.systems.framework import DiagramBuilder
+
+from lwa4_drake.atomic import write_text_atomically
+from lwa4_drake.scenario import Scenario
+from lwa4_drake.scene import add_scene
+from lwa4_drake.simulate import TimeSeries
+
+FRAMES_PER_SECOND = 30
+#: Distance bands of the critical-point segments: (upper bound in m, colour).
+DISTANCE_BANDS = (
+    (0.02, Rgba(0.9, 0.1, 0.1, 1.0)),
+    (0.05, Rgba(1.0, 0.55, 0.0, 1.0)),
+    (np.inf, Rgba(0.1, 0.7, 0.2, 1.0)),
+)
+SEGMENT_RADIUS_M = 0.003
+
+
+def _segment_pose(start: np.ndarray, end: np.ndarray) -> tuple[RigidTransform, float]:
+    """Pose of a unit-length z cylinder scaled to run from start to end, and that length."""
+    axis = end - start
+    length = float(np.linalg.norm(axis))
+    if length < 1e-9:
+        return RigidTransform(start), 1e-9
+    z = axis / length
+    helper = np.array([1.0, 0, 0]) if abs(z[0]) < 0.9 else np.array([0, 1.0, 0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    R = RotationMatrix(np.column_stack([x, np.cross(z, x), z]))
+    return RigidTransform(R, (start + end) / 2), length
+
+
+def record_replay(series: TimeSeries, scenario: Scenario, meshcat: Meshcat) -> None:
+    """Draw the scene and record the run's motion into `meshcat`."""
+    builder = DiagramBuilder()
+    scene = add_scene(builder, scenario)
+    visualizer = MeshcatVisualizer.AddToBuilder(
+        builder, scene.scene_graph, meshcat,
+        MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1 / FRAMES_PER_SECOND),
+    )
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = scene.plant.GetMyContextFromRoot(context)
+    visualizer_context = visualizer.GetMyContextFromRoot(context)
+
+    meshcat.SetLine("/paths/desired", series.x_desired.T, 3.0, Rgba(0.1, 0.3, 0.95, 1.0))
+    meshcat.SetLine("/paths/tip_trace", series.tip_position.T, 2.0, Rgba(0.9, 0.15, 0.15, 1.0))
+    segments = [[f"/critical/{key.replace('/', '_')}/band{b}" for b in range(len(DISTANCE_BANDS))]
+                for key in series.pair_keys]
+    for paths in segments:
+        for path, (_, rgba) in zip(paths, DISTANCE_BANDS, strict=True):
+            meshcat.SetObject(path, Cylinder(SEGMENT_RADIUS_M, 1.0), rgba)
+
+    meshcat.StartRecording(FRAMES_PER_SECOND, set_visualizations_while_recording=False)
+    end = series.t[-1] if series.t.size else 0.0
+    for t in np.arange(0.0, end + 1e-9, 1.0 / FRAMES_PER_SECOND):
+        i = min(int(np.searchsorted(series.t, t)), series.t.size - 1)
+        context.SetTime(t)
+        scene.plant.SetPositions(plant_context, series.q[i])
+        visualizer.ForcedPublish(visualizer_context)
+        for k, paths in enumerate(segments):
+            d = series.distances[i, k]
+            X, length = _segment_pose(series.obstacle_centres[k], series.critical_points[i, k])
+            band = next(b for b, (upper, _) in enumerate(DISTANCE_BANDS) if d < upper)
+            for b, path in enumerate(paths):
+                meshcat.SetTransform(path, X, t)
+                meshcat.SetProperty(path, "scale", [1.0, 1.0, length], t)
+                meshcat.SetProperty(path, "visible", b == band, t)
+    meshcat.StopRecording()
+    meshcat.PublishRecording()
+    _frame_the_arm(meshcat, series)
+
+
+def _frame_the_arm(meshcat: Meshcat, series: TimeSeries) -> None:
+    """Camera looking at the workspace from the front-left, arm and obstacles in view."""
+    target = np.array([0.1, 0.0, 0.45])
+    meshcat.SetCameraPose(camera_in_world=target + np.array([0.9, -1.1, 0.6]),
+                          target_in_world=target)
+
+
+def write_replay(series: TimeSeries, scenario: Scenario, path: Path) -> None:
+    """Write the self-contained replay HTML atomically."""
+    drake_log = logging.getLogger("drake")
+    level = drake_log.level
+    drake_log.setLevel(logging.WARNING)  # not "Meshcat listening at ...": nobody will connect
+    try:
+        meshcat = Meshcat()
+    finally:
+        drake_log.setLevel(level)
+    record_replay(series, scenario, meshcat)
+    page = meshcat.StaticHtml()
+    title = html.escape(f"lwa4_drake replay: {scenario.name}")
+    page = re.sub(r"<title>[^<]*</title>", lambda _: f"<title>{title}</title>", page, count=1)
+    write_text_atomically(path, page)
