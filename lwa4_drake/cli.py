@@ -98,6 +98,17 @@ def _sweep(args) -> int:
     return EXIT_RUN_FAILED if failed else 0
 
 
+def _reproduce(args) -> int:
+    from lwa4_drake.reproduce import reproduce
+
+    report, claims = reproduce(Path(args.out), args.jobs, _print_row)
+    held = sum(c.holds is True for c in claims)
+    failed = sum(c.holds is False for c in claims)
+    print(f"reproduce: {held} claims hold, {failed} do not, "
+          f"{len(claims) - held - failed} reported without a verdict; wrote {report}")
+    return 0
+
+
 def _positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
@@ -135,6 +146,11 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--out", help="output folder (default runs/sweep_NAME)")
     sweep.add_argument("--replay", action="store_true", help="also write each member's replay")
     sweep.set_defaults(handler=_sweep)
+
+    reproduce = commands.add_parser("reproduce", help="all of Section 6 and REPORT.md")
+    reproduce.add_argument("--out", default="runs/reproduce", help="output folder")
+    reproduce.add_argument("--jobs", type=_positive_int, help="parallel processes (default: cores)")
+    reproduce.set_defaults(handler=_reproduce)
     return parser
 
 

@@ -131,16 +131,19 @@ def speed_sweep(members: Sequence[tuple[float, TimeSeries]], path: Path) -> Path
     return _save(fig, path)
 
 
-def objective_comparison(runs: Mapping[str, TimeSeries], path: Path) -> Path:
-    """Figs 9 and 10 side by side: do1 and do2 of link two for each run (title = key)."""
-    fig, axes = plt.subplots(1, len(runs), figsize=(4.2 * len(runs), 3.6), sharey=True,
+def link_two_comparison(runs: Mapping[str, TimeSeries], path: Path, columns: int = 2) -> Path:
+    """Link two's distances per run, side by side (Figs 9 and 10; the drawbacks)."""
+    rows = -(-len(runs) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(4.6 * columns, 3.4 * rows), sharey=True,
                              squeeze=False)
-    for ax, (title, series) in zip(axes[0], runs.items(), strict=True):
+    for ax, (title, series) in zip(axes.ravel(), runs.items()):
         for k, key in enumerate(series.pair_keys):
             if key.startswith(LINK_TWO):
-                ax.plot(series.t, 1e3 * series.distances[:, k], label=key.replace(LINK_TWO, "d"))
-        ax.set(title=title, xlabel="t (s)")
+                ax.plot(series.t, 1e3 * series.distances[:, k], label=key)
+        ax.axhline(0.0, color="r", lw=0.8)
+        ax.set(title=title, xlabel="t (s)", ylabel="link two distance (mm)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    axes[0][0].set_ylabel("link two distance (mm)")
+    for ax in axes.ravel()[len(runs):]:
+        ax.set_visible(False)
     return _save(fig, path)

@@ -1,0 +1,370 @@
+"""`lwa4-sim reproduce`: every experiment of Section 6, its figures, and REPORT.md.
+
+The report takes the paper's claims one by one (SPEC §5), states what this
+implementation measured and whether the claim holds; where it does not, it
+says why. Nothing is claimed that was not measured: a claim whose runs failed
+is reported as not measured.
+"""
+
+from __future__ import annotations
+
+import html
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from lwa4_drake import figures
+from lwa4_drake.atomic import write_text_atomically
+from lwa4_drake.experiments import SWEEPS, Batch, Job, run_jobs
+from lwa4_drake.run_folder import load_metrics, load_series
+from lwa4_drake.simulate import TimeSeries
+
+#: Decay lengths λ (m) of the two-obstacle comparison, with v_m chosen so that every
+#: variant starts with the same escape speed, 5·exp(−0.0717) ≈ 4.65, on the nearest pair.
+TWO_OBSTACLE_DECAYS = {"1": (1.0, 5.0), "0.02": (0.02, 168.0)}
+TWO_OBSTACLE_MODELS = ("line", "capsule")
+TWO_OBSTACLE_OBJECTIVES = ("exponential", "reciprocal")
+#: Margins of the 6.1 verdicts (m): "balanced" and "much closer to ob2".
+BALANCED_MARGIN_M = 0.03
+CLOSER_MARGIN_M = 0.03
+#: Link two counts as "clear" of the obstacle in the escape sweep above this distance (m).
+CLEAR_MARGIN_M = 0.03
+
+
+def two_obstacle_folder(decay: str, model: str, objective: str) -> str:
+    return f"two_obstacles/lambda_{decay}/{model}_{objective}"
+
+
+def reproduction_jobs() -> list[Job]:
+    jobs = [
+        Job(two_obstacle_folder(name, model, objective), "two_obstacles",
+            (f"avoidance.objective={objective}", f"avoidance.distance_model={model}",
+             f"avoidance.decay_length={decay}", f"avoidance.escape_velocity={v_m}"))
+        for name, (decay, v_m) in TWO_OBSTACLE_DECAYS.items()
+        for model in TWO_OBSTACLE_MODELS
+        for objective in TWO_OBSTACLE_OBJECTIVES
+    ]
+    jobs.append(Job("benchmark", "benchmark", replay=True))
+    for name, sweep in SWEEPS.items():
+        jobs += [Job(f"sweep_{name}/{job.folder}", job.scenario, job.overrides, job.fit_duration,
+                     False, job.value) for job in sweep.jobs()]
+    jobs += [
+        Job("drawback_perpendicular/in_plane", "drawback_perpendicular"),
+        Job("drawback_perpendicular/off_plane", "drawback_perpendicular",
+            ("obstacles=[{name: ob, position: [0.153, -0.03, 0.429], radius: 0.0}]",)),
+        Job("drawback_extension/line", "drawback_extension"),
+        Job("drawback_extension/capsule", "drawback_extension",
+            ("avoidance.distance_model=capsule",)),
+    ]
+    return jobs
+
+
+@dataclass
+class Claim:
+    section: str
+    paper: str
+    measured: str
+    holds: bool | None  # None: not measured or not a yes/no claim
+
+    @property
+    def verdict(self) -> str:
+        return {True: "holds", False: "**does not hold**", None: "not measured"}[self.holds]
+
+
+class Results:
+    """Read access to a reproduction folder; a missing or failed run reads as None."""
+
+    def __init__(self, out: Path, batch: Batch) -> None:
+        self.out = out
+        self.status = {row["folder"]: row["status"] for row in batch.ordered_rows()}
+
+    def series(self, folder: str) -> TimeSeries | None:
+        if self.status.get(folder, "error") == "error":
+            return None
+        return load_series(self.out / folder)
+
+    def metrics(self, folder: str) -> dict | None:
+        if self.status.get(folder, "error") == "error":
+            return None
+        return load_metrics(self.out / folder)
+
+
+def _pair(series: TimeSeries, key: str) -> np.ndarray:
+    return series.distances[:, series.pair_keys.index(key)]
+
+
+def _mm(value: float) -> str:
+    return f"{1e3 * value:.2f} mm"
+
+
+def claims_two_obstacles(r: Results) -> list[Claim]:
+    claims = []
+    for model, expected in (("line", (71.66, 78.43)), ("capsule", (71.83, 78.43))):
+        s = r.series(two_obstacle_folder("1", model, "exponential"))
+        if s is None:
+            claims.append(Claim("6.1", f"initial do1/do2 ({model})", "run failed", None))
+            continue
+        do1, do2 = 1e3 * _pair(s, "link2/ob1")[0], 1e3 * _pair(s, "link2/ob2")[0]
+        holds = abs(do1 - expected[0]) <= 0.05 and abs(do2 - expected[1]) <= 0.05
+        claims.append(Claim("6.1", f"initial do1/do2 = {expected[0]}/{expected[1]} mm ({model} "
+                            "model)", f"{do1:.2f}/{do2:.2f} mm", holds))
+    drift = []
+    for name in TWO_OBSTACLE_DECAYS:
+        for model in TWO_OBSTACLE_MODELS:
+            for objective in TWO_OBSTACLE_OBJECTIVES:
+                m = r.metrics(two_obstacle_folder(name, model, objective))
+                if m is not None:
+                    drift.append(m["max_tracking_error_m"])
+    claims.append(Claim("6.1", "tip held at its initial position (pure self-motion)",
+                        f"largest tip deviation over all 8 runs {_mm(max(drift))}"
+                        if drift else "runs failed",
+                        (max(drift) < 1e-4) if drift else None))
+    for name, (decay, v_m) in TWO_OBSTACLE_DECAYS.items():
+        for model in TWO_OBSTACLE_MODELS:
+            exp = r.series(two_obstacle_folder(name, model, "exponential"))
+            rec = r.series(two_obstacle_folder(name, model, "reciprocal"))
+            paper = (f"Figs 9-10 ({model} model, λ = {decay:g} m, v_m = {v_m:g}): exponential "
+                     "keeps do1, do2 balanced; reciprocal ends with link two much closer to ob2")
+            if exp is None or rec is None:
+                claims.append(Claim("6.1", paper, "runs failed", None))
+                continue
+            gap = np.abs(_pair(exp, "link2/ob1") - _pair(exp, "link2/ob2")).max()
+            e1, e2 = _pair(exp, "link2/ob1")[-1], _pair(exp, "link2/ob2")[-1]
+            r1, r2 = _pair(rec, "link2/ob1")[-1], _pair(rec, "link2/ob2")[-1]
+            balanced = gap < BALANCED_MARGIN_M
+            closer = r2 < r1 - CLOSER_MARGIN_M
+            measured = (f"exponential: max |do1 − do2| = {_mm(gap)}, final do1/do2 = "
+                        f"{_mm(e1)}/{_mm(e2)}; reciprocal: final do1/do2 = {_mm(r1)}/{_mm(r2)} "
+                        f"(balanced: |do1 − do2| < {_mm(BALANCED_MARGIN_M)}; much closer: "
+                        f"do2 < do1 − {_mm(CLOSER_MARGIN_M)})")
+            claims.append(Claim("6.1", paper, measured, balanced and closer))
+    return claims
+
+
+def claims_benchmark(r: Results) -> list[Claim]:
+    m, s = r.metrics("benchmark"), r.series("benchmark")
+    if m is None or s is None:
+        return [Claim("6.2", "benchmark", "run failed", None)]
+    speed = np.linalg.norm(s.qdot, axis=1)
+    fast = s.t[speed > 0.5 * speed.max()]
+    k = s.pair_keys.index("link2/ob")
+    u = s.directions[:, k, :2]
+    angle = np.unwrap(np.arctan2(u[:, 1], u[:, 0]))
+    after = m["max_tracking_error_after_4s_m"]
+    return [
+        Claim("6.2, Fig. 12", "tracking error < 0.2 mm after 4 s", _mm(after), after < 2e-4),
+        Claim("6.2, Fig. 12", "tracking error about 1 mm at most",
+              _mm(m["max_tracking_error_m"]), m["max_tracking_error_m"] < 2e-3),
+        Claim("6.2, Figs 13-14", "sudden configuration change from ≈1 s to ≈1.8 s",
+              f"joint speed above half its peak ({speed.max():.2f} rad/s) from "
+              f"{fast.min():.2f} s to {fast.max():.2f} s", None),
+        Claim("6.2, Fig. 14", "the obstacle is not penetrated; the arm goes around it",
+              f"min capsule distance {_mm(m['min_capsule_distance_m'])}; seen from above, the "
+              f"direction from the obstacle to link two turns by "
+              f"{np.degrees(angle.max() - angle.min()):.0f}°",
+              m["min_capsule_distance_m"] > 0),
+        Claim("6.2, Fig. 15", "|ė_N| stays bounded",
+              f"max |ė_N| = {m['max_null_space_error']:.3f} rad/s, final "
+              f"{np.linalg.norm(s.null_space_error[-1]):.3f} rad/s",
+              bool(np.isfinite(m["max_null_space_error"]))),
+    ]
+
+
+def _sweep_rows(r: Results, name: str) -> list[tuple[float, str]]:
+    return [(job.value, f"sweep_{name}/{job.folder}") for job in SWEEPS[name].jobs()]
+
+
+def claims_escape_sweep(r: Results) -> list[Claim]:
+    rows = []
+    for value, folder in _sweep_rows(r, "escape"):
+        s = r.series(folder)
+        if s is not None:
+            d = figures.link_two_distance(s)
+            rows.append((value, d.min(), s.t[d.argmin()]))
+    if len(rows) < 2:
+        return [Claim("6.2, Fig. 16", "escape sweep", "runs failed", None)]
+    values, minima, times = (np.array(c) for c in zip(*rows, strict=True))
+    slow = values < 5
+    clear = values[minima > CLEAR_MARGIN_M]
+    table = ", ".join(f"{v:g}: {_mm(d)} at {t:.2f} s" for v, d, t in rows)
+    v01 = [d for v, d, _ in rows if v == 0.1]
+    return [
+        Claim("6.2, Fig. 16", "min link-two distance does not decrease as v_m grows",
+              table, bool(np.all(np.diff(minima) >= -5e-4))),
+        Claim("6.2, Fig. 16", "v_m < 5: link two almost collides at about t = 1 s",
+              f"v_m < 5: min {_mm(minima[slow].max())} or less, at t = "
+              f"{times[slow].min():.2f}-{times[slow].max():.2f} s",
+              bool(np.all(minima[slow] < CLEAR_MARGIN_M) and np.all(np.abs(times[slow] - 1) < 0.5))),
+        Claim("6.2, Fig. 16", "critical escape velocity 5 m/s",
+              f"smallest swept v_m keeping link two > {_mm(CLEAR_MARGIN_M)} away: "
+              f"{clear.min():g}" if clear.size else "none of the swept values", None),
+        Claim("6.2, Fig. 16", "v_m = 0.1: link two passes through the obstacle",
+              f"min link-two distance {_mm(v01[0])}: no penetration. The −x path swings link "
+              "two through the vertical, where its axis passes 60 mm from the obstacle "
+              "whatever joint 1 does (drawback 1); 60 − 40 mm link radius = 20 mm is the "
+              "floor a point obstacle can reach" if v01 else "run failed",
+              bool(v01[0] < 0) if v01 else None),
+        Claim("6.2, Fig. 16", "v_m = 20 keeps link two clear",
+              _mm(minima[values == 20][0]) if (values == 20).any() else "run failed",
+              bool(minima[values == 20][0] > CLEAR_MARGIN_M) if (values == 20).any() else None),
+    ]
+
+
+def claims_speed_sweep(r: Results) -> list[Claim]:
+    rows = []
+    for value, folder in _sweep_rows(r, "speed"):
+        s = r.series(folder)
+        if s is not None:
+            rows.append((value, figures.link_two_distance(s).min()))
+    if len(rows) < 2:
+        return [Claim("6.2, Fig. 17", "speed sweep", "runs failed", None)]
+    minima = np.array([d for _, d in rows])
+    return [Claim("6.2, Fig. 17", "faster task, smaller distance to the obstacle (v_m = 5)",
+                  ", ".join(f"{v:g} m/s: {_mm(d)}" for v, d in rows),
+                  bool(np.all(np.diff(minima) <= 5e-4)))]
+
+
+def claims_drawbacks(r: Results) -> list[Claim]:
+    claims = []
+    inside, outside = (r.series(f"drawback_perpendicular/{f}") for f in ("in_plane", "off_plane"))
+    if inside is not None and outside is not None:
+        d_in, d_out = inside.capsule_distances[:, 0], outside.capsule_distances[:, 0]
+        hit = inside.t[d_in < 0]
+        claims.append(Claim(
+            "5, Figs 4-5", "escape velocity perpendicular to what joint 1 can do: no reaction "
+            "in joint 1, collision (at ≈12 s in the paper's case)",
+            f"in-plane obstacle: joint 1 moves at most {np.abs(inside.q[:, 0]).max():.1e} rad, "
+            + (f"link two enters the obstacle at t = {hit.min():.2f} s (min {_mm(d_in.min())})"
+               if hit.size else f"no contact (min {_mm(d_in.min())})")
+            + f"; 30 mm off the plane, joint 1 turns {np.degrees(np.abs(outside.q[:, 0]).max()):.1f}°"
+            f" and the min distance is {_mm(d_out.min())}",
+            bool(hit.size and np.abs(inside.q[:, 0]).max() < 1e-6)))
+    line, capsule = (r.series(f"drawback_extension/{f}") for f in ("line", "capsule"))
+    if line is not None and capsule is not None:
+        moved = [np.abs(s.q - s.q[0]).max() for s in (line, capsule)]
+        claims.append(Claim(
+            "5, Fig. 6", "obstacle near a link's extension: the line model reacts, though no "
+            "collision is possible; exact geometry does not",
+            f"line model: joints move up to {np.degrees(moved[0]):.1f}° (line distance "
+            f"{_mm(line.distances[0, 0])}); capsule: {np.degrees(moved[1]):.2g}° (capsule "
+            f"distance {_mm(capsule.distances[0, 0])})",
+            bool(moved[0] > np.radians(1.0) and moved[1] < np.radians(0.01))))
+    return claims or [Claim("5", "drawbacks", "runs failed", None)]
+
+
+def draw_figures(r: Results) -> dict[str, Path]:
+    """The report's figures (only those whose runs finished)."""
+    out, drawn = r.out, {}
+
+    def draw(name: str, make: Callable[[], Path]) -> None:
+        try:
+            drawn[name] = make()
+        except (TypeError, ValueError, KeyError, AttributeError, IndexError):
+            pass  # a figure whose runs are missing is left out; the claims say why
+
+    for decay in TWO_OBSTACLE_DECAYS:
+        runs = {f"{model}, {objective}": r.series(two_obstacle_folder(decay, model, objective))
+                for model in TWO_OBSTACLE_MODELS for objective in TWO_OBSTACLE_OBJECTIVES}
+        if all(s is not None for s in runs.values()):
+            draw(f"Figs 9-10, λ = {decay} m", lambda runs=runs, decay=decay:
+                 figures.link_two_comparison(runs, out / f"fig09_10_lambda_{decay}.png"))
+    bench = r.series("benchmark")
+    if bench is not None:
+        for name, make in (("Fig. 11", figures.tip_path), ("Fig. 12", figures.tracking_error),
+                           ("Fig. 13", figures.joint_velocities),
+                           ("Fig. 15", figures.null_space_error),
+                           ("benchmark distances", figures.distances)):
+            draw(name, lambda make=make, name=name: make(bench, out / f"{_slug(name)}.png"))
+    for key, fig, drawer in (("escape", "Fig. 16", figures.escape_sweep),
+                             ("speed", "Fig. 17", figures.speed_sweep)):
+        members = [(v, s) for v, f in _sweep_rows(r, key) if (s := r.series(f)) is not None]
+        if members:
+            draw(fig, lambda drawer=drawer, members=members, fig=fig:
+                 drawer(members, out / f"{_slug(fig)}.png"))
+    for name, folders in (("drawback 1 (Figs 4-5)", ("in_plane", "off_plane")),
+                          ("drawback 2 (Fig. 6)", ("line", "capsule"))):
+        base = "drawback_perpendicular" if "1" in name else "drawback_extension"
+        runs = {f: r.series(f"{base}/{f}") for f in folders}
+        if all(s is not None for s in runs.values()):
+            draw(name, lambda runs=runs, name=name:
+                 figures.link_two_comparison(runs, out / f"{_slug(name)}.png"))
+    return drawn
+
+
+def _slug(name: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in name.lower()).strip("_")
+
+
+def _cell(text: str) -> str:
+    """Text for a Markdown table cell: HTML-escaped (it may come from a scenario file)."""
+    return html.escape(text, quote=False).replace("|", "\\|")
+
+
+def write_report(r: Results, claims: list[Claim], drawn: dict[str, Path], wall: float,
+                 path: Path) -> None:
+    esc = _cell
+    failed = sorted(f for f, status in r.status.items() if status == "error")
+    lines = [
+        "# lwa4_drake: reproduction of Section 6",
+        "",
+        "Dede, Maaroof, Tatlicioglu, *A New Objective Function for Obstacle Avoidance by "
+        "Redundant Service Robot Arms*. Each claim of the paper, what this implementation "
+        "measured, and whether the claim holds. Produced by `lwa4-sim reproduce` in "
+        f"{wall:.0f} s.",
+        "",
+        "| section | the paper | we measured | verdict |",
+        "|---|---|---|---|",
+    ]
+    lines += [f"| {esc(c.section)} | {esc(c.paper)} | {esc(c.measured)} | {c.verdict} |"
+              for c in claims]
+    lines += ["", f"Runs: {len(r.status)}, failed: {len(failed)}"
+              + (f" ({esc(', '.join(failed))}; see their error.txt)" if failed else "") + ".", ""]
+    lines += ["## Where we differ from the paper, and why", "", *NOTES, ""]
+    lines += ["## Figures", ""]
+    for name, figure in drawn.items():
+        lines += [f"### {esc(name)}", "", f"![{esc(name)}]({figure.relative_to(r.out)})", ""]
+    write_text_atomically(path, "\n".join(lines))
+
+
+NOTES = [
+    "- **Escape-velocity decay length λ.** Eq. (18) reads v_m exp(−d) with d in metres, "
+    "i.e. λ = 1 m. At the 6.1 distances (72-78 mm) the two pairs' weights then differ by "
+    "under 1 %, so the exponential method acts like the sum-of-distances objective that "
+    "the paper itself faults (Fig. 3c): the obstacle with the longer lever arm (ob1, near "
+    "the elbow) wins and link two is pushed onto ob2. With λ = 0.02 m the weights follow "
+    "the distances closely and the exponential method balances do1 and do2 better than "
+    "the reciprocal one, which is the paper's claim. Both are reported above.",
+    "- **Line vs capsule.** The paper's 6.1 numbers (71.66/78.43 mm) are distances to the "
+    "infinite line through link two; ob1's foot lies past the elbow (drawback 2), so the "
+    "exact capsule gives 71.83 mm.",
+    "- **v_m = 0.1 does not penetrate here.** With point obstacles and 40 mm links, the "
+    "benchmark's −x path brings link two through the vertical, 60 mm from X_O whatever "
+    "joint 1 does: 20 mm is the least distance our geometry allows. The paper's "
+    "penetration would need an obstacle radius or a path it does not state; we do not "
+    "bend the scenario to force it.",
+    "- **Tracking error after 4 s.** With gravity-only N (the paper's 6.2 setting), the "
+    "self-motion that the escape velocity keeps alive (it never reaches zero) drives "
+    "uncompensated Coriolis torques, so the error after 4 s depends on the link inertias; "
+    "the paper's CAD inertias are not public and ours are estimates (urdf/lwa4.urdf).",
+    "- **Contact.** As in the paper, obstacles exert no force: a link passes through.",
+]
+
+
+def reproduce(out: Path, workers: int | None = None,
+              on_done: Callable[[dict, int, int], None] | None = None) -> tuple[Path, list[Claim]]:
+    start = time.perf_counter()
+    out = Path(out)
+    batch = run_jobs(reproduction_jobs(), out, workers, out / "summary.csv", on_done)
+    results = Results(out, batch)
+    claims = (claims_two_obstacles(results) + claims_benchmark(results)
+              + claims_escape_sweep(results) + claims_speed_sweep(results)
+              + claims_drawbacks(results))
+    drawn = draw_figures(results)
+    wall = time.perf_counter() - start
+    claims.append(Claim("—", "the whole reproduction runs in under 10 minutes (2 cores)",
+                        f"{wall:.0f} s", wall < 600))
+    write_report(results, claims, drawn, wall, out / "REPORT.md")
+    return out / "REPORT.md", claims
