@@ -27,9 +27,11 @@ from lwa4_drake.simulate import TimeSeries
 TWO_OBSTACLE_DECAYS = {"1": (1.0, 5.0), "0.02": (0.02, 168.0)}
 TWO_OBSTACLE_MODELS = ("line", "capsule")
 TWO_OBSTACLE_OBJECTIVES = ("exponential", "reciprocal")
-#: Margins of the 6.1 verdicts (m): "balanced" and "much closer to ob2".
+#: Margins of the 6.1 verdicts: the exponential run is "balanced" while |do1 − do2| stays
+#: below BALANCED_MARGIN_M; the reciprocal run ends "much closer to ob2" when its do2 ends
+#: below the exponential's and its final do1 − do2 is CLOSER_FACTOR times the exponential's.
 BALANCED_MARGIN_M = 0.03
-CLOSER_MARGIN_M = 0.03
+CLOSER_FACTOR = 1.5
 #: Link two counts as "clear" of the obstacle in the escape sweep above this distance (m).
 CLEAR_MARGIN_M = 0.03
 
@@ -92,8 +94,28 @@ class Results:
         return load_metrics(self.out / folder)
 
 
-def _pair(series: TimeSeries, key: str) -> np.ndarray:
+def link_two_pair(series: TimeSeries, key: str) -> np.ndarray:
+    """Distance series of one pair, e.g. "link2/ob1"."""
     return series.distances[:, series.pair_keys.index(key)]
+
+
+def balance_gap(series: TimeSeries) -> float:
+    """max_t |do1 − do2| of link two (Section 6.1)."""
+    gap = link_two_pair(series, "link2/ob1") - link_two_pair(series, "link2/ob2")
+    return float(np.abs(gap).max())
+
+
+def final_gap(series: TimeSeries) -> float:
+    """do1 − do2 of link two at the end of the run."""
+    gap = link_two_pair(series, "link2/ob1") - link_two_pair(series, "link2/ob2")
+    return float(gap[-1])
+
+
+def balanced_against(exp: TimeSeries, rec: TimeSeries) -> bool:
+    """The 6.1 claim with the margins above."""
+    return (balance_gap(exp) < BALANCED_MARGIN_M
+            and link_two_pair(rec, "link2/ob2")[-1] < link_two_pair(exp, "link2/ob2")[-1]
+            and final_gap(rec) > CLOSER_FACTOR * final_gap(exp) > 0)
 
 
 def _mm(value: float) -> str:
@@ -107,7 +129,7 @@ def claims_two_obstacles(r: Results) -> list[Claim]:
         if s is None:
             claims.append(Claim("6.1", f"initial do1/do2 ({model})", "run failed", None))
             continue
-        do1, do2 = 1e3 * _pair(s, "link2/ob1")[0], 1e3 * _pair(s, "link2/ob2")[0]
+        do1, do2 = 1e3 * link_two_pair(s, "link2/ob1")[0], 1e3 * link_two_pair(s, "link2/ob2")[0]
         holds = abs(do1 - expected[0]) <= 0.05 and abs(do2 - expected[1]) <= 0.05
         claims.append(Claim("6.1", f"initial do1/do2 = {expected[0]}/{expected[1]} mm ({model} "
                             "model)", f"{do1:.2f}/{do2:.2f} mm", holds))
@@ -131,16 +153,13 @@ def claims_two_obstacles(r: Results) -> list[Claim]:
             if exp is None or rec is None:
                 claims.append(Claim("6.1", paper, "runs failed", None))
                 continue
-            gap = np.abs(_pair(exp, "link2/ob1") - _pair(exp, "link2/ob2")).max()
-            e1, e2 = _pair(exp, "link2/ob1")[-1], _pair(exp, "link2/ob2")[-1]
-            r1, r2 = _pair(rec, "link2/ob1")[-1], _pair(rec, "link2/ob2")[-1]
-            balanced = gap < BALANCED_MARGIN_M
-            closer = r2 < r1 - CLOSER_MARGIN_M
-            measured = (f"exponential: max |do1 − do2| = {_mm(gap)}, final do1/do2 = "
-                        f"{_mm(e1)}/{_mm(e2)}; reciprocal: final do1/do2 = {_mm(r1)}/{_mm(r2)} "
-                        f"(balanced: |do1 − do2| < {_mm(BALANCED_MARGIN_M)}; much closer: "
-                        f"do2 < do1 − {_mm(CLOSER_MARGIN_M)})")
-            claims.append(Claim("6.1", paper, measured, balanced and closer))
+            e1, e2 = link_two_pair(exp, "link2/ob1")[-1], link_two_pair(exp, "link2/ob2")[-1]
+            r1, r2 = link_two_pair(rec, "link2/ob1")[-1], link_two_pair(rec, "link2/ob2")[-1]
+            measured = (f"exponential: max |do1 − do2| = {_mm(balance_gap(exp))}, final do1/do2 "
+                        f"= {_mm(e1)}/{_mm(e2)}; reciprocal: final do1/do2 = {_mm(r1)}/{_mm(r2)} "
+                        f"(balanced: max |do1 − do2| < {_mm(BALANCED_MARGIN_M)}; much closer: "
+                        f"do2 below the exponential's and do1 − do2 ≥ {CLOSER_FACTOR}× its)")
+            claims.append(Claim("6.1", paper, measured, balanced_against(exp, rec)))
     return claims
 
 

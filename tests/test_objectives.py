@@ -72,3 +72,13 @@ def test_reciprocal_uses_its_floor_inside_contact():
     phi, dphi = weight(np.array([-0.01, 0.0, 1e-3]), 1.0)
     np.testing.assert_allclose(phi, 1e6)
     np.testing.assert_array_equal(dphi, 0.0)
+
+
+def test_changing_the_gain_parameter_recomputes_g():
+    rig = make_objective_rig(obstacles=(("ob", (0.04, 0.0, 0.65), 0.0),), links=(2,))
+    root, _, _ = rig.arm.contexts(q0())
+    context = rig.block.GetMyContextFromRoot(root)
+    rig.block.set_gain(context, 1.0)
+    g1 = rig.block.result(context).g.copy()
+    rig.block.set_gain(context, 3.0)
+    np.testing.assert_allclose(rig.block.result(context).g, 3.0 * g1)

@@ -32,7 +32,8 @@ def declare_plant_context_cache(
 
 
 def declare_result_cache(system: LeafSystem, name: str, compute: Callable) -> CacheEntry:
-    """Declare a cache entry holding `compute(context)`, recomputed when any input changes."""
+    """Declare a cache entry holding `compute(context)`, recomputed when any source changes
+    (inputs, parameters, time, state)."""
 
     def calc(context, value) -> None:
         value.set_value(compute(context))
@@ -40,7 +41,7 @@ def declare_result_cache(system: LeafSystem, name: str, compute: Callable) -> Ca
     return system.DeclareCacheEntry(
         name,
         ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=calc),
-        {system.all_input_ports_ticket()},
+        {system.all_sources_ticket()},
     )
 
 
