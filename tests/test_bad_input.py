@@ -1,0 +1,185 @@
+"""Bad input and hard states: one-line errors, honest fallbacks, nothing lost."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lwa4_drake.atomic import write_atomically
+from lwa4_drake.cli import main
+from lwa4_drake.run_folder import load_metrics, load_series, run_to_folder
+from lwa4_drake.scenario import ScenarioError, load_scenario, scenario_from_document
+
+BAD_FILES = {
+    "unknown_key.yaml": ("duration: 1.0\nwhatever: 3\n", "whatever: unknown key"),
+    "nested_unknown.yaml": ("control:\n  gains: {kq: 1}\n", "control.gains.kq: unknown key"),
+    "wrong_type.yaml": ("duration: soon\n", "duration: expected a number"),
+    "malformed.yaml": ("obstacles: [\n", "malformed YAML"),
+    "negative_gain.yaml": ("control:\n  gains: {kp: -5}\n", "control.gains.kp: must be > 0"),
+    "negative_period.yaml": ("control: {period: -0.001}\n", "control.period: must be > 0"),
+    "negative_radius.yaml": ("obstacles: [{name: a, position: [0, 0, 1], radius: -0.1}]\n",
+                             "obstacles[0].radius: must be >= 0"),
+    "zero_duration.yaml": ("duration: 0\n", "duration: must be > 0"),
+    "nan.yaml": ("avoidance: {escape_velocity: .nan}\n", "avoidance.escape_velocity: must be finite"),
+    "bad_choice.yaml": ("avoidance: {objective: magnetic}\n", "avoidance.objective: must be one of"),
+    "short_vector.yaml": ("obstacles: [{name: a, position: [0, 1]}]\n",
+                          "obstacles[0].position: must have 3 entries"),
+    "not_a_mapping.yaml": ("- 1\n- 2\n", "must be a mapping"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_FILES))
+def test_bad_scenario_files_exit_2_with_one_line(name, tmp_path, capsys):
+    text, expected = BAD_FILES[name]
+    path = tmp_path / name
+    path.write_text(text)
+    for command in (["validate", str(path)], ["run", str(path), "--out", str(tmp_path / "o")]):
+        assert main(command) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1, err
+        assert str(path) in err and expected in err, err
+    assert not (tmp_path / "o").exists()
+
+
+def test_missing_file_and_bad_override(tmp_path, capsys):
+    assert main(["validate", str(tmp_path / "nope.yaml")]) == 2
+    assert "no such file or shipped scenario" in capsys.readouterr().err
+    assert main(["validate", "benchmark", "--set", "control.gains.kv=-1"]) == 2
+    assert "control.gains.kv: must be > 0" in capsys.readouterr().err
+    assert main(["validate", "benchmark", "--set", "novalue"]) == 2
+    assert "expected key=value" in capsys.readouterr().err
+    assert main(["validate", "benchmark"]) == 0
+
+
+def test_validate_accepts_every_shipped_scenario():
+    from lwa4_drake.scenario import shipped_scenarios
+
+    names = shipped_scenarios()
+    assert {"two_obstacles", "benchmark", "escape_sweep", "speed_sweep",
+            "drawback_perpendicular", "drawback_extension"} <= set(names)
+    for name in names:
+        assert load_scenario(name).name == name
+
+
+def short(**document):
+    base = {"name": "t", "duration": 0.3}
+    base.update(document)
+    return scenario_from_document(base, "test")
+
+
+def test_obstacle_inside_a_link_at_start_saturates_and_is_reported(tmp_path):
+    # The midpoint of link two at q0 (shoulder (0,0,0.3), elbow (0.139,0,0.597)).
+    inside = {"name": "in", "position": [0.0695, 0.0, 0.4485], "radius": 0.01}
+    for objective in ("exponential", "reciprocal"):
+        scenario = short(obstacles=[inside], avoidance={"objective": objective, "links": [2]},
+                         control={"nonlinear_terms": "full"})
+        metrics = run_to_folder(scenario, tmp_path / objective, replay=False)
+        series = load_series(tmp_path / objective)
+        assert metrics["initial_penetration"] and metrics["collided"]
+        assert metrics["status"] == "collided"
+        assert np.isfinite(series.g).all() and np.isfinite(series.torque).all()
+        assert np.isfinite(series.directions).all()
+
+
+def test_singular_pose_uses_damping_and_reports_it(tmp_path):
+    scenario = short(q0_deg=[0.0] * 7, duration=0.5,
+                     trajectory={"displacement": [0.0, 0.0, -0.05], "peak_speed": 0.1})
+    metrics = run_to_folder(scenario, tmp_path, replay=False)
+    series = load_series(tmp_path)
+    assert metrics["damping_active_s"] > 0
+    assert metrics["status"] in ("ok", "collided")
+    for name in ("q", "qdot", "torque", "task_error", "null_space_error", "g"):
+        assert np.isfinite(getattr(series, name)).all(), name
+
+
+def test_divergence_stops_at_once_and_keeps_the_series(tmp_path, capsys):
+    path = tmp_path / "wild.yaml"
+    path.write_text("name: wild\nduration: 2.0\ndivergence_speed: 5.0\n"
+                    "trajectory: {displacement: [-0.5, 0, 0], peak_speed: 50, acceleration: 500}\n")
+    code = main(["run", str(path), "--out", str(tmp_path / "out"), "--no-replay"])
+    assert code == 1
+    assert "diverged" in capsys.readouterr().err
+    metrics = load_metrics(tmp_path / "out")
+    series = load_series(tmp_path / "out")
+    assert metrics["status"] == "diverged" and "joint speed" in metrics["message"]
+    assert series.t[-1] < 2.0 and series.t.size > 1
+    assert np.isfinite(series.q).all()
+    json.loads((tmp_path / "out" / "metrics.json").read_text())  # strict JSON
+
+
+def test_atomic_write_leaves_nothing_on_failure(tmp_path):
+    target = tmp_path / "result.txt"
+
+    def broken(tmp: Path) -> None:
+        tmp.write_text("half")
+        raise RuntimeError("disk on fire")
+
+    with pytest.raises(RuntimeError):
+        write_atomically(target, broken)
+    assert list(tmp_path.iterdir()) == []
+    write_atomically(target, lambda tmp: tmp.write_text("whole"))
+    assert target.read_text() == "whole" and oct(target.stat().st_mode & 0o777) != "0o600"
+
+
+def test_same_scenario_twice_is_bit_identical(tmp_path):
+    scenario = load_scenario("benchmark", ["duration=0.4"])
+    first = run_to_folder(scenario, tmp_path / "a", replay=False)
+    second = run_to_folder(scenario, tmp_path / "b", replay=False)
+    a, b = load_series(tmp_path / "a"), load_series(tmp_path / "b")
+    for name in ("t", "q", "qdot", "torque", "task_error", "distances", "critical_points", "g"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    first.pop("wall_time_s"), second.pop("wall_time_s")
+    assert first == second
+
+
+def test_sweep_member_failure_is_reported_and_others_kept(tmp_path):
+    from lwa4_drake.experiments import run_sweep
+
+    batch = run_sweep("escape", tmp_path, values=[-1.0, 0.1], workers=2)
+    rows = {row["folder"]: row for row in batch.ordered_rows()}
+    assert rows["escape_velocity_-1"]["status"] == "error"
+    assert "escape_velocity: must be >= 0" in rows["escape_velocity_-1"]["error"]
+    assert rows["escape_velocity_0.1"]["status"] == "ok"
+    summary = (tmp_path / "summary.csv").read_text()
+    assert "escape_velocity_-1,-1.0,error" in summary
+    assert (tmp_path / "escape_velocity_0.1" / "metrics.json").is_file()
+
+
+def test_interrupting_a_sweep_keeps_finished_members(tmp_path):
+    command = [sys.executable, "-m", "lwa4_drake.cli", "sweep", "escape", "--jobs", "1",
+               "--values", "20", "10", "5", "1", "--out", str(tmp_path)]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               start_new_session=True)
+    summary = tmp_path / "summary.csv"
+    deadline = time.time() + 240
+    while time.time() < deadline and not (summary.is_file() and
+                                          len(summary.read_text().splitlines()) >= 2):
+        time.sleep(0.2)
+    os.killpg(process.pid, signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert b"interrupted" in err
+    rows = summary.read_text().splitlines()[1:]
+    assert 1 <= len(rows) < 4
+    finished = rows[0].split(",")[0]
+    assert (tmp_path / finished / "metrics.json").is_file()
+    assert not list(tmp_path.rglob("*.tmp"))
+
+
+def test_replay_escapes_text_from_the_scenario(tmp_path):
+    from lwa4_drake.replay import write_replay
+
+    scenario = short(name="<script>alert(1)</script>", duration=0.1)
+    run_to_folder(scenario, tmp_path, replay=False)
+    write_replay(load_series(tmp_path), scenario, tmp_path / "replay.html")
+    page = (tmp_path / "replay.html").read_text()
+    assert "<script>alert(1)</script>" not in page
+    assert "&lt;script&gt;alert(1)&lt;/script&gt;" in page
