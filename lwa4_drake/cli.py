@@ -109,6 +109,19 @@ def _reproduce(args) -> int:
     return 0
 
 
+def _diagram(args) -> int:
+    import shutil
+
+    from lwa4_drake.diagrams import write_diagrams
+
+    written = write_diagrams(Path(args.out))
+    print(f"wrote {len(written)} files to {args.out}/")
+    if not shutil.which("dot"):
+        print("lwa4-sim: Graphviz 'dot' not found: wrote .dot only (apt-get install graphviz)",
+              file=sys.stderr)
+    return 0
+
+
 def _positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
@@ -151,6 +164,10 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--out", default="runs/reproduce", help="output folder")
     reproduce.add_argument("--jobs", type=_positive_int, help="parallel processes (default: cores)")
     reproduce.set_defaults(handler=_reproduce)
+
+    diagram = commands.add_parser("diagram", help="each scenario's system diagram, .dot and .svg")
+    diagram.add_argument("--out", default="diagrams", help="output folder (default diagrams/)")
+    diagram.set_defaults(handler=_diagram)
     return parser
 
 

@@ -1,0 +1,46 @@
+"""The committed diagrams/ are what `lwa4-sim diagram` generates from the code."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from lwa4_drake.diagrams import normalized_dot, write_diagrams
+from lwa4_drake.scenario import shipped_scenarios
+
+COMMITTED = Path(__file__).resolve().parents[1] / "diagrams"
+PAPER_BLOCKS = ("trapezoidal_trajectory", "task_space_controller (11)", "_objective (17)",
+                "zero_order_hold", "lwa4_plant", "scene_graph")
+
+
+def test_normalized_dot_renumbers_ids_by_appearance():
+    assert normalized_dot("digraph _85 {\ns7 -> s3\ns2 -> s7\ncluster85x; s7; }") == \
+        "digraph _0 {\ns1 -> s2\ns3 -> s1\ncluster0x; s1; }"
+
+
+@pytest.fixture(scope="module")
+def generated(tmp_path_factory):
+    out = tmp_path_factory.mktemp("diagrams")
+    write_diagrams(out)
+    return out
+
+
+def test_committed_dot_files_match_the_code(generated):
+    for name in shipped_scenarios():
+        fresh = (generated / f"{name}.dot").read_text()
+        committed = COMMITTED / f"{name}.dot"
+        assert committed.is_file(), f"run `lwa4-sim diagram`: {committed} is missing"
+        assert committed.read_text() == fresh, f"run `lwa4-sim diagram`: {name}.dot is stale"
+        for block in PAPER_BLOCKS:
+            assert block in fresh
+
+
+@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz 'dot' is not installed")
+def test_committed_svgs_match_and_name_the_paper_blocks(generated):
+    for name in shipped_scenarios():
+        fresh = (generated / f"{name}.svg").read_text()
+        assert (COMMITTED / f"{name}.svg").read_text() == fresh, f"{name}.svg is stale"
+        for block in PAPER_BLOCKS:
+            assert block in fresh
