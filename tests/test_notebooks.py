@@ -1,0 +1,34 @@
+"""The notebooks execute top to bottom (shortened) and are committed without outputs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
+SHORT = {"01_build_the_diagram.ipynb": ("DURATION = 6.0", "DURATION = 1.0"),
+         "02_compare_objectives.ipynb": ("DURATION = 10.0", "DURATION = 0.5")}
+
+
+@pytest.mark.parametrize("name", sorted(SHORT))
+def test_notebook_is_committed_clean(name):
+    notebook = nbformat.read(NOTEBOOKS / name, as_version=4)
+    for cell in notebook.cells:
+        if cell.cell_type == "code":
+            assert not cell.outputs and cell.execution_count is None
+
+
+@pytest.mark.parametrize("name", sorted(SHORT))
+def test_notebook_executes(name, tmp_path):
+    notebook = nbformat.read(NOTEBOOKS / name, as_version=4)
+    old, new = SHORT[name]
+    (parameters,) = [c for c in notebook.cells if c.cell_type == "code" and old in c.source]
+    parameters.source = parameters.source.replace(old, new)
+    NotebookClient(notebook, timeout=600, kernel_name="python3",
+                   resources={"metadata": {"path": str(tmp_path)}}).execute()
+    errors = [o for c in notebook.cells if c.cell_type == "code" for o in c.outputs
+              if o.output_type == "error"]
+    assert not errors
