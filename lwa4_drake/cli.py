@@ -122,6 +122,18 @@ def _diagram(args) -> int:
     return 0
 
 
+def _bench(args) -> int:
+    from lwa4_drake.bench import format_bench, run_bench
+    from lwa4_drake.run_folder import write_json
+
+    result = run_bench(repeats=args.repeats)
+    print(format_bench(result))
+    if args.out:
+        write_json(Path(args.out), result)
+        print(f"wrote {args.out}")
+    return 0
+
+
 def _positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
@@ -168,6 +180,11 @@ def build_parser() -> argparse.ArgumentParser:
     diagram = commands.add_parser("diagram", help="each scenario's system diagram, .dot and .svg")
     diagram.add_argument("--out", default="diagrams", help="output folder (default diagrams/)")
     diagram.set_defaults(handler=_diagram)
+
+    bench = commands.add_parser("bench", help="speed against Drake's C++ InverseDynamicsController")
+    bench.add_argument("--out", help="also write the numbers as JSON")
+    bench.add_argument("--repeats", type=_positive_int, default=5, help="runs per median (>= 5)")
+    bench.set_defaults(handler=_bench)
     return parser
 
 

@@ -81,6 +81,16 @@ def integration_step(control_period: float) -> float:
     return control_period / math.ceil(control_period / MAX_INTEGRATION_STEP_S - 1e-9)
 
 
+def simulator_config(scenario: Scenario) -> SimulatorConfig:
+    """Fixed-step RK3, steps of at most 1 ms landing on every control sample."""
+    return SimulatorConfig(
+        integration_scheme="runge_kutta3",
+        max_step_size=integration_step(scenario.control.period),
+        use_error_control=False,
+        publish_every_time_step=False,
+    )
+
+
 def resolve_gain(scenario: Scenario, handles: Handles, objective_context) -> float:
     """v_m for the exponential objective; k for the others (given, or matched at start)."""
     a = scenario.avoidance
@@ -103,15 +113,7 @@ def simulate(
     """Simulate `scenario` for its duration; see the module docstring for stops."""
     diagram, handles = build_diagram(scenario, meshcat)
     simulator = Simulator(diagram)
-    ApplySimulatorConfig(
-        SimulatorConfig(
-            integration_scheme="runge_kutta3",
-            max_step_size=integration_step(scenario.control.period),
-            use_error_control=False,
-            publish_every_time_step=False,
-        ),
-        simulator,
-    )
+    ApplySimulatorConfig(simulator_config(scenario), simulator)
     root = simulator.get_mutable_context()
     plant, objective = handles.plant, handles.objective
     plant_context = plant.GetMyContextFromRoot(root)

@@ -1,0 +1,237 @@
+"""`lwa4-sim bench`: speed, measured honestly.
+
+* benchmark: the benchmark scenario (paper settings, 1 kHz control, avoidance
+  on) as `lwa4-sim run` builds it, against a reference run of the same plant,
+  integrator, control period and duration driven by Drake's C++
+  InverseDynamicsController tracking the joint trajectory our run produced;
+  both in this process, median of `repeats` runs after a warm-up.
+* tick: the controller's per-tick cost (controller + objective + SceneGraph
+  query, fresh state each time) over states of that run, median and p99, and
+  its parts timed alone on the same states.
+* scaling: the tick with 1 ... 32 sphere obstacles near the arm, and the slope
+  in µs per (link, obstacle) pair.
+* sweep: `sweep escape` with one process against all cores.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.controllers import InverseDynamicsController
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, ZeroOrderHold
+from pydrake.trajectories import PiecewisePolynomial
+
+from lwa4_drake.critical_points import DistanceModel, compute_critical_points
+from lwa4_drake.diagram import build_diagram, controller_settings, distance_weight
+from lwa4_drake.experiments import run_sweep
+from lwa4_drake.info import drake_version
+from lwa4_drake.kinematics import moving_mask
+from lwa4_drake.objectives import objective_vector
+from lwa4_drake.pseudo_inverse import null_space_projector, pseudo_inverse, pseudo_inverse_rate
+from lwa4_drake.scenario import Scenario, load_scenario
+from lwa4_drake.scene import add_scene
+from lwa4_drake.simulate import TimeSeries, simulate, simulator_config
+from lwa4_drake.systems.controller import task_space_law
+
+OBSTACLE_COUNTS = (1, 2, 4, 8, 16, 32)
+
+
+def _median_time(run: Callable[[], None], repeats: int) -> float:
+    run()  # warm-up
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
+def reference_run(scenario: Scenario, series: TimeSeries) -> Callable[[], None]:
+    """Same plant, integrator, period and duration; Drake's C++ IDC tracks our q(t)."""
+    builder = DiagramBuilder()
+    scene = add_scene(builder, scenario)
+    plant = scene.plant
+    desired = PiecewisePolynomial.FirstOrderHold(series.t, np.vstack([series.q.T, series.qdot.T]))
+    source = builder.AddSystem(TrajectorySource(desired))
+    n = plant.num_velocities()
+    gains = scenario.control.gains
+    idc = builder.AddSystem(InverseDynamicsController(
+        plant, np.full(n, gains.kp), np.zeros(n), np.full(n, gains.kv), False))
+    hold = builder.AddSystem(ZeroOrderHold(scenario.control.period, n))
+    builder.Connect(plant.get_state_output_port(scene.model), idc.get_input_port_estimated_state())
+    builder.Connect(source.get_output_port(), idc.get_input_port_desired_state())
+    builder.Connect(idc.get_output_port_control(), hold.get_input_port())
+    builder.Connect(hold.get_output_port(), plant.get_actuation_input_port(scene.model))
+    LogVectorOutput(plant.get_state_output_port(scene.model), builder, scenario.log_period)
+    diagram = builder.Build()
+
+    def run() -> None:
+        simulator = Simulator(diagram)
+        ApplySimulatorConfig(simulator_config(scenario), simulator)
+        context = simulator.get_mutable_context()
+        plant.SetPositions(plant.GetMyContextFromRoot(context), series.q[0])
+        simulator.AdvanceTo(scenario.duration)
+
+    return run
+
+
+def benchmark_speed(scenario: Scenario, repeats: int) -> tuple[dict, TimeSeries]:
+    series = simulate(scenario)
+    ours = _median_time(lambda: simulate(scenario), repeats)
+    reference = _median_time(reference_run(scenario, series), repeats)
+    return {
+        "scenario": scenario.name,
+        "sim_time_s": scenario.duration,
+        "control_period_s": scenario.control.period,
+        "repeats": repeats,
+        "wall_time_s": ours,
+        "real_time_factor": scenario.duration / ours,
+        "reference_wall_time_s": reference,
+        "reference": "Drake C++ InverseDynamicsController tracking our q(t), same plant, "
+                     "RK3 step, zero-order hold and duration",
+        "ratio_to_cpp_idc": ours / reference,
+    }, series
+
+
+def _stats(samples: list[float]) -> dict:
+    us = 1e6 * np.asarray(samples)
+    return {"median_us": float(np.median(us)), "p99_us": float(np.percentile(us, 99))}
+
+
+def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray) -> dict:
+    """The whole tick and its parts, on the given (q, q̇) states."""
+    diagram, h = build_diagram(scenario)
+    root = diagram.CreateDefaultContext()
+    plant = h.plant
+    plant_context = plant.GetMyContextFromRoot(root)
+    controller_context = h.controller.GetMyContextFromRoot(root)
+    objective_context = h.objective.GetMyContextFromRoot(root)
+    h.objective.set_gain(objective_context, scenario.avoidance.escape_velocity)
+    scratch = plant.CreateDefaultContext()
+    settings, weight = controller_settings(scenario), distance_weight(scenario)
+    model = DistanceModel(scenario.avoidance.distance_model)
+    n = plant.num_velocities()
+    tip_mask = moving_mask(np.array([n]), n)
+    parts: dict[str, list[float]] = {k: [] for k in (
+        "tick", "dynamics", "distance_query", "jacobians", "pseudo_inverse", "null_space_term")}
+
+    def timed(name: str, fn: Callable):
+        start = time.perf_counter()
+        result = fn()
+        parts[name].append(time.perf_counter() - start)
+        return result
+
+    for t, state in zip(times, states, strict=True):
+        q, qdot = state[:n], state[n:]
+        root.SetTime(t)
+        plant.SetPositionsAndVelocities(plant_context, state)
+        timed("tick", lambda: h.controller.terms(controller_context))
+
+        plant.SetPositionsAndVelocities(scratch, state)
+        M, N = timed("dynamics", lambda: (plant.CalcMassMatrix(scratch), plant.CalcBiasTerm(
+            scratch) - plant.CalcGravityGeneralizedForces(scratch)))
+        poses = h.chain.body_poses(scratch)
+        query = h.objective.query_port.Eval(objective_context)
+        points = timed("distance_query", lambda: compute_critical_points(
+            query, h.pair_table, poses, model))
+
+        def jacobians():
+            screws = h.chain.screws(poses)
+            tip = poses[-1, :, :3] @ h.tool_point + poses[-1, :, 3]
+            J, J_dot = screws.jacobians_and_rates(tip[None], tip_mask, qdot)
+            screws.jacobians_and_rates(points.axis_point,
+                                       moving_mask(points.joint_count, n), qdot)
+            return screws, tip, J[0], J_dot[0]
+
+        screws, tip, J, J_dot = timed("jacobians", jacobians)
+
+        def pinv():
+            p = pseudo_inverse(J, settings.damping)
+            return p, pseudo_inverse_rate(J, J_dot, p), null_space_projector(J, p.J_pinv)
+
+        timed("pseudo_inverse", pinv)
+        zero = np.zeros(3)
+        timed("null_space_term", lambda: (
+            objective_vector(points, screws, qdot, weight, scenario.avoidance.escape_velocity),
+            task_space_law(q, qdot, M, N, tip, J, J_dot, tip, zero, zero, np.zeros(n),
+                           np.zeros(n), q, settings)))
+    return {name: _stats(samples) for name, samples in parts.items()}
+
+
+def obstacles_near_the_arm(count: int, rng: np.random.Generator) -> list[str]:
+    """--set override placing `count` spheres of radius 0.02 m around the upper arm."""
+    centres = rng.uniform([-0.3, -0.3, 0.3], [0.4, 0.3, 0.9], size=(count, 3))
+    items = ", ".join(f"{{name: ob{i}, position: [{x:.4f}, {y:.4f}, {z:.4f}], radius: 0.02}}"
+                      for i, (x, y, z) in enumerate(centres))
+    return [f"obstacles=[{items}]"]
+
+
+def scaling(scenario_name: str, states: np.ndarray, times: np.ndarray) -> dict:
+    rng = np.random.default_rng(7)
+    rows = []
+    for count in OBSTACLE_COUNTS:
+        scenario = load_scenario(scenario_name, obstacles_near_the_arm(count, rng))
+        cost = tick_cost(scenario, states, times)["tick"]
+        rows.append({"obstacles": count, "pairs": 4 * count, **cost})
+    pairs = np.array([r["pairs"] for r in rows], dtype=float)
+    slope = np.polyfit(pairs, [r["median_us"] for r in rows], 1)[0]
+    return {"rows": rows, "slope_us_per_pair": float(slope)}
+
+
+def sweep_speedup(values: tuple[float, ...]) -> dict:
+    times = {}
+    cores = os.cpu_count() or 1
+    for jobs in sorted({1, cores}):
+        with tempfile.TemporaryDirectory() as out:
+            start = time.perf_counter()
+            run_sweep("escape", Path(out), values, jobs)
+            times[jobs] = time.perf_counter() - start
+    return {"values": list(values), "wall_time_by_jobs_s": {str(k): v for k, v in times.items()},
+            "cores": cores, "speedup": times[1] / times[cores]}
+
+
+def run_bench(repeats: int = 5, tick_samples: int = 2000,
+              sweep_values: tuple[float, ...] = (0.1, 1.0, 5.0, 20.0)) -> dict:
+    scenario = load_scenario("benchmark")
+    benchmark, series = benchmark_speed(scenario, repeats)
+    pick = np.linspace(0, series.t.size - 1, tick_samples).astype(int)
+    states, times = np.hstack([series.q, series.qdot])[pick], series.t[pick]
+    return {
+        "machine": {"cpu_count": os.cpu_count(), "processor": platform.processor() or
+                    platform.machine(), "python": platform.python_version(),
+                    "drake": drake_version()},
+        "benchmark": benchmark,
+        "tick": tick_cost(scenario, states, times),
+        "scaling": scaling("benchmark", states[::4], times[::4]),
+        "sweep": sweep_speedup(sweep_values),
+    }
+
+
+def format_bench(result: dict) -> str:
+    b, tick, s, sw = result["benchmark"], result["tick"], result["scaling"], result["sweep"]
+    lines = [
+        f"benchmark scenario ({b['sim_time_s']:g} s simulated, {1e3 * b['control_period_s']:g} ms "
+        f"control, median of {b['repeats']}):",
+        f"  ours                 {b['wall_time_s']:8.3f} s   real-time factor "
+        f"{b['real_time_factor']:.2f}",
+        f"  C++ IDC reference    {b['reference_wall_time_s']:8.3f} s   ratio "
+        f"{b['ratio_to_cpp_idc']:.2f}",
+        "controller tick (µs):           median      p99",
+    ]
+    lines += [f"  {name:26s} {v['median_us']:9.1f} {v['p99_us']:8.1f}" for name, v in tick.items()]
+    lines.append("scaling with obstacles (tick µs):")
+    lines += [f"  {r['obstacles']:3d} obstacles ({r['pairs']:3d} pairs) {r['median_us']:9.1f} "
+              f"{r['p99_us']:8.1f}" for r in s["rows"]]
+    lines.append(f"  slope {s['slope_us_per_pair']:.2f} µs per (link, obstacle) pair")
+    lines.append("sweep escape " + ", ".join(f"jobs={k}: {v:.1f} s"
+                                             for k, v in sw["wall_time_by_jobs_s"].items())
+                 + f"; speed-up {sw['speedup']:.2f}")
+    return "\n".join(lines)
