@@ -138,18 +138,17 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray) -> dict
         plant.SetPositionsAndVelocities(scratch, state)
         M, N = timed("dynamics", lambda: (plant.CalcMassMatrix(scratch), plant.CalcBiasTerm(
             scratch) - plant.CalcGravityGeneralizedForces(scratch)))
-        poses = h.chain.body_poses(scratch)
         query = h.objective.query_port.Eval(objective_context)
         points = timed("distance_query", lambda: compute_critical_points(
-            query, h.pair_table, poses, model))
+            query, h.pair_table, model))
 
         def jacobians():
-            screws = h.chain.screws(poses)
-            tip = poses[-1, :, :3] @ h.tool_point + poses[-1, :, 3]
-            J, J_dot = screws.jacobians_and_rates(tip[None], tip_mask, qdot)
-            screws.jacobians_and_rates(points.axis_point,
-                                       moving_mask(points.joint_count, n), qdot)
-            return screws, tip, J[0], J_dot[0]
+            screws, tip, J = h.chain.tool_kinematics(scratch)
+            rates = screws.rates(qdot)
+            J_dot = screws.jacobian_rates(tip[None], J[None], tip_mask, qdot, rates)
+            J_c = screws.jacobians(points.axis_point, points.mask)
+            screws.jacobian_rates(points.axis_point, J_c, points.mask, qdot, rates)
+            return screws, tip, J, J_dot[0]
 
         screws, tip, J, J_dot = timed("jacobians", jacobians)
 

@@ -27,7 +27,8 @@ from functools import cached_property
 import numpy as np
 from pydrake.geometry import GeometryId, QueryObject
 
-from lwa4_drake.robot import LinkCapsule
+from lwa4_drake.kinematics import moving_mask
+from lwa4_drake.robot import NUM_JOINTS, LinkCapsule
 
 
 class DistanceModel(str, Enum):
@@ -88,18 +89,14 @@ class PairTable:
 
     @cached_property
     def geometry(self) -> dict[str, np.ndarray]:
-        """Per-pair static arrays: body, axis ends in the body frame, radii, centres."""
+        """Per-pair static arrays: axis ends in the capsule's frame G, radii, centres."""
         links = [self.links[i] for i in self.link_of_pair]
         obstacles = [self.obstacles[j] for j in self.obstacle_of_pair]
-        ends = [
-            [link.X_BG.multiply([0.0, 0.0, sign * link.length / 2]) for sign in (-1.0, 1.0)]
-            for link in links
-        ]
+        half = np.array([link.length / 2 for link in links])
         return {
-            "body": np.array([link.joint_count - 1 for link in links], dtype=int),
-            "joint_count": np.array([link.joint_count for link in links], dtype=int),
-            "start_B": np.array([e[0] for e in ends]).reshape(-1, 3),
-            "end_B": np.array([e[1] for e in ends]).reshape(-1, 3),
+            "mask": moving_mask([link.joint_count for link in links], NUM_JOINTS),
+            "start_G": np.column_stack([0 * half, 0 * half, -half]),
+            "end_G": np.column_stack([0 * half, 0 * half, half]),
             "length": np.array([link.length for link in links]),
             "link_radius": np.array([link.radius for link in links]),
             "obstacle_radius": np.array([ob.radius for ob in obstacles]),
@@ -122,14 +119,14 @@ class CriticalPoints:
     sliding: np.ndarray  # (p,) True where s is free (not clamped at an end)
     centre_distance: np.ndarray  # (p,) |c − o|
     obstacle_centre: np.ndarray  # (p,3) o
-    joint_count: np.ndarray  # (p,) joints 1..k move the pair's link
+    mask: np.ndarray  # (p, 1, n) moving_mask of the pair's link: joints 1..k move it
 
     @classmethod
     def empty(cls) -> CriticalPoints:
         """No pairs (a scenario without obstacles)."""
         none, none3 = np.zeros(0), np.zeros((0, 3))
         return cls(none, none, none3, none3, none3, none3, none3, none, np.zeros(0, bool),
-                   none, none3, np.zeros(0, int))
+                   none, none3, np.zeros((0, 1, NUM_JOINTS), bool))
 
 
 def perpendicular_unit(e: np.ndarray) -> np.ndarray:
@@ -141,38 +138,36 @@ def perpendicular_unit(e: np.ndarray) -> np.ndarray:
 
 
 def compute_critical_points(
-    query_object: QueryObject, table: PairTable, body_poses: np.ndarray, model: DistanceModel
+    query_object: QueryObject, table: PairTable, model: DistanceModel
 ) -> CriticalPoints:
-    """Query SceneGraph for every pair and build the critical points (inputs of eqs. 17-18).
-
-    `body_poses` (n, 3, 4) are the chain's body poses (ChainKinematics.body_poses).
-    """
+    """Query SceneGraph for every pair and build the critical points (inputs of eqs. 17-18)."""
     p = table.num_pairs
     if p == 0:
         return CriticalPoints.empty()
     geo = table.geometry
-    capsule_distance = np.full(p, np.nan)
-    witness_z = np.empty(p)
-    normal = np.empty((p, 3))
     lookup = table.lookup
+    index, distances, witness_z, normals, signs = [], [], [], [], []
     for pair in query_object.ComputeSignedDistancePairwiseClosestPoints(np.inf):
         entry = lookup.get((pair.id_A, pair.id_B))
         if entry is None:  # a link that does not take part
             continue
         k, robot_is_A = entry
-        capsule_distance[k] = pair.distance
-        if robot_is_A:
-            witness_z[k] = pair.p_ACa[2]
-            normal[k] = pair.nhat_BA_W
-        else:
-            witness_z[k] = pair.p_BCb[2]
-            normal[k] = -pair.nhat_BA_W
-    if np.isnan(capsule_distance).any():
+        index.append(k)
+        distances.append(pair.distance)
+        witness_z.append((pair.p_ACa if robot_is_A else pair.p_BCb)[2])
+        normals.append(pair.nhat_BA_W)
+        signs.append(1.0 if robot_is_A else -1.0)
+    if len(set(index)) != p:
         raise RuntimeError("the signed-distance query missed a link-obstacle pair")
+    order = np.argsort(index)
+    capsule_distance = np.array(distances)[order]
+    witness_z = np.array(witness_z)[order]
+    normal = (np.array(normals) * np.array(signs)[:, None])[order]
 
-    X = body_poses[geo["body"]]
-    axis_start = np.einsum("kij,kj->ki", X[:, :, :3], geo["start_B"]) + X[:, :, 3]
-    axis_vector = np.einsum("kij,kj->ki", X[:, :, :3], geo["end_B"] - geo["start_B"])
+    X = np.array([query_object.GetPoseInWorld(link.geometry_id).GetAsMatrix34()
+                  for link in table.links])[table.link_of_pair]
+    axis_start = np.einsum("kij,kj->ki", X[:, :, :3], geo["start_G"]) + X[:, :, 3]
+    axis_vector = np.einsum("kij,kj->ki", X[:, :, :3], geo["end_G"] - geo["start_G"])
     centre, radius = geo["centre"], geo["link_radius"]
     if model is DistanceModel.LINE:
         s = np.sum((centre - axis_start) * axis_vector, axis=1) / geo["length"] ** 2
@@ -206,5 +201,5 @@ def compute_critical_points(
         sliding=sliding,
         centre_distance=centre_distance,
         obstacle_centre=centre,
-        joint_count=geo["joint_count"],
+        mask=geo["mask"],
     )

@@ -23,7 +23,7 @@ from lwa4_drake.critical_points import DistanceModel, PairTable
 from lwa4_drake.kinematics import ChainKinematics
 from lwa4_drake.objectives import DistanceWeight, Objective
 from lwa4_drake.pseudo_inverse import Damping
-from lwa4_drake.robot import JOINT_NAMES, tool_point_in_last_body
+from lwa4_drake.robot import TOOL_FRAME
 from lwa4_drake.scenario import AXES, Scenario
 from lwa4_drake.scene import add_scene
 from lwa4_drake.systems.controller import (
@@ -66,7 +66,6 @@ class Handles:
     loggers: dict[str, VectorLogSink]
     q0: np.ndarray
     tip0: np.ndarray
-    tool_point: np.ndarray
 
 
 def controller_settings(scenario: Scenario) -> ControllerSettings:
@@ -96,13 +95,11 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     table = PairTable.all_pairs(
         [scene.capsules[link] for link in scenario.avoidance.links], scene.obstacles
     )
-    chain = ChainKinematics(plant, [plant.GetJointByName(name, model) for name in JOINT_NAMES])
-    tool_point = tool_point_in_last_body(plant, model)
+    chain = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME, model))
     q0 = np.radians(scenario.q0_deg)
     plant_context = plant.CreateDefaultContext()
     plant.SetPositions(plant_context, q0)
-    last = chain.body_poses(plant_context)[-1]
-    tip0 = last[:, :3] @ tool_point + last[:, 3]
+    _, tip0, _ = chain.tool_kinematics(plant_context)
 
     t = scenario.trajectory
     trajectory = builder.AddNamedSystem(
@@ -111,7 +108,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     )
     controller = builder.AddNamedSystem(
         "task_space_controller (11)",
-        TaskSpaceController(plant, chain, tool_point, q0, controller_settings(scenario)),
+        TaskSpaceController(plant, chain, q0, controller_settings(scenario)),
     )
     objective = builder.AddNamedSystem(
         f"{scenario.avoidance.objective}_objective (17)",
@@ -148,4 +145,4 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     diagram = builder.Build()
     diagram.set_name(scenario.name)
     return diagram, Handles(plant, scene_graph, controller, objective, trajectory, hold, table,
-                            chain, loggers, q0, tip0, tool_point)
+                            chain, loggers, q0, tip0)

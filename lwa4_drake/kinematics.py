@@ -25,13 +25,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable
+
+
+_NEXT, _PREVIOUS = np.array([1, 2, 0]), np.array([2, 0, 1])
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a × b over the last axis, broadcasting (np.cross costs ~10x more in overhead)."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0), axis=-1)
+    """a × b over the last axis, broadcasting (np.cross costs twice as much in overhead)."""
+    return a[..., _NEXT] * b[..., _PREVIOUS] - a[..., _PREVIOUS] * b[..., _NEXT]
 
 
 def skew(points: np.ndarray) -> np.ndarray:
@@ -66,45 +68,53 @@ class JointScrews:
         """(k, 3, n) translational Jacobians of k world points; `mask` from moving_mask()."""
         return (self.moments.T[None] - skew(points) @ self.axes.T) * mask
 
+    def rates(self, qdot: np.ndarray) -> JointScrews:
+        """(ż, ṁ) as a JointScrews: each axis carried by its parent's spatial velocity."""
+        n = self.num_joints
+        twists = np.hstack([self.axes, self.moments]) * qdot[:, None]
+        parent = np.cumsum(twists, axis=0) - twists  # (ω_j⁻, v_j⁻)
+        omega = parent[:, :3]
+        # ż = ω⁻ × z and ṁ = ω⁻ × m + v⁻ × z, in one cross product of stacked rows.
+        products = cross(np.vstack([omega, omega, parent[:, 3:]]),
+                         np.vstack([self.axes, self.moments, self.axes]))
+        return JointScrews(axes=products[:n], moments=products[n:2 * n] + products[2 * n:])
+
+    def jacobian_rates(
+        self, points: np.ndarray, J: np.ndarray, mask: np.ndarray, qdot: np.ndarray,
+        rates: JointScrews,
+    ) -> np.ndarray:
+        """(k, 3, n) J̇ of k world points with Jacobians J, given rates = self.rates(q̇)."""
+        return (rates.moments.T[None] - skew(points) @ rates.axes.T
+                - skew(J @ qdot) @ self.axes.T) * mask
+
     def jacobians_and_rates(
         self, points: np.ndarray, mask: np.ndarray, qdot: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """(J, J̇), each (k, 3, n), of k world points moving with the chain at q̇."""
         J = self.jacobians(points, mask)
-        z_rates, m_rates = self.axes * qdot[:, None], self.moments * qdot[:, None]
-        omega = np.cumsum(z_rates, axis=0) - z_rates  # ω_j⁻
-        velocity = np.cumsum(m_rates, axis=0) - m_rates  # v_j⁻
-        axes_dot = cross(omega, self.axes)
-        moments_dot = cross(omega, self.moments) + cross(velocity, self.axes)
-        point_rates = J @ qdot
-        J_dot = (
-            moments_dot.T[None] - skew(points) @ axes_dot.T - skew(point_rates) @ self.axes.T
-        ) * mask
-        return J, J_dot
+        return J, self.jacobian_rates(points, J, mask, qdot, self.rates(qdot))
 
 
 class ChainKinematics:
-    """Joint screws and body poses of a serial revolute chain, read off a plant Context."""
+    """Joint screws of a serial revolute chain and its tool point, from one plant Context.
 
-    def __init__(self, plant, joints) -> None:
-        self._poses_port = plant.get_body_poses_output_port()
-        self._body_indices = [int(joint.child_body().index()) for joint in joints]
-        self._X_BJ = np.array(
-            [joint.frame_on_child().GetFixedPoseInBodyFrame().GetAsMatrix34() for joint in joints]
-        )
-        self._axes_J = np.array([joint.revolute_axis() for joint in joints])
+    One Drake call gives the tool's spatial Jacobian [ω; v] (6×n): since every
+    joint moves the tool, its angular rows are the world axes z_j, and its
+    translational rows z_j × (p − o_j) = m_j − p × z_j give the moments m_j.
+    """
 
-    @property
-    def num_joints(self) -> int:
-        return len(self._body_indices)
+    def __init__(self, plant, tool_frame) -> None:
+        self._plant = plant
+        self._tool = tool_frame
+        self._world = plant.world_frame()
+        self._origin = np.zeros(3)
 
-    def body_poses(self, plant_context) -> np.ndarray:
-        """(n, 3, 4) world poses [R | p] of the joints' child bodies (arm_1 .. arm_n)."""
-        poses = self._poses_port.Eval(plant_context)
-        return np.array([poses[i].GetAsMatrix34() for i in self._body_indices])
-
-    def screws(self, body_poses: np.ndarray) -> JointScrews:
-        R_WB, p_WB = body_poses[:, :, :3], body_poses[:, :, 3]
-        R_WJ = R_WB @ self._X_BJ[:, :, :3]
-        origins = p_WB + np.einsum("nij,nj->ni", R_WB, self._X_BJ[:, :, 3])
-        return JointScrews.from_axes(np.einsum("nij,nj->ni", R_WJ, self._axes_J), origins)
+    def tool_kinematics(self, plant_context) -> tuple[JointScrews, np.ndarray, np.ndarray]:
+        """(screws, tool position p (3,), tool Jacobian J = ∂p/∂q (3×n))."""
+        J6 = self._plant.CalcJacobianSpatialVelocity(
+            plant_context, JacobianWrtVariable.kV, self._tool, self._origin, self._world,
+            self._world)
+        tip = self._plant.CalcPointsPositions(
+            plant_context, self._tool, self._origin, self._world)[:, 0]
+        axes, J = J6[:3].T, J6[3:]
+        return JointScrews(axes=axes, moments=J.T + cross(tip, axes)), tip, J

@@ -34,7 +34,7 @@ from enum import Enum
 import numpy as np
 
 from lwa4_drake.critical_points import CriticalPoints
-from lwa4_drake.kinematics import JointScrews, moving_mask, skew
+from lwa4_drake.kinematics import JointScrews, skew
 
 
 class Objective(str, Enum):
@@ -93,8 +93,9 @@ def objective_vector(
     if points.distance.size == 0:
         return np.zeros(n), np.zeros(n)
     u, e = points.direction, points.axis_vector
-    mask = moving_mask(points.joint_count, n)
-    J_c, J_c_dot = screws.jacobians_and_rates(points.axis_point, mask, qdot)
+    mask = points.mask
+    J_c = screws.jacobians(points.axis_point, mask)
+    J_c_dot = screws.jacobian_rates(points.axis_point, J_c, mask, qdot, screws.rates(qdot))
     J_e = -(skew(e) @ screws.axes.T) * mask  # ė = J_e q̇, columns z_j × e
 
     phi, dphi = weight(points.distance, gain)

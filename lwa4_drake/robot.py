@@ -19,7 +19,6 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.geometry import Capsule, GeometryId, SceneGraphInspector
-from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
@@ -52,7 +51,6 @@ class LinkCapsule:
     """One paper link: a capsule whose axis runs from z=0 to z=length in its body.
 
     `joint_count` is k of arm_k_link: the joints 1..k move this link.
-    `X_BG` places the geometry (centred capsule) in the body frame.
     """
 
     paper_link: int
@@ -60,7 +58,6 @@ class LinkCapsule:
     geometry_id: GeometryId
     radius: float
     length: float
-    X_BG: RigidTransform
 
 
 def link_capsules(
@@ -80,7 +77,6 @@ def link_capsules(
             geometry_id=geometry_id,
             radius=shape.radius(),
             length=shape.length(),
-            X_BG=inspector.GetPoseInFrame(geometry_id),
         )
     return capsules
 

@@ -12,7 +12,7 @@ from pydrake.systems.framework import DiagramBuilder
 from lwa4_drake.critical_points import PairTable
 from lwa4_drake.kinematics import ChainKinematics
 from lwa4_drake.obstacles import add_obstacles, keep_only_robot_obstacle_pairs
-from lwa4_drake.robot import JOINT_NAMES, add_lwa4, link_capsules, tool_point_in_last_body
+from lwa4_drake.robot import TOOL_FRAME, add_lwa4, link_capsules, tool_point_in_last_body
 
 OB1 = (0.04, 0.0, 0.65)
 OB2 = (0.14, 0.0, 0.32)
@@ -53,7 +53,7 @@ def make_arm(obstacles=(("ob1", OB1, 0.0), ("ob2", OB2, 0.0)), links=(1, 2, 3, 4
         scene_graph, [c.geometry_id for c in capsules.values()], [s.geometry_id for s in spheres]
     )
     diagram = builder.Build()
-    chain = ChainKinematics(plant, [plant.GetJointByName(n, model) for n in JOINT_NAMES])
+    chain = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME, model))
     table = PairTable.all_pairs([capsules[link] for link in links], spheres)
     return Arm(diagram, plant, scene_graph, model, chain, table,
                tool_point_in_last_body(plant, model))
@@ -105,7 +105,7 @@ def make_objective_rig(objective="exponential", model="capsule", obstacles=None,
     keep_only_robot_obstacle_pairs(
         scene_graph, [c.geometry_id for c in capsules.values()], [s.geometry_id for s in spheres]
     )
-    chain = ChainKinematics(plant, [plant.GetJointByName(n, model_instance) for n in JOINT_NAMES])
+    chain = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME, model_instance))
     table = PairTable.all_pairs([capsules[link] for link in links], spheres)
     block = builder.AddSystem(NullSpaceObjective(
         plant, chain, table, DistanceWeight(Objective(objective), decay_length, floor),

@@ -62,10 +62,8 @@ def task_residual(handles, root):
     forces = plant.CalcGravityGeneralizedForces(plant_context) - plant.CalcBiasTerm(plant_context)
     qddot = np.linalg.solve(M, terms.torque + forces)
     qdot = plant.GetVelocities(plant_context)
-    poses = handles.chain.body_poses(plant_context)
-    tip = poses[-1, :, :3] @ handles.tool_point + poses[-1, :, 3]
-    J, J_dot = handles.chain.screws(poses).jacobians_and_rates(tip[None], moving_mask(
-        np.array([7]), 7), qdot)
+    screws, tip, _ = handles.chain.tool_kinematics(plant_context)
+    J, J_dot = screws.jacobians_and_rates(tip[None], moving_mask(np.array([7]), 7), qdot)
     J, J_dot = J[0], J_dot[0]
     traj_context = handles.trajectory.GetMyContextFromRoot(root)
     xdot_d = handles.trajectory.GetOutputPort("xdot_desired").Eval(traj_context)

@@ -13,9 +13,9 @@ from tests.conftest import random_configuration
 def point_jacobian(arm, q, k, p_B, qdot=None):
     """(J, J̇ or None, p_W, plant_context) of point p_B fixed in arm_k_link."""
     _, plant_context, _ = arm.contexts(q)
-    poses = arm.chain.body_poses(plant_context)
-    p_W = poses[k - 1, :, :3] @ p_B + poses[k - 1, :, 3]
-    screws = arm.chain.screws(poses)
+    body = arm.plant.GetBodyByName(BODY_NAMES[k - 1], arm.model)
+    p_W = arm.plant.EvalBodyPoseInWorld(plant_context, body).multiply(p_B)
+    screws, _, _ = arm.chain.tool_kinematics(plant_context)
     mask = moving_mask(np.array([k]), 7)
     if qdot is None:
         return screws.jacobians(p_W[None], mask)[0], None, p_W, plant_context
@@ -60,3 +60,16 @@ def test_jacobian_rate_matches_central_difference_and_drake_bias(arm, rng):
             plant_context, JacobianWrtVariable.kV, drake_frame(arm, k), p_B, plant.world_frame(),
             plant.world_frame()).ravel()
         np.testing.assert_allclose(J_dot @ qdot, bias, atol=1e-10)
+
+
+def test_tool_kinematics_gives_the_tool_point_and_its_jacobian(arm, rng):
+    from lwa4_drake.dh import tool_position
+
+    for _ in range(10):
+        q = random_configuration(rng, arm)
+        _, plant_context, _ = arm.contexts(q)
+        screws, tip, J = arm.chain.tool_kinematics(plant_context)
+        np.testing.assert_allclose(tip, tool_position(q), atol=1e-9)
+        np.testing.assert_allclose(screws.jacobians(tip[None], moving_mask([7], 7))[0], J,
+                                   atol=1e-12)
+        np.testing.assert_allclose(np.linalg.norm(screws.axes, axis=1), 1.0)

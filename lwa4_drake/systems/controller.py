@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import Enum
+from functools import cached_property
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
@@ -61,6 +62,17 @@ class ControllerSettings:
     damping: Damping = Damping()
     active_joints: tuple[int, ...] = (0, 1, 2, 3, 4, 5, 6)  # 0-based
     task_rows: tuple[int, ...] = (0, 1, 2)
+    num_joints: int = 7
+
+    @cached_property
+    def selection(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """(active, held, rows) index arrays, or None when all joints and rows take part."""
+        act = np.array(sorted(self.active_joints))
+        held = np.setdiff1d(np.arange(self.num_joints), act)
+        rows = np.array(sorted(self.task_rows))
+        if held.size == 0 and rows.size == 3:
+            return None
+        return act, held, rows
 
 
 @dataclass(frozen=True)
@@ -92,34 +104,32 @@ def task_space_law(
     settings: ControllerSettings,
 ) -> ControlTerms:
     """Eqs. (11)-(13) on plain arrays (J, J̇ of the tip over all joints)."""
-    act = np.asarray(settings.active_joints)
-    held = np.setdiff1d(np.arange(q.size), act)
-    rows = np.asarray(settings.task_rows)
     kp, kv, kn = settings.kp, settings.kv, settings.kn
-
     e = x_d - tip
     e_rate = xdot_d - J_full @ qdot
-    qddot = np.zeros(q.size)
-    qddot[held] = kp * (q_hold[held] - q[held]) - kv * qdot[held]
-
-    J = J_full[np.ix_(rows, act)]
-    J_dot = J_dot_full[np.ix_(rows, act)]
-    task_acc = (
-        xddot_d[rows] + kv * e_rate[rows] + kp * e[rows]
-        - J_dot_full[rows] @ qdot - J_full[np.ix_(rows, held)] @ qddot[held]
-    )
+    task_acc = xddot_d + kv * e_rate + kp * e - J_dot_full @ qdot
+    selection = settings.selection
+    if selection is None:  # every joint and every task axis: no sub-problem
+        J, J_dot, g_a, g_dot_a, qdot_a = J_full, J_dot_full, g, g_dot, qdot
+    else:
+        act, held, rows = selection
+        qddot_held = kp * (q_hold[held] - q[held]) - kv * qdot[held]
+        task_acc = task_acc[rows] - J_full[np.ix_(rows, held)] @ qddot_held
+        J, J_dot = J_full[np.ix_(rows, act)], J_dot_full[np.ix_(rows, act)]
+        g_a, g_dot_a, qdot_a = g[act], g_dot[act], qdot[act]
     pinv = pseudo_inverse(J, settings.damping)
     P = null_space_projector(J, pinv.J_pinv)
     P_dot = -(pseudo_inverse_rate(J, J_dot, pinv) @ J + pinv.J_pinv @ J_dot)
-    g_a, g_dot_a = g[act], g_dot[act]
-    e_null = P @ (g_a - qdot[act])
+    e_null = P @ (g_a - qdot_a)
     theta_ddot = P @ g_dot_a + P_dot @ g_a + kn * e_null
     if settings.null_space is NullSpaceLaw.STRICT:
         theta_ddot = theta_ddot + pinv.J_pinv @ (J_dot @ (P @ g_a))
-    qddot[act] = pinv.J_pinv @ task_acc + theta_ddot
-
-    null_space_error = np.zeros(q.size)
-    null_space_error[act] = e_null
+    qddot_a = pinv.J_pinv @ task_acc + theta_ddot
+    if selection is None:
+        qddot, null_space_error = qddot_a, e_null
+    else:
+        qddot, null_space_error = np.zeros(q.size), np.zeros(q.size)
+        qddot[held], qddot[act], null_space_error[act] = qddot_held, qddot_a, e_null
     return ControlTerms(
         torque=M @ qddot + N,
         tip=tip,
@@ -131,13 +141,12 @@ def task_space_law(
 
 
 class TaskSpaceController(LeafSystem):
-    """Eq. (11) as a Drake block; the tip is `tool_point` (m) fixed in the last body."""
+    """Eq. (11) as a Drake block; the tip is the chain's tool point."""
 
     def __init__(
         self,
         plant: MultibodyPlant,
         chain: ChainKinematics,
-        tool_point: np.ndarray,
         q_hold: np.ndarray,
         settings: ControllerSettings,
     ) -> None:
@@ -151,7 +160,6 @@ class TaskSpaceController(LeafSystem):
         self.g_port = self.DeclareVectorInputPort("g", n)
         self.g_dot_port = self.DeclareVectorInputPort("g_dot", n)
         plant_context = declare_plant_context_cache(self, plant, self.state_port)
-        tool_point = np.asarray(tool_point, dtype=float)
         q_hold = np.asarray(q_hold, dtype=float)
         tip_mask = moving_mask(np.array([n]), n)
 
@@ -159,14 +167,13 @@ class TaskSpaceController(LeafSystem):
             pc = plant_context.Eval(context)
             state = self.state_port.Eval(context)
             q, qdot = state[:nq], state[nq:]
-            poses = chain.body_poses(pc)
-            tip = poses[-1, :, :3] @ tool_point + poses[-1, :, 3]
-            J, J_dot = chain.screws(poses).jacobians_and_rates(tip[None], tip_mask, qdot)
+            screws, tip, J = chain.tool_kinematics(pc)
+            J_dot = screws.jacobian_rates(tip[None], J[None], tip_mask, qdot, screws.rates(qdot))
             N = -plant.CalcGravityGeneralizedForces(pc)
             if settings.nonlinear_terms is NonlinearTerms.FULL:
                 N = N + plant.CalcBiasTerm(pc)
             return task_space_law(
-                q, qdot, plant.CalcMassMatrix(pc), N, tip, J[0], J_dot[0],
+                q, qdot, plant.CalcMassMatrix(pc), N, tip, J, J_dot[0],
                 self.x_port.Eval(context), self.xdot_port.Eval(context),
                 self.xddot_port.Eval(context), self.g_port.Eval(context),
                 self.g_dot_port.Eval(context), q_hold, settings,

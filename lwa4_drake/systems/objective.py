@@ -66,9 +66,8 @@ class NullSpaceObjective(LeafSystem):
 
         def compute(context) -> ObjectiveResult:
             qdot = self.state_port.Eval(context)[self._nq :]
-            poses = chain.body_poses(plant_context.Eval(context))
-            points = compute_critical_points(self.query_port.Eval(context), table, poses, model)
-            screws = chain.screws(poses)
+            screws, _, _ = chain.tool_kinematics(plant_context.Eval(context))
+            points = compute_critical_points(self.query_port.Eval(context), table, model)
             gain = context.get_numeric_parameter(self._gain).GetAtIndex(0)
             g, g_dot = objective_vector(points, screws, qdot, weight, gain)
             return ObjectiveResult(points, g, g_dot)
