@@ -106,8 +106,9 @@ def _stats(samples: list[float]) -> dict:
     return {"median_us": float(np.median(us)), "p99_us": float(np.percentile(us, 99))}
 
 
-def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray) -> dict:
-    """The whole tick and its parts, on the given (q, q̇) states."""
+def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
+              parts_too: bool = True) -> dict:
+    """The whole tick (a loop of its own), then its parts, on the given (q, q̇) states."""
     diagram, h = build_diagram(scenario)
     root = diagram.CreateDefaultContext()
     plant = h.plant
@@ -121,7 +122,7 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray) -> dict
     n = plant.num_velocities()
     tip_mask = moving_mask(np.array([n]), n)
     parts: dict[str, list[float]] = {k: [] for k in (
-        "tick", "dynamics", "distance_query", "jacobians", "pseudo_inverse", "null_space_term")}
+        "dynamics", "distance_query", "jacobians", "pseudo_inverse", "null_space_term")}
 
     def timed(name: str, fn: Callable):
         start = time.perf_counter()
@@ -129,12 +130,19 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray) -> dict
         parts[name].append(time.perf_counter() - start)
         return result
 
+    ticks = []
+    for t, state in zip(times, states, strict=True):
+        root.SetTime(t)
+        plant.SetPositionsAndVelocities(plant_context, state)
+        start = time.perf_counter()
+        h.controller.terms(controller_context)
+        ticks.append(time.perf_counter() - start)
+    if not parts_too:
+        return {"tick": _stats(ticks)}
     for t, state in zip(times, states, strict=True):
         q, qdot = state[:n], state[n:]
         root.SetTime(t)
         plant.SetPositionsAndVelocities(plant_context, state)
-        timed("tick", lambda: h.controller.terms(controller_context))
-
         plant.SetPositionsAndVelocities(scratch, state)
         M, N = timed("dynamics", lambda: (plant.CalcMassMatrix(scratch), plant.CalcBiasTerm(
             scratch) - plant.CalcGravityGeneralizedForces(scratch)))
@@ -162,7 +170,7 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray) -> dict
             objective_vector(points, screws, qdot, weight, scenario.avoidance.escape_velocity),
             task_space_law(q, qdot, M, N, tip, J, J_dot, tip, zero, zero, np.zeros(n),
                            np.zeros(n), q, settings)))
-    return {name: _stats(samples) for name, samples in parts.items()}
+    return {"tick": _stats(ticks)} | {name: _stats(samples) for name, samples in parts.items()}
 
 
 def obstacles_near_the_arm(count: int, rng: np.random.Generator) -> list[str]:
@@ -178,7 +186,7 @@ def scaling(scenario_name: str, states: np.ndarray, times: np.ndarray) -> dict:
     rows = []
     for count in OBSTACLE_COUNTS:
         scenario = load_scenario(scenario_name, obstacles_near_the_arm(count, rng))
-        cost = tick_cost(scenario, states, times)["tick"]
+        cost = tick_cost(scenario, states, times, parts_too=False)["tick"]
         rows.append({"obstacles": count, "pairs": 4 * count, **cost})
     pairs = np.array([r["pairs"] for r in rows], dtype=float)
     slope = np.polyfit(pairs, [r["median_us"] for r in rows], 1)[0]

@@ -78,11 +78,15 @@ class PairTable:
         ]
 
     @cached_property
-    def lookup(self) -> dict[tuple[GeometryId, GeometryId], tuple[int, bool]]:
-        """(id_A, id_B) in either order -> (pair index, whether A is the robot)."""
+    def lookup(self) -> dict[tuple[int, int], tuple[int, bool]]:
+        """(id_A, id_B) values in either order -> (pair index, whether A is the robot).
+
+        Keyed by the ids' integer values: hashing GeometryId objects costs twice as much.
+        """
         table = {}
         for k, (i, j) in enumerate(zip(self.link_of_pair, self.obstacle_of_pair, strict=True)):
-            robot, obstacle = self.links[i].geometry_id, self.obstacles[j].geometry_id
+            robot = self.links[i].geometry_id.get_value()
+            obstacle = self.obstacles[j].geometry_id.get_value()
             table[(robot, obstacle)] = (k, True)
             table[(obstacle, robot)] = (k, False)
         return table
@@ -148,7 +152,7 @@ def compute_critical_points(
     lookup = table.lookup
     index, distances, witness_z, normals, signs = [], [], [], [], []
     for pair in query_object.ComputeSignedDistancePairwiseClosestPoints(np.inf):
-        entry = lookup.get((pair.id_A, pair.id_B))
+        entry = lookup.get((pair.id_A.get_value(), pair.id_B.get_value()))
         if entry is None:  # a link that does not take part
             continue
         k, robot_is_A = entry
