@@ -206,7 +206,7 @@ def sweep_speedup(values: tuple[float, ...]) -> dict:
 
 
 def run_bench(repeats: int = 5, tick_samples: int = 2000,
-              sweep_values: tuple[float, ...] = (0.1, 1.0, 5.0, 20.0)) -> dict:
+              sweep_values: tuple[float, ...] = (0.1, 0.5, 1.0, 2.0, 5.0, 20.0)) -> dict:
     scenario = load_scenario("benchmark")
     benchmark, series = benchmark_speed(scenario, repeats)
     pick = np.linspace(0, series.t.size - 1, tick_samples).astype(int)

@@ -27,49 +27,45 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def tracking_error(series: TimeSeries, path: Path) -> Path:
-    """Fig. 12: main-task error components and norm (mm)."""
+def _time_plot(series: TimeSeries, path: Path, columns: np.ndarray, labels: list[str],
+               ylabel: str, title: str, legend_columns: int = 1) -> Path:
+    """One line per column of `columns` against time."""
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    for i, axis in enumerate("xyz"):
-        ax.plot(series.t, 1e3 * series.task_error[:, i], label=f"e_{axis}")
-    ax.plot(series.t, 1e3 * np.linalg.norm(series.task_error, axis=1), "k", lw=1, label="|e|")
-    ax.set(xlabel="t (s)", ylabel="tracking error (mm)", title="Main-task error (Fig. 12)")
-    ax.legend(ncol=4, fontsize=8)
+    for column, label in zip(columns.T, labels, strict=True):
+        ax.plot(series.t, column, label=label, lw=2 if label.startswith(LINK_TWO) else 1)
+    ax.set(xlabel="t (s)", ylabel=ylabel, title=title)
+    if labels:
+        ax.legend(ncol=legend_columns, fontsize=8)
     ax.grid(alpha=0.3)
     return _save(fig, path)
+
+
+def tracking_error(series: TimeSeries, path: Path) -> Path:
+    """Fig. 12: main-task error components and norm (mm)."""
+    norm = np.linalg.norm(series.task_error, axis=1, keepdims=True)
+    return _time_plot(series, path, 1e3 * np.hstack([series.task_error, norm]),
+                      ["e_x", "e_y", "e_z", "|e|"], "tracking error (mm)",
+                      "Main-task error (Fig. 12)", 4)
 
 
 def joint_velocities(series: TimeSeries, path: Path) -> Path:
     """Fig. 13: joint velocities."""
-    fig, ax = plt.subplots(figsize=(7, 3.6))
-    for j in range(series.qdot.shape[1]):
-        ax.plot(series.t, series.qdot[:, j], label=f"q̇{j + 1}")
-    ax.set(xlabel="t (s)", ylabel="joint velocity (rad/s)", title="Joint velocities (Fig. 13)")
-    ax.legend(ncol=7, fontsize=7)
-    ax.grid(alpha=0.3)
-    return _save(fig, path)
+    labels = [f"q̇{j + 1}" for j in range(series.qdot.shape[1])]
+    return _time_plot(series, path, series.qdot, labels, "joint velocity (rad/s)",
+                      "Joint velocities (Fig. 13)", 7)
 
 
 def null_space_error(series: TimeSeries, path: Path) -> Path:
     """Fig. 15: norm of the null-space velocity error ė_N (12)."""
-    fig, ax = plt.subplots(figsize=(7, 3.2))
-    ax.plot(series.t, np.linalg.norm(series.null_space_error, axis=1))
-    ax.set(xlabel="t (s)", ylabel="|ė_N| (rad/s)", title="Null-space velocity error (Fig. 15)")
-    ax.grid(alpha=0.3)
-    return _save(fig, path)
+    norm = np.linalg.norm(series.null_space_error, axis=1, keepdims=True)
+    return _time_plot(series, path, norm, ["|ė_N|"], "|ė_N| (rad/s)",
+                      "Null-space velocity error (Fig. 15)")
 
 
-def distances(series: TimeSeries, path: Path, title: str = "Link-obstacle distances") -> Path:
-    """Per-pair distances over time (Figs 9, 10, 16 style)."""
-    fig, ax = plt.subplots(figsize=(7, 3.6))
-    for k, key in enumerate(series.pair_keys):
-        ax.plot(series.t, 1e3 * series.distances[:, k], label=key, lw=2 if LINK_TWO in key else 1)
-    ax.axhline(0.0, color="r", lw=0.8)
-    ax.set(xlabel="t (s)", ylabel="distance (mm)", title=title)
-    if series.pair_keys:
-        ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    return _save(fig, path)
+def distances(series: TimeSeries, path: Path) -> Path:
+    """Per-pair distances over time (Figs 9, 10, 16 style; link two drawn bold)."""
+    return _time_plot(series, path, 1e3 * series.distances, series.pair_keys, "distance (mm)",
+                      "Link-obstacle distances")
 
 
 def tip_path(series: TimeSeries, path: Path) -> Path:

@@ -1,4 +1,4 @@
-"""Shared fixtures: a plant with the LWA4 (and optional obstacles) and its contexts."""
+"""Shared fixtures: the LWA4 scene (with optional obstacles), its contexts, an objective rig."""
 
 from __future__ import annotations
 
@@ -6,16 +6,19 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
-from lwa4_drake.critical_points import PairTable
+from lwa4_drake.critical_points import DistanceModel, PairTable
 from lwa4_drake.kinematics import ChainKinematics
-from lwa4_drake.obstacles import add_obstacles, keep_only_robot_obstacle_pairs
-from lwa4_drake.robot import TOOL_FRAME, add_lwa4, link_capsules, tool_point_in_last_body
+from lwa4_drake.objectives import DistanceWeight, Objective
+from lwa4_drake.robot import TOOL_FRAME, tool_point_in_last_body
+from lwa4_drake.scenario import scenario_from_document
+from lwa4_drake.scene import add_scene
+from lwa4_drake.systems.objective import NullSpaceObjective
 
 OB1 = (0.04, 0.0, 0.65)
 OB2 = (0.14, 0.0, 0.32)
+TWO_OBSTACLES = (("ob1", OB1, 0.0), ("ob2", OB2, 0.0))
 
 
 @dataclass
@@ -42,26 +45,27 @@ class Arm:
         return root, self.scene_graph.get_query_output_port().Eval(sg_context)
 
 
-def make_arm(obstacles=(("ob1", OB1, 0.0), ("ob2", OB2, 0.0)), links=(1, 2, 3, 4)) -> Arm:
+def build_arm(obstacles=TWO_OBSTACLES, links=(1, 2, 3, 4), add_blocks=None) -> Arm:
+    """The scene of a scenario with these (name, centre, radius) obstacles; `add_blocks`
+    (builder, plant, scene_graph, chain, table) may add systems before the build."""
+    scenario = scenario_from_document(
+        {"obstacles": [{"name": n, "position": [float(x) for x in c], "radius": float(r)}
+                       for n, c, r in obstacles]},
+        "fixture")
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
-    model = add_lwa4(plant)
-    spheres = add_obstacles(plant, obstacles)
-    plant.Finalize()
-    capsules = link_capsules(plant, scene_graph.model_inspector(), model)
-    keep_only_robot_obstacle_pairs(
-        scene_graph, [c.geometry_id for c in capsules.values()], [s.geometry_id for s in spheres]
-    )
-    diagram = builder.Build()
-    chain = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME, model))
-    table = PairTable.all_pairs([capsules[link] for link in links], spheres)
-    return Arm(diagram, plant, scene_graph, model, chain, table,
-               tool_point_in_last_body(plant, model))
+    scene = add_scene(builder, scenario)
+    plant = scene.plant
+    chain = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME, scene.model))
+    table = PairTable.all_pairs([scene.capsules[link] for link in links], scene.obstacles)
+    if add_blocks is not None:
+        add_blocks(builder, scene, chain, table)
+    return Arm(builder.Build(), plant, scene.scene_graph, scene.model, chain, table,
+               tool_point_in_last_body(plant, scene.model))
 
 
 @pytest.fixture(scope="session")
 def arm() -> Arm:
-    return make_arm()
+    return build_arm()
 
 
 @pytest.fixture
@@ -77,10 +81,10 @@ def random_configuration(rng: np.random.Generator, arm: Arm) -> np.ndarray:
 
 @dataclass
 class ObjectiveRig:
-    """A plant, scene graph and NullSpaceObjective block, evaluated at chosen states."""
+    """A scene and a NullSpaceObjective block, evaluated at chosen states."""
 
     arm: Arm
-    block: object
+    block: NullSpaceObjective
 
     def evaluate(self, q, v=None, gain=1.0):
         root, _, _ = self.arm.contexts(q, v if v is not None else np.zeros(7))
@@ -89,30 +93,17 @@ class ObjectiveRig:
         return self.block.result(context)
 
 
-def make_objective_rig(objective="exponential", model="capsule", obstacles=None, links=(1, 2, 3, 4),
-                       decay_length=1.0, floor=1e-3) -> ObjectiveRig:
-    from lwa4_drake.critical_points import DistanceModel
-    from lwa4_drake.objectives import DistanceWeight, Objective
-    from lwa4_drake.systems.objective import NullSpaceObjective
+def make_objective_rig(objective="exponential", model="capsule", obstacles=TWO_OBSTACLES,
+                       links=(1, 2, 3, 4), decay_length=1.0, floor=1e-3) -> ObjectiveRig:
+    blocks = {}
 
-    obstacles = (("ob1", OB1, 0.0), ("ob2", OB2, 0.0)) if obstacles is None else obstacles
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
-    model_instance = add_lwa4(plant)
-    spheres = add_obstacles(plant, obstacles)
-    plant.Finalize()
-    capsules = link_capsules(plant, scene_graph.model_inspector(), model_instance)
-    keep_only_robot_obstacle_pairs(
-        scene_graph, [c.geometry_id for c in capsules.values()], [s.geometry_id for s in spheres]
-    )
-    chain = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME, model_instance))
-    table = PairTable.all_pairs([capsules[link] for link in links], spheres)
-    block = builder.AddSystem(NullSpaceObjective(
-        plant, chain, table, DistanceWeight(Objective(objective), decay_length, floor),
-        DistanceModel(model), 1.0))
-    builder.Connect(plant.get_state_output_port(model_instance), block.state_port)
-    builder.Connect(scene_graph.get_query_output_port(), block.query_port)
-    diagram = builder.Build()
-    arm = Arm(diagram, plant, scene_graph, model_instance, chain, table,
-              tool_point_in_last_body(plant, model_instance))
-    return ObjectiveRig(arm, block)
+    def add_objective(builder, scene, chain, table):
+        block = builder.AddSystem(NullSpaceObjective(
+            scene.plant, chain, table, DistanceWeight(Objective(objective), decay_length, floor),
+            DistanceModel(model), 1.0))
+        builder.Connect(scene.plant.get_state_output_port(scene.model), block.state_port)
+        builder.Connect(scene.scene_graph.get_query_output_port(), block.query_port)
+        blocks["objective"] = block
+
+    arm = build_arm(obstacles, links, add_objective)
+    return ObjectiveRig(arm, blocks["objective"])
