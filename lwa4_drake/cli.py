@@ -63,6 +63,9 @@ def _run(args) -> int:
                f"{_mm(metrics['max_tracking_error_m'])}, min distance "
                f"{_mm(metrics['min_distance_m'])}; wrote {out}/")
     print(summary)
+    if metrics["status"] == "interrupted":
+        print(f"lwa4-sim: {metrics['message']}; wrote what was computed", file=sys.stderr)
+        return 130
     if metrics["status"] in ("diverged", "failed"):
         print(f"lwa4-sim: run {metrics['status']}: {metrics['message']}", file=sys.stderr)
         return EXIT_RUN_FAILED

@@ -55,6 +55,8 @@ def run_to_folder(
     series.save(out / SERIES_FILE)
     metrics = compute_metrics(series, scenario, default_joint_limits())
     write_json(out / METRICS_FILE, metrics)
+    if series.status == "interrupted":
+        return metrics
     run_figures(series, out / FIGURES_FOLDER)
     if replay:
         from lwa4_drake.replay import write_replay

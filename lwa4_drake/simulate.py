@@ -5,7 +5,7 @@ most 1 ms that land on every control sample. A monitor stops the run at once
 when the state or the torque stops being finite or a joint speed exceeds the
 scenario's divergence_speed; the series up to that point is kept and the
 status says "diverged". An exception inside a block ends the run the same way
-with status "failed".
+with status "failed", and Ctrl-C with status "interrupted".
 """
 
 from __future__ import annotations
@@ -144,8 +144,12 @@ def simulate(
     start = time.perf_counter()
     try:
         simulator.AdvanceTo(scenario.duration)
-    except RuntimeError as error:
-        outcome.update(status="failed", message=" ".join(str(error).split())[:300])
+    except KeyboardInterrupt:
+        outcome.update(status="interrupted",
+                       message=f"interrupted at t = {root.get_time():.4f} s")
+    except Exception as error:  # noqa: BLE001 - any failure inside a block ends the run
+        message = " ".join(f"{type(error).__name__}: {error}".split())[:300]
+        outcome.update(status="failed", message=f"{message} at t = {root.get_time():.4f} s")
     series = _collect(handles, root, gain, scenario)
     series.status, series.message = outcome["status"], outcome["message"]
     series.wall_time_s = time.perf_counter() - start

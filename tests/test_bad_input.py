@@ -115,6 +115,34 @@ def test_divergence_stops_at_once_and_keeps_the_series(tmp_path, capsys):
     json.loads((tmp_path / "out" / "metrics.json").read_text())  # strict JSON
 
 
+def test_a_failing_block_ends_the_run_cleanly(tmp_path, capsys):
+    """No damping at an exact singularity: (JJᵀ)⁻¹ does not exist; the run says so."""
+    path = tmp_path / "singular.yaml"
+    path.write_text("name: singular\nduration: 0.5\nq0_deg: [0, 0, 0, 0, 0, 0, 0]\n"
+                    "control: {max_damping: 0.0}\n")
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-replay"]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "run failed" in err and "Singular matrix" in err
+    metrics = load_metrics(tmp_path / "out")
+    assert metrics["status"] == "failed" and "t = 0.0000 s" in metrics["message"]
+    assert (tmp_path / "out" / "timeseries.npz").is_file()
+
+
+def test_interrupting_a_run_keeps_what_was_computed(tmp_path):
+    command = [sys.executable, "-m", "lwa4_drake.cli", "run", "benchmark", "--no-replay",
+               "--out", str(tmp_path)]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               start_new_session=True)
+    time.sleep(4.0)  # imports, diagram, then some simulated time
+    os.killpg(process.pid, signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    metrics = load_metrics(tmp_path)
+    series = load_series(tmp_path)
+    assert metrics["status"] == "interrupted"
+    assert 0 < series.t[-1] < 6.0
+
+
 def test_atomic_write_leaves_nothing_on_failure(tmp_path):
     target = tmp_path / "result.txt"
 
