@@ -317,14 +317,14 @@ def _slug(name: str) -> str:
     return "".join(c if c.isalnum() else "_" for c in name.lower()).strip("_")
 
 
-def _cell(text: str) -> str:
+def markdown_cell(text: str) -> str:
     """Text for a Markdown table cell: HTML-escaped (it may come from a scenario file)."""
     return html.escape(text, quote=False).replace("|", "\\|")
 
 
 def write_report(r: Results, claims: list[Claim], drawn: dict[str, Path], wall: float,
                  path: Path) -> None:
-    esc = _cell
+    esc = markdown_cell
     failed = sorted(f for f, status in r.status.items() if status == "error")
     lines = [
         "# lwa4_drake: reproduction of Section 6",

@@ -211,3 +211,10 @@ def test_replay_escapes_text_from_the_scenario(tmp_path):
     page = (tmp_path / "replay.html").read_text()
     assert "<script>alert(1)</script>" not in page
     assert "&lt;script&gt;alert(1)&lt;/script&gt;" in page
+
+
+def test_report_cells_escape_scenario_text():
+    from lwa4_drake.reproduce import markdown_cell
+
+    assert markdown_cell("<img src=x onerror=alert(1)> | next") == \
+        "&lt;img src=x onerror=alert(1)&gt; \\| next"
