@@ -93,14 +93,11 @@ class PairTable:
 
     @cached_property
     def geometry(self) -> dict[str, np.ndarray]:
-        """Per-pair static arrays: axis ends in the capsule's frame G, radii, centres."""
+        """Per-pair static arrays: link masks, lengths, radii, obstacle centres."""
         links = [self.links[i] for i in self.link_of_pair]
         obstacles = [self.obstacles[j] for j in self.obstacle_of_pair]
-        half = np.array([link.length / 2 for link in links])
         return {
             "mask": moving_mask([link.joint_count for link in links], NUM_JOINTS),
-            "start_G": np.column_stack([0 * half, 0 * half, -half]),
-            "end_G": np.column_stack([0 * half, 0 * half, half]),
             "length": np.array([link.length for link in links]),
             "link_radius": np.array([link.radius for link in links]),
             "obstacle_radius": np.array([ob.radius for ob in obstacles]),
@@ -133,6 +130,11 @@ class CriticalPoints:
                    none, none3, np.zeros((0, 1, NUM_JOINTS), bool))
 
 
+def rowdot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise dot products of two (k, 3) arrays (cheaper than np.sum(a * b, axis=1))."""
+    return np.einsum("ij,ij->i", a, b)
+
+
 def perpendicular_unit(e: np.ndarray) -> np.ndarray:
     """A fixed unit vector perpendicular to each row of e (the direction fallback)."""
     e_hat = e / np.linalg.norm(e, axis=1, keepdims=True)
@@ -163,25 +165,29 @@ def compute_critical_points(
         signs.append(1.0 if robot_is_A else -1.0)
     if len(set(index)) != p:
         raise RuntimeError("the signed-distance query missed a link-obstacle pair")
-    order = np.argsort(index)
-    capsule_distance = np.array(distances)[order]
-    witness_z = np.array(witness_z)[order]
-    normal = (np.array(normals) * np.array(signs)[:, None])[order]
+    capsule_distance = np.array(distances)
+    witness_z = np.array(witness_z)
+    normal = np.array(normals) * np.array(signs)[:, None]
+    if index != list(range(p)):  # Drake's order is not the table's
+        order = np.argsort(index)
+        capsule_distance, witness_z, normal = capsule_distance[order], witness_z[order], \
+            normal[order]
 
+    # A capsule's axis is the z axis of its frame G, centred on G's origin.
     X = np.array([query_object.GetPoseInWorld(link.geometry_id).GetAsMatrix34()
                   for link in table.links])[table.link_of_pair]
-    axis_start = np.einsum("kij,kj->ki", X[:, :, :3], geo["start_G"]) + X[:, :, 3]
-    axis_vector = np.einsum("kij,kj->ki", X[:, :, :3], geo["end_G"] - geo["start_G"])
+    axis_vector = X[:, :, 2] * geo["length"][:, None]
+    axis_start = X[:, :, 3] - 0.5 * axis_vector
     centre, radius = geo["centre"], geo["link_radius"]
     if model is DistanceModel.LINE:
-        s = np.sum((centre - axis_start) * axis_vector, axis=1) / geo["length"] ** 2
+        s = rowdot(centre - axis_start, axis_vector) / geo["length"] ** 2
         sliding = np.ones(p, dtype=bool)
     else:
-        s = np.clip(witness_z / geo["length"] + 0.5, 0.0, 1.0)
+        s = np.minimum(np.maximum(witness_z / geo["length"] + 0.5, 0.0), 1.0)
         sliding = (s > 0.0) & (s < 1.0)
     axis_point = axis_start + s[:, None] * axis_vector
     offset = axis_point - centre
-    centre_distance = np.sqrt(np.sum(offset * offset, axis=1))
+    centre_distance = np.sqrt(rowdot(offset, offset))
     if model is DistanceModel.LINE:
         distance = centre_distance - radius - geo["obstacle_radius"]
         direction = offset / np.maximum(centre_distance, DIRECTION_EPSILON_M)[:, None]
@@ -189,7 +195,7 @@ def compute_critical_points(
         distance = capsule_distance
         direction = normal
     degenerate = (centre_distance < DIRECTION_EPSILON_M) | ~(
-        np.abs(np.sum(direction * direction, axis=1) - 1.0) < 1e-6
+        np.abs(rowdot(direction, direction) - 1.0) < 1e-6
     )
     if degenerate.any():
         direction = np.where(degenerate[:, None], perpendicular_unit(axis_vector), direction)

@@ -33,7 +33,7 @@ from enum import Enum
 
 import numpy as np
 
-from lwa4_drake.critical_points import CriticalPoints
+from lwa4_drake.critical_points import CriticalPoints, rowdot
 from lwa4_drake.kinematics import JointScrews, skew
 
 
@@ -107,13 +107,13 @@ def objective_vector(
     a_rate = c_rate - points.s[:, None] * e_rate
     s_rate = np.where(
         points.sliding,
-        (np.sum((points.obstacle_centre - points.axis_start) * e_rate, axis=1)
-         - np.sum(a_rate * e, axis=1)) / np.sum(e * e, axis=1),
+        (rowdot(points.obstacle_centre - points.axis_start, e_rate) - rowdot(a_rate, e))
+        / rowdot(e, e),
         0.0,
     )
-    d_rate = np.sum(u * c_rate, axis=1)
+    d_rate = rowdot(u, c_rate)
     w_rate = c_rate + s_rate[:, None] * e
-    u_rate = (w_rate - u * np.sum(u * w_rate, axis=1, keepdims=True)) / np.maximum(
+    u_rate = (w_rate - u * rowdot(u, w_rate)[:, None]) / np.maximum(
         points.centre_distance, RATE_DISTANCE_FLOOR_M
     )[:, None]
     # Σ_p [φ'ḋ J_cᵀû + φ (J̇_cᵀû + ṡ J_eᵀû + J_cᵀu̇)], as one contraction per term.
