@@ -44,7 +44,7 @@ from lwa4_drake.systems.controller import task_space_law
 OBSTACLE_COUNTS = (1, 2, 4, 8, 16, 32)
 
 
-def _median_time(run: Callable[[], None], repeats: int) -> float:
+def _median_time(run: Callable[[], object], repeats: int) -> float:
     run()  # warm-up
     times = []
     for _ in range(repeats):
@@ -54,8 +54,10 @@ def _median_time(run: Callable[[], None], repeats: int) -> float:
     return float(np.median(times))
 
 
-def reference_run(scenario: Scenario, series: TimeSeries) -> Callable[[], None]:
-    """Same plant, integrator, period and duration; Drake's C++ IDC tracks our q(t)."""
+def reference_run(scenario: Scenario, series: TimeSeries) -> Callable[[], np.ndarray]:
+    """Same plant, integrator, period and duration; Drake's C++ IDC tracks our q(t).
+
+    The returned function runs it and returns the logged joint positions (T, n)."""
     builder = DiagramBuilder()
     scene = add_scene(builder, scenario)
     plant = scene.plant
@@ -70,15 +72,17 @@ def reference_run(scenario: Scenario, series: TimeSeries) -> Callable[[], None]:
     builder.Connect(source.get_output_port(), idc.get_input_port_desired_state())
     builder.Connect(idc.get_output_port_control(), hold.get_input_port())
     builder.Connect(hold.get_output_port(), plant.get_actuation_input_port(scene.model))
-    LogVectorOutput(plant.get_state_output_port(scene.model), builder, scenario.log_period)
+    logger = LogVectorOutput(plant.get_state_output_port(scene.model), builder,
+                             scenario.log_period)
     diagram = builder.Build()
 
-    def run() -> None:
+    def run() -> np.ndarray:
         simulator = Simulator(diagram)
         ApplySimulatorConfig(simulator_config(scenario), simulator)
         context = simulator.get_mutable_context()
         plant.SetPositions(plant.GetMyContextFromRoot(context), series.q[0])
         simulator.AdvanceTo(scenario.duration)
+        return logger.FindLog(context).data()[:n].T
 
     return run
 
@@ -181,13 +185,19 @@ def obstacles_near_the_arm(count: int, rng: np.random.Generator) -> list[str]:
     return [f"obstacles=[{items}]"]
 
 
-def scaling(scenario_name: str, states: np.ndarray, times: np.ndarray) -> dict:
+def scaling(scenario_name: str, states: np.ndarray, times: np.ndarray, rounds: int = 3) -> dict:
+    """Tick cost per obstacle count: the best of `rounds` interleaved rounds, so that a
+    noisy stretch of the machine does not land on one count alone."""
     rng = np.random.default_rng(7)
-    rows = []
-    for count in OBSTACLE_COUNTS:
-        scenario = load_scenario(scenario_name, obstacles_near_the_arm(count, rng))
-        cost = tick_cost(scenario, states, times, parts_too=False)["tick"]
-        rows.append({"obstacles": count, "pairs": 4 * count, **cost})
+    scenarios = {count: load_scenario(scenario_name, obstacles_near_the_arm(count, rng))
+                 for count in OBSTACLE_COUNTS}
+    best: dict[int, dict] = {}
+    for _ in range(rounds):
+        for count, scenario in scenarios.items():
+            cost = tick_cost(scenario, states, times, parts_too=False)["tick"]
+            if count not in best or cost["median_us"] < best[count]["median_us"]:
+                best[count] = cost
+    rows = [{"obstacles": count, "pairs": 4 * count, **best[count]} for count in OBSTACLE_COUNTS]
     pairs = np.array([r["pairs"] for r in rows], dtype=float)
     slope = np.polyfit(pairs, [r["median_us"] for r in rows], 1)[0]
     return {"rows": rows, "slope_us_per_pair": float(slope)}

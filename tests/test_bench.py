@@ -1,0 +1,38 @@
+"""The bench's machinery, on tiny sizes (speed itself is measured by `lwa4-sim bench`)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lwa4_drake.bench import format_bench, reference_run, scaling, tick_cost
+from lwa4_drake.scenario import load_scenario
+from lwa4_drake.simulate import simulate
+
+
+def test_cpp_reference_tracks_the_trajectory_our_run_produced():
+    scenario = load_scenario("benchmark", ["duration=1.0"])
+    series = simulate(scenario)
+    q_reference = reference_run(scenario, series)()
+    count = min(len(q_reference), len(series.q))
+    assert count > 900
+    assert np.abs(q_reference[:count] - series.q[:count]).max() < 0.02  # rad
+
+
+def test_tick_parts_and_scaling_report_every_field():
+    scenario = load_scenario("benchmark", ["duration=0.2"])
+    series = simulate(scenario)
+    states = np.hstack([series.q, series.qdot])[::20]
+    times = series.t[::20]
+    cost = tick_cost(scenario, states, times)
+    assert set(cost) == {"tick", "dynamics", "distance_query", "jacobians", "pseudo_inverse",
+                         "null_space_term"}
+    assert all(0 < v["median_us"] <= v["p99_us"] for v in cost.values())
+    result = scaling("benchmark", states[:3], times[:3], rounds=1)
+    assert [r["pairs"] for r in result["rows"]] == [4, 8, 16, 32, 64, 128]
+    report = format_bench({
+        "benchmark": {"sim_time_s": 6.0, "control_period_s": 0.001, "repeats": 5,
+                      "wall_time_s": 4.0, "real_time_factor": 1.5,
+                      "reference_wall_time_s": 0.5, "ratio_to_cpp_idc": 8.0},
+        "tick": cost, "scaling": result,
+        "sweep": {"wall_time_by_jobs_s": {"1": 20.0, "2": 10.0}, "speedup": 2.0}})
+    assert "ratio 8.00" in report and "speed-up 2.00" in report
