@@ -56,10 +56,6 @@ class JointScrews:
     axes: np.ndarray
     moments: np.ndarray
 
-    @classmethod
-    def from_axes(cls, axes: np.ndarray, origins: np.ndarray) -> JointScrews:
-        return cls(axes=axes, moments=cross(origins, axes))
-
     @property
     def num_joints(self) -> int:
         return self.axes.shape[0]
