@@ -100,7 +100,7 @@ def record_replay(series: TimeSeries, scenario: Scenario, meshcat: Meshcat) -> N
 def _frame_the_arm(meshcat: Meshcat, series: TimeSeries) -> None:
     """Camera looking at the workspace from the front-left, arm and obstacles in view."""
     target = np.array([0.1, 0.0, 0.45])
-    meshcat.SetCameraPose(camera_in_world=target + np.array([0.9, -1.1, 0.6]),
+    meshcat.SetCameraPose(camera_in_world=target + np.array([0.55, -0.7, 0.3]),
                           target_in_world=target)
 
 
