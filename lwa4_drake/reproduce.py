@@ -364,12 +364,12 @@ NOTES = [
     "joint 1 does: 20 mm is the least distance our geometry allows. The paper's "
     "penetration would need an obstacle radius or a path it does not state; we do not "
     "bend the scenario to force it.",
-    "- **The escape sweep is not monotone.** Below the critical v_m, link two crosses the "
-    "vertical about 60 mm from X_O and bottoms out at the 20 mm floor. At v_m = 10 joint 1 "
-    "has turned about 22° by t = 1 s, too little to clear: link two passes the obstacle "
-    "later (t ≈ 1.3 s) and tilted, where that floor does not hold, and comes to 14 mm. From "
-    "v_m = 15 joint 1 turns 34° or more and link two stays about 90 mm away. An escape that "
-    "is started but not finished can be worse than none.",
+    "- **Where the escape sweep is not monotone.** Below the critical v_m, link two crosses "
+    "the vertical about 60 mm from X_O and bottoms out at the 20 mm floor. Just below the "
+    "critical value (v_m = 10 in our runs) joint 1 has turned part of the way when link two "
+    "arrives, too little to clear it: link two passes the obstacle later and tilted, where "
+    "that floor does not hold, and comes closer (see the Fig. 16 row and figure). An escape "
+    "that is started but not finished can be worse than none.",
     "- **Tracking error after 4 s.** With gravity-only N (the paper's 6.2 setting), the "
     "self-motion that the escape velocity keeps alive (it never reaches zero) drives "
     "uncompensated Coriolis torques, so the error after 4 s depends on the link inertias; "
