@@ -36,11 +36,14 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., _NEXT] * b[..., _PREVIOUS] - a[..., _PREVIOUS] * b[..., _NEXT]
 
 
+_SKEW_PLUS, _SKEW_MINUS = np.array([7, 2, 3]), np.array([5, 6, 1])
+
+
 def skew(points: np.ndarray) -> np.ndarray:
     """(k, 3, 3) matrices [p]× with [p]× v = p × v."""
     S = np.zeros((points.shape[0], 9))
-    S[:, [7, 2, 3]] = points
-    S[:, [5, 6, 1]] = -points
+    S[:, _SKEW_PLUS] = points
+    S[:, _SKEW_MINUS] = -points
     return S.reshape(-1, 3, 3)
 
 
@@ -51,14 +54,21 @@ def moving_mask(joint_counts: np.ndarray, num_joints: int) -> np.ndarray:
 
 @dataclass(frozen=True)
 class JointScrews:
-    """Axes z (n,3) and moments m = o × z (n,3) of the n revolute joints, in chain order."""
+    """Plücker coordinates [z_j, m_j = o_j × z_j] of the n revolute joints: rows of (n, 6)."""
 
-    axes: np.ndarray
-    moments: np.ndarray
+    plucker: np.ndarray
+
+    @property
+    def axes(self) -> np.ndarray:
+        return self.plucker[:, :3]
+
+    @property
+    def moments(self) -> np.ndarray:
+        return self.plucker[:, 3:]
 
     @property
     def num_joints(self) -> int:
-        return self.axes.shape[0]
+        return self.plucker.shape[0]
 
     def jacobians(self, points: np.ndarray, mask: np.ndarray) -> np.ndarray:
         """(k, 3, n) translational Jacobians of k world points; `mask` from moving_mask()."""
@@ -67,13 +77,14 @@ class JointScrews:
     def rates(self, qdot: np.ndarray) -> JointScrews:
         """(ż, ṁ) as a JointScrews: each axis carried by its parent's spatial velocity."""
         n = self.num_joints
-        twists = np.hstack([self.axes, self.moments]) * qdot[:, None]
-        parent = np.cumsum(twists, axis=0) - twists  # (ω_j⁻, v_j⁻)
-        omega = parent[:, :3]
+        twists = self.plucker * qdot[:, None]
+        parent = twists.cumsum(axis=0) - twists  # (ω_j⁻, v_j⁻)
+        omega, axes = parent[:, :3], self.axes
         # ż = ω⁻ × z and ṁ = ω⁻ × m + v⁻ × z, in one cross product of stacked rows.
-        products = cross(np.vstack([omega, omega, parent[:, 3:]]),
-                         np.vstack([self.axes, self.moments, self.axes]))
-        return JointScrews(axes=products[:n], moments=products[n:2 * n] + products[2 * n:])
+        products = cross(np.concatenate((omega, omega, parent[:, 3:])),
+                         np.concatenate((axes, self.moments, axes)))
+        return JointScrews(np.concatenate(
+            (products[:n], products[n:2 * n] + products[2 * n:]), axis=1))
 
     def jacobian_rates(
         self, points: np.ndarray, J: np.ndarray, mask: np.ndarray, qdot: np.ndarray,
@@ -113,4 +124,4 @@ class ChainKinematics:
         tip = self._plant.CalcPointsPositions(
             plant_context, self._tool, self._origin, self._world)[:, 0]
         axes, J = J6[:3].T, J6[3:]
-        return JointScrews(axes=axes, moments=J.T + cross(tip, axes)), tip, J
+        return JointScrews(np.concatenate((axes, J.T + cross(tip, axes)), axis=1)), tip, J
