@@ -133,7 +133,10 @@ def test_interrupting_a_run_keeps_what_was_computed(tmp_path):
                "--out", str(tmp_path)]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                start_new_session=True)
-    time.sleep(4.0)  # imports, diagram, then some simulated time
+    deadline = time.time() + 120
+    while time.time() < deadline and not (tmp_path / "scenario.yaml").is_file():
+        time.sleep(0.1)  # written just before the simulation starts
+    time.sleep(2.0)  # well into the simulated 6 s
     os.killpg(process.pid, signal.SIGINT)
     _, err = process.communicate(timeout=60)
     assert process.returncode == 130, err
