@@ -49,6 +49,7 @@ class ProgressBar:
 
 
 def _run(args) -> int:
+    from lwa4_drake.metrics import format_mm
     from lwa4_drake.run_folder import run_to_folder
     from lwa4_drake.scenario import load_scenario
 
@@ -60,8 +61,8 @@ def _run(args) -> int:
     finally:
         progress.close()
     summary = (f"{scenario.name}: {metrics['status']}; max tracking error "
-               f"{_mm(metrics['max_tracking_error_m'])}, min distance "
-               f"{_mm(metrics['min_distance_m'])}; wrote {out}/")
+               f"{format_mm(metrics['max_tracking_error_m'], 3)}, min distance "
+               f"{format_mm(metrics['min_distance_m'], 3)}; wrote {out}/")
     print(summary)
     if metrics["status"] == "interrupted":
         print(f"lwa4-sim: {metrics['message']}; wrote what was computed", file=sys.stderr)
@@ -70,10 +71,6 @@ def _run(args) -> int:
         print(f"lwa4-sim: run {metrics['status']}: {metrics['message']}", file=sys.stderr)
         return EXIT_RUN_FAILED
     return 0
-
-
-def _mm(value) -> str:
-    return "n/a" if value is None else f"{1e3 * value:.3f} mm"
 
 
 def _validate(args) -> int:

@@ -41,7 +41,6 @@ class Job:
 class Sweep:
     """One parameter of a shipped scenario, swept over values."""
 
-    name: str
     scenario: str
     key: str
     values: tuple[float, ...]
@@ -56,9 +55,9 @@ class Sweep:
 
 
 SWEEPS = {
-    "escape": Sweep("escape", "escape_sweep", "avoidance.escape_velocity",
+    "escape": Sweep("escape_sweep", "avoidance.escape_velocity",
                     (0.1, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0)),
-    "speed": Sweep("speed", "speed_sweep", "trajectory.peak_speed", (0.06, 0.24, 0.48),
+    "speed": Sweep("speed_sweep", "trajectory.peak_speed", (0.06, 0.24, 0.48),
                    fit_duration=True),
 }
 

@@ -19,6 +19,11 @@ from lwa4_drake.simulate import TimeSeries
 SETTLING_TIME_S = 4.0
 
 
+def format_mm(value: float | None, digits: int = 2) -> str:
+    """A length in metres, shown in millimetres ("n/a" when not measured)."""
+    return "n/a" if value is None else f"{1e3 * value:.{digits}f} mm"
+
+
 def _by_pair(keys: list[str], values: np.ndarray) -> dict[str, float]:
     return {key: float(v) for key, v in zip(keys, values, strict=True)}
 

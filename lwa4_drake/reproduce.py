@@ -19,6 +19,7 @@ import numpy as np
 from lwa4_drake import figures
 from lwa4_drake.atomic import write_text_atomically
 from lwa4_drake.experiments import SWEEPS, Batch, Job, run_jobs
+from lwa4_drake.metrics import format_mm
 from lwa4_drake.run_folder import load_metrics, load_series
 from lwa4_drake.simulate import TimeSeries
 
@@ -118,10 +119,6 @@ def balanced_against(exp: TimeSeries, rec: TimeSeries) -> bool:
             and final_gap(rec) > CLOSER_FACTOR * final_gap(exp) > 0)
 
 
-def _mm(value: float) -> str:
-    return f"{1e3 * value:.2f} mm"
-
-
 def claims_two_obstacles(r: Results) -> list[Claim]:
     claims = []
     for model, expected in (("line", (71.66, 78.43)), ("capsule", (71.83, 78.43))):
@@ -141,7 +138,7 @@ def claims_two_obstacles(r: Results) -> list[Claim]:
                 if m is not None:
                     drift.append(m["max_tracking_error_m"])
     claims.append(Claim("6.1", "tip held at its initial position (pure self-motion)",
-                        f"largest tip deviation over all 8 runs {_mm(max(drift))}"
+                        f"largest tip deviation over all 8 runs {format_mm(max(drift))}"
                         if drift else "runs failed",
                         (max(drift) < 1e-4) if drift else None))
     for name, (decay, v_m) in TWO_OBSTACLE_DECAYS.items():
@@ -155,9 +152,9 @@ def claims_two_obstacles(r: Results) -> list[Claim]:
                 continue
             e1, e2 = link_two_pair(exp, "link2/ob1")[-1], link_two_pair(exp, "link2/ob2")[-1]
             r1, r2 = link_two_pair(rec, "link2/ob1")[-1], link_two_pair(rec, "link2/ob2")[-1]
-            measured = (f"exponential: max |do1 − do2| = {_mm(balance_gap(exp))}, final do1/do2 "
-                        f"= {_mm(e1)}/{_mm(e2)}; reciprocal: final do1/do2 = {_mm(r1)}/{_mm(r2)} "
-                        f"(balanced: max |do1 − do2| < {_mm(BALANCED_MARGIN_M)}; much closer: "
+            measured = (f"exponential: max |do1 − do2| = {format_mm(balance_gap(exp))}, final do1/do2 "
+                        f"= {format_mm(e1)}/{format_mm(e2)}; reciprocal: final do1/do2 = {format_mm(r1)}/{format_mm(r2)} "
+                        f"(balanced: max |do1 − do2| < {format_mm(BALANCED_MARGIN_M)}; much closer: "
                         f"do2 below the exponential's and do1 − do2 ≥ {CLOSER_FACTOR}× its)")
             claims.append(Claim("6.1", paper, measured, balanced_against(exp, rec)))
     return claims
@@ -174,14 +171,14 @@ def claims_benchmark(r: Results) -> list[Claim]:
     angle = np.unwrap(np.arctan2(u[:, 1], u[:, 0]))
     after = m["max_tracking_error_after_4s_m"]
     return [
-        Claim("6.2, Fig. 12", "tracking error < 0.2 mm after 4 s", _mm(after), after < 2e-4),
+        Claim("6.2, Fig. 12", "tracking error < 0.2 mm after 4 s", format_mm(after), after < 2e-4),
         Claim("6.2, Fig. 12", "tracking error about 1 mm at most",
-              _mm(m["max_tracking_error_m"]), m["max_tracking_error_m"] < 2e-3),
+              format_mm(m["max_tracking_error_m"]), m["max_tracking_error_m"] < 2e-3),
         Claim("6.2, Figs 13-14", "sudden configuration change from ≈1 s to ≈1.8 s",
               f"joint speed above half its peak ({speed.max():.2f} rad/s) from "
               f"{fast.min():.2f} s to {fast.max():.2f} s", None),
         Claim("6.2, Fig. 14", "the obstacle is not penetrated; the arm goes around it",
-              f"min capsule distance {_mm(m['min_capsule_distance_m'])}; seen from above, the "
+              f"min capsule distance {format_mm(m['min_capsule_distance_m'])}; seen from above, the "
               f"direction from the obstacle to link two turns by "
               f"{np.degrees(angle.max() - angle.min()):.0f}°",
               m["min_capsule_distance_m"] > 0),
@@ -208,26 +205,26 @@ def claims_escape_sweep(r: Results) -> list[Claim]:
     values, minima, times = (np.array(c) for c in zip(*rows, strict=True))
     slow = values < 5
     clear = values[minima > CLEAR_MARGIN_M]
-    table = ", ".join(f"{v:g}: {_mm(d)} at {t:.2f} s" for v, d, t in rows)
+    table = ", ".join(f"{v:g}: {format_mm(d)} at {t:.2f} s" for v, d, t in rows)
     v01 = [d for v, d, _ in rows if v == 0.1]
     return [
         Claim("6.2, Fig. 16", "min link-two distance does not decrease as v_m grows",
               table, bool(np.all(np.diff(minima) >= -5e-4))),
         Claim("6.2, Fig. 16", "v_m < 5: link two almost collides at about t = 1 s",
-              f"v_m < 5: min {_mm(minima[slow].max())} or less, at t = "
+              f"v_m < 5: min {format_mm(minima[slow].max())} or less, at t = "
               f"{times[slow].min():.2f}-{times[slow].max():.2f} s",
               bool(np.all(minima[slow] < CLEAR_MARGIN_M) and np.all(np.abs(times[slow] - 1) < 0.5))),
         Claim("6.2, Fig. 16", "critical escape velocity 5 m/s",
-              f"smallest swept v_m keeping link two > {_mm(CLEAR_MARGIN_M)} away: "
+              f"smallest swept v_m keeping link two > {format_mm(CLEAR_MARGIN_M)} away: "
               f"{clear.min():g}" if clear.size else "none of the swept values", None),
         Claim("6.2, Fig. 16", "v_m = 0.1: link two passes through the obstacle",
-              f"min link-two distance {_mm(v01[0])}: no penetration. The −x path swings link "
+              f"min link-two distance {format_mm(v01[0])}: no penetration. The −x path swings link "
               "two through the vertical, where its axis passes 60 mm from the obstacle "
               "whatever joint 1 does (drawback 1); 60 − 40 mm link radius = 20 mm is the "
               "floor a point obstacle can reach" if v01 else "run failed",
               bool(v01[0] < 0) if v01 else None),
         Claim("6.2, Fig. 16", "v_m = 20 keeps link two clear",
-              _mm(minima[values == 20][0]) if (values == 20).any() else "run failed",
+              format_mm(minima[values == 20][0]) if (values == 20).any() else "run failed",
               bool(minima[values == 20][0] > CLEAR_MARGIN_M) if (values == 20).any() else None),
     ]
 
@@ -242,7 +239,7 @@ def claims_speed_sweep(r: Results) -> list[Claim]:
         return [Claim("6.2, Fig. 17", "speed sweep", "runs failed", None)]
     minima = np.array([d for _, d in rows])
     return [Claim("6.2, Fig. 17", "faster task, smaller distance to the obstacle (v_m = 5)",
-                  ", ".join(f"{v:g} m/s: {_mm(d)}" for v, d in rows),
+                  ", ".join(f"{v:g} m/s: {format_mm(d)}" for v, d in rows),
                   bool(np.all(np.diff(minima) <= 5e-4)))]
 
 
@@ -256,10 +253,10 @@ def claims_drawbacks(r: Results) -> list[Claim]:
             "5, Figs 4-5", "escape velocity perpendicular to what joint 1 can do: no reaction "
             "in joint 1, collision (at ≈12 s in the paper's case)",
             f"in-plane obstacle: joint 1 moves at most {np.abs(inside.q[:, 0]).max():.1e} rad, "
-            + (f"link two enters the obstacle at t = {hit.min():.2f} s (min {_mm(d_in.min())})"
-               if hit.size else f"no contact (min {_mm(d_in.min())})")
+            + (f"link two enters the obstacle at t = {hit.min():.2f} s (min {format_mm(d_in.min())})"
+               if hit.size else f"no contact (min {format_mm(d_in.min())})")
             + f"; 30 mm off the plane, joint 1 turns {np.degrees(np.abs(outside.q[:, 0]).max()):.1f}°"
-            f" and the min distance is {_mm(d_out.min())}",
+            f" and the min distance is {format_mm(d_out.min())}",
             bool(hit.size and np.abs(inside.q[:, 0]).max() < 1e-6)))
     line, capsule = (r.series(f"drawback_extension/{f}") for f in ("line", "capsule"))
     if line is not None and capsule is not None:
@@ -268,8 +265,8 @@ def claims_drawbacks(r: Results) -> list[Claim]:
             "5, Fig. 6", "obstacle near a link's extension: the line model reacts, though no "
             "collision is possible; exact geometry does not",
             f"line model: joints move up to {np.degrees(moved[0]):.1f}° (line distance "
-            f"{_mm(line.distances[0, 0])}); capsule: {np.degrees(moved[1]):.2g}° (capsule "
-            f"distance {_mm(capsule.distances[0, 0])})",
+            f"{format_mm(line.distances[0, 0])}); capsule: {np.degrees(moved[1]):.2g}° (capsule "
+            f"distance {format_mm(capsule.distances[0, 0])})",
             bool(moved[0] > np.radians(1.0) and moved[1] < np.radians(0.01))))
     return claims or [Claim("5", "drawbacks", "runs failed", None)]
 

@@ -139,7 +139,7 @@ def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
     try:
         document = yaml_load(filename=str(path), private=True) or {}
     except Exception as error:  # noqa: BLE001 - any parser error becomes one line
-        raise ScenarioError(f"{path}: malformed YAML: {_first_line(error)}") from None
+        raise ScenarioError(f"{path}: malformed YAML: {_one_line(error)}") from None
     return scenario_from_document(document, str(path), overrides)
 
 
@@ -153,13 +153,13 @@ def scenario_from_document(document, source: str, overrides: list[str] = ()) -> 
         try:
             value = yaml_load(data=f"value: {text}", private=True)["value"]
         except Exception as error:  # noqa: BLE001
-            raise ScenarioError(f"--set {key}: malformed value: {_first_line(error)}") from None
+            raise ScenarioError(f"--set {key}: malformed value: {_one_line(error)}") from None
         _assign(document, key.split("."), value, f"--set {key}")
     _check_keys(document, Scenario, source, "")
     try:
         scenario = yaml_load_typed(schema=Scenario, data=yaml_dump(document))
     except Exception as error:  # noqa: BLE001
-        raise ScenarioError(f"{source}: {_first_line(error)}") from None
+        raise ScenarioError(f"{source}: {_one_line(error)}") from None
     check_scenario(scenario, source)
     return scenario
 
@@ -169,7 +169,7 @@ def scenario_yaml(scenario: Scenario) -> str:
     return yaml_dump_typed(scenario)
 
 
-def _first_line(error: Exception) -> str:
+def _one_line(error: Exception) -> str:
     return " ".join(str(error).split())
 
 
