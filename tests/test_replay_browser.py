@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import shutil
+import signal
 import subprocess
 import tempfile
 from pathlib import Path
@@ -36,13 +38,31 @@ def test_replay_is_self_contained(replay):
     assert "lwa4_drake replay: benchmark" in page
 
 
+def screenshot(url: str, shot: Path, attempts: int = 3, timeout: float = 90.0) -> str:
+    """Chromium's console log for a headless screenshot of `url`.
+
+    Headless Chromium now and then hangs on start-up on a loaded machine; such an
+    attempt is killed with all its processes and tried again with a fresh profile.
+    """
+    for _ in range(attempts):
+        with tempfile.TemporaryDirectory() as profile:
+            process = subprocess.Popen(
+                [CHROMIUM, *FLAGS, f"--user-data-dir={profile}", f"--screenshot={shot}", url],
+                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                start_new_session=True)
+            try:
+                _, stderr = process.communicate(timeout=timeout)
+                return stderr
+            except subprocess.TimeoutExpired:
+                os.killpg(process.pid, signal.SIGKILL)
+                process.communicate()
+    pytest.fail(f"headless Chromium did not finish in {attempts} attempts of {timeout:g} s")
+
+
 def test_replay_renders_the_arm_without_javascript_errors(replay, tmp_path):
     shot = tmp_path / "shot.png"
-    with tempfile.TemporaryDirectory() as profile:
-        result = subprocess.run(
-            [CHROMIUM, *FLAGS, f"--user-data-dir={profile}", f"--screenshot={shot}",
-             replay.as_uri()], capture_output=True, text=True, timeout=120)
-    console_errors = [line for line in result.stderr.splitlines()
+    stderr = screenshot(replay.as_uri(), shot)
+    console_errors = [line for line in stderr.splitlines()
                       if "CONSOLE" in line and ("Uncaught" in line or "Error" in line)]
     assert not console_errors, console_errors
     import matplotlib.image
