@@ -21,8 +21,8 @@ pytestmark = pytest.mark.skipif(CHROMIUM is None,
 
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--enable-logging=stderr", "--v=0", "--window-size=1024,768",
-         "--virtual-time-budget=10000"]
+         "--enable-unsafe-swiftshader", "--enable-logging=stderr", "--v=0",
+         "--window-size=800,600", "--timeout=4000"]
 
 
 @pytest.fixture(scope="module")
@@ -38,11 +38,13 @@ def test_replay_is_self_contained(replay):
     assert "lwa4_drake replay: benchmark" in page
 
 
-def screenshot(url: str, shot: Path, attempts: int = 3, timeout: float = 90.0) -> str:
+def screenshot(url: str, shot: Path, attempts: int = 4, timeout: float = 45.0) -> str:
     """Chromium's console log for a headless screenshot of `url`.
 
-    Headless Chromium now and then hangs on start-up on a loaded machine; such an
-    attempt is killed with all its processes and tried again with a fresh profile.
+    The screenshot is taken after 4 s of real time (`--timeout`): with
+    `--virtual-time-budget` headless Chromium hung in about one run of three here. An
+    attempt that hangs all the same is killed with all its processes and tried again with
+    a fresh profile. A normal attempt takes about 2 s.
     """
     for _ in range(attempts):
         with tempfile.TemporaryDirectory() as profile:
