@@ -150,13 +150,13 @@ def simulate(
     except Exception as error:  # noqa: BLE001 - any failure inside a block ends the run
         message = " ".join(f"{type(error).__name__}: {error}".split())[:300]
         outcome.update(status="failed", message=f"{message} at t = {root.get_time():.4f} s")
-    series = _collect(handles, root, gain, scenario)
+    series = _collect(handles, root, gain)
     series.status, series.message = outcome["status"], outcome["message"]
     series.wall_time_s = time.perf_counter() - start
     return series
 
 
-def _collect(handles: Handles, root, gain: float, scenario: Scenario) -> TimeSeries:
+def _collect(handles: Handles, root, gain: float) -> TimeSeries:
     logs = {key: logger.FindLog(root) for key, logger in
             handles.loggers.items()}
     count = min(log.num_samples() for log in logs.values())

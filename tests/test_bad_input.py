@@ -16,7 +16,7 @@ import pytest
 from lwa4_drake.atomic import write_atomically
 from lwa4_drake.cli import main
 from lwa4_drake.run_folder import load_metrics, load_series, run_to_folder
-from lwa4_drake.scenario import ScenarioError, load_scenario, scenario_from_document
+from lwa4_drake.scenario import load_scenario, scenario_from_document, shipped_scenarios
 
 BAD_FILES = {
     "unknown_key.yaml": ("duration: 1.0\nwhatever: 3\n", "whatever: unknown key"),
@@ -60,8 +60,6 @@ def test_missing_file_and_bad_override(tmp_path, capsys):
 
 
 def test_validate_accepts_every_shipped_scenario():
-    from lwa4_drake.scenario import shipped_scenarios
-
     names = shipped_scenarios()
     assert {"two_obstacles", "benchmark", "escape_sweep", "speed_sweep",
             "drawback_perpendicular", "drawback_extension"} <= set(names)
