@@ -158,8 +158,6 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
             screws, tip, J = h.chain.tool_kinematics(scratch)
             rates = screws.rates(qdot)
             J_dot = screws.jacobian_rates(tip[None], J[None], tip_mask, qdot, rates)
-            J_c = screws.jacobians(points.axis_point, points.mask)
-            screws.jacobian_rates(points.axis_point, J_c, points.mask, qdot, rates)
             return screws, tip, J, J_dot[0]
 
         screws, tip, J, J_dot = timed("jacobians", jacobians)

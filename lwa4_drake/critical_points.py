@@ -27,7 +27,6 @@ from functools import cached_property
 import numpy as np
 from pydrake.geometry import GeometryId, QueryObject
 
-from lwa4_drake.kinematics import moving_mask
 from lwa4_drake.robot import NUM_JOINTS, LinkCapsule
 
 
@@ -93,11 +92,13 @@ class PairTable:
 
     @cached_property
     def geometry(self) -> dict[str, np.ndarray]:
-        """Per-pair static arrays: link masks, lengths, radii, obstacle centres."""
+        """Per-pair static arrays: joint counts and masks, lengths, radii, obstacle centres."""
         links = [self.links[i] for i in self.link_of_pair]
+        joint_count = np.array([link.joint_count for link in links], dtype=int)
         obstacles = [self.obstacles[j] for j in self.obstacle_of_pair]
         return {
-            "mask": moving_mask([link.joint_count for link in links], NUM_JOINTS),
+            "joint_count": joint_count,
+            "moved_by": np.arange(NUM_JOINTS)[:, None] < joint_count[None, :],
             "length": np.array([link.length for link in links]),
             "link_radius": np.array([link.radius for link in links]),
             "obstacle_radius": np.array([ob.radius for ob in obstacles]),
@@ -120,14 +121,15 @@ class CriticalPoints:
     sliding: np.ndarray  # (p,) True where s is free (not clamped at an end)
     centre_distance: np.ndarray  # (p,) |c − o|
     obstacle_centre: np.ndarray  # (p,3) o
-    mask: np.ndarray  # (p, 1, n) moving_mask of the pair's link: joints 1..k move it
+    joint_count: np.ndarray  # (p,) k: joints 1..k move the pair's link
+    moved_by: np.ndarray  # (n, p) bool: joint j moves the pair's link
 
     @classmethod
     def empty(cls) -> CriticalPoints:
         """No pairs (a scenario without obstacles)."""
         none, none3 = np.zeros(0), np.zeros((0, 3))
         return cls(none, none, none3, none3, none3, none3, none3, none, np.zeros(0, bool),
-                   none, none3, np.zeros((0, 1, NUM_JOINTS), bool))
+                   none, none3, np.zeros(0, int), np.zeros((NUM_JOINTS, 0), bool))
 
 
 def rowdot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -211,5 +213,6 @@ def compute_critical_points(
         sliding=sliding,
         centre_distance=centre_distance,
         obstacle_centre=centre,
-        mask=geo["mask"],
+        joint_count=geo["joint_count"],
+        moved_by=geo["moved_by"],
     )

@@ -74,6 +74,20 @@ class JointScrews:
         """(k, 3, n) translational Jacobians of k world points; `mask` from moving_mask()."""
         return (self.moments.T[None] - skew(points) @ self.axes.T) * mask
 
+    def body_twists(self, qdot: np.ndarray) -> np.ndarray:
+        """(n, 6): row k−1 is the twist (ω, v₀) = Σ_{j<=k} q̇_j (z_j, m_j) of a body moved by
+        joints 1..k; a world point x fixed on that body moves at ω × x + v₀."""
+        return (self.plucker * qdot[:, None]).cumsum(axis=0)
+
+    def transposed_jacobian_products(self, wrenches: np.ndarray) -> np.ndarray:
+        """(n, k) columns J(x_i)ᵀ f_i for wrenches rows w_i = [x_i × f_i, f_i] (k, 6).
+
+        Screw–wrench duality: (z_j × (x − o_j))·f = z_j·(x × f) + m_j·f, so the
+        transposed Jacobian of a point needs no Jacobian; joints that do not
+        move x_i are masked by the caller.
+        """
+        return self.plucker @ wrenches.T
+
     def rates(self, qdot: np.ndarray) -> JointScrews:
         """(ż, ṁ) as a JointScrews: each axis carried by its parent's spatial velocity."""
         n = self.num_joints

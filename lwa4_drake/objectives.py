@@ -23,7 +23,8 @@ The rate follows by the product rule along q̇ (g depends on q only):
 
 where the critical point c = a + s e slides along the link axis at rate ṡ,
 J_e = J_b − J_a is the Jacobian of the axis vector e, ḋ = û·J_c q̇ and
-u̇ = (I − ûûᵀ)(J_c q̇ + ṡ e)/|c − o|.
+u̇ = (I − ûûᵀ)(J_c q̇ + ṡ e)/|c − o|. No point Jacobian is formed: each
+J_cᵀ(·) is a joint-torque product of the screws (see objective_vector).
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ from enum import Enum
 import numpy as np
 
 from lwa4_drake.critical_points import CriticalPoints, rowdot
-from lwa4_drake.kinematics import JointScrews, skew
+from lwa4_drake.kinematics import JointScrews, cross
 
 
 class Objective(str, Enum):
@@ -88,38 +89,41 @@ def objective_vector(
     weight: DistanceWeight,
     gain: float,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """g of eq. (17) and its rate ġ, both (n,)."""
-    n = screws.num_joints
-    if points.distance.size == 0:
+    """g of eq. (17) and its rate ġ, both (n,).
+
+    J_cᵀû is the joint torque of a unit force û at c, S w with the wrench
+    w = [c × û, û] (kinematics.JointScrews.transposed_jacobian_products), so
+    ġ's three Jacobian terms are one product rule: d/dt(S w) = Ṡ w + S ẇ with
+    ẇ = [ċ × û + c × u̇, u̇] and ċ = J_c q̇ + ṡ e the critical point's velocity.
+    """
+    n, p = screws.num_joints, points.distance.size
+    if p == 0:
         return np.zeros(n), np.zeros(n)
-    u, e = points.direction, points.axis_vector
-    mask = points.mask
-    J_c = screws.jacobians(points.axis_point, mask)
-    J_c_dot = screws.jacobian_rates(points.axis_point, J_c, mask, qdot, screws.rates(qdot))
-    J_e = -(skew(e) @ screws.axes.T) * mask  # ė = J_e q̇, columns z_j × e
-
-    phi, dphi = weight(points.distance, gain)
-    JTu = np.einsum("pin,pi->pn", J_c, u)
-    g = phi @ JTu
-
-    c_rate = J_c @ qdot  # velocity of the material point at c
-    e_rate = J_e @ qdot
-    a_rate = c_rate - points.s[:, None] * e_rate
+    u, e, c, a = points.direction, points.axis_vector, points.axis_point, points.axis_start
+    twist = screws.body_twists(qdot)[points.joint_count - 1]  # (ω, v₀) of each pair's link
+    omega = twist[:, :3]
+    moved = cross(np.concatenate((omega, omega, omega)), np.concatenate((c, a, e)))
+    c_rate = moved[:p] + twist[:, 3:]  # velocity of the material point at c
+    a_rate, e_rate = moved[p:2 * p] + twist[:, 3:], moved[2 * p:]
     s_rate = np.where(
         points.sliding,
-        (rowdot(points.obstacle_centre - points.axis_start, e_rate) - rowdot(a_rate, e))
-        / rowdot(e, e),
+        (rowdot(points.obstacle_centre - a, e_rate) - rowdot(a_rate, e)) / rowdot(e, e),
         0.0,
     )
-    d_rate = rowdot(u, c_rate)
-    w_rate = c_rate + s_rate[:, None] * e
+    w_rate = c_rate + s_rate[:, None] * e  # ċ, sliding included
     u_rate = (w_rate - u * rowdot(u, w_rate)[:, None]) / np.maximum(
         points.centre_distance, RATE_DISTANCE_FLOOR_M
     )[:, None]
-    # Σ_p [φ'ḋ J_cᵀû + φ (J̇_cᵀû + ṡ J_eᵀû + J_cᵀu̇)], as one contraction per term.
-    g_dot = (dphi * d_rate) @ JTu + np.einsum(
-        "pin,pi->n", J_c_dot, phi[:, None] * u
-    ) + np.einsum("pin,pi->n", J_e, (phi * s_rate)[:, None] * u) + np.einsum(
-        "pin,pi->n", J_c, phi[:, None] * u_rate
-    )
-    return g, g_dot
+    moments = cross(np.concatenate((c, w_rate, c)), np.concatenate((u, u, u_rate)))
+    wrenches = np.concatenate((
+        np.concatenate((moments[:p], u), axis=1),
+        np.concatenate((moments[p:2 * p] + moments[2 * p:], u_rate), axis=1),
+    ))
+    products = screws.transposed_jacobian_products(wrenches)  # [S w, S ẇ]
+    JTu = products[:, :p] * points.moved_by
+    JTu_rate = (products[:, p:] + screws.rates(qdot).transposed_jacobian_products(
+        wrenches[:p])) * points.moved_by
+
+    phi, dphi = weight(points.distance, gain)
+    d_rate = rowdot(u, c_rate)
+    return JTu @ phi, JTu @ (dphi * d_rate) + JTu_rate @ phi

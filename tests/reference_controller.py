@@ -45,7 +45,7 @@ def reference_objective(plant, context, model, points, weight, gain):
     qdot = plant.GetVelocities(context)
     g, g_dot = np.zeros(n), np.zeros(n)
     for k in range(points.distance.size):
-        link = int(points.mask[k, 0].sum())
+        link = int(points.joint_count[k])
         c, u, a, e = (points.axis_point[k], points.direction[k], points.axis_start[k],
                       points.axis_vector[k])
         J_c, J_c_dot = point_jacobian_and_rate(plant, context, model, link, c)
