@@ -48,6 +48,19 @@ def tracking_error(series: TimeSeries, path: Path) -> Path:
                       "Main-task error (Fig. 12)", 4)
 
 
+def tracking_error_ablation(runs: Mapping[str, TimeSeries], tolerance: float,
+                            path: Path) -> Path:
+    """|e| of several runs on a log scale, with the paper's Fig. 12 tolerance."""
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    for label, series in runs.items():
+        ax.semilogy(series.t, 1e3 * np.linalg.norm(series.task_error, axis=1), label=label)
+    ax.axhline(1e3 * tolerance, color="r", lw=0.8, ls="--", label="paper: < 0.2 mm after 4 s")
+    ax.set(xlabel="t (s)", ylabel="|e| (mm)", title="Where the tracking error comes from")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    return _save(fig, path)
+
+
 def joint_velocities(series: TimeSeries, path: Path) -> Path:
     """Fig. 13: joint velocities."""
     labels = [f"q̇{j + 1}" for j in range(series.qdot.shape[1])]

@@ -15,8 +15,9 @@ from lwa4_drake.robot import JOINT_NAMES, JointLimits
 from lwa4_drake.scenario import Scenario
 from lwa4_drake.simulate import TimeSeries
 
-#: Metrics about "after 4 s" follow the paper's Fig. 12 statement.
+#: Metrics about "after 4 s" and "below 0.2 mm" follow the paper's Fig. 12 statement.
 SETTLING_TIME_S = 4.0
+TRACKING_TOLERANCE_M = 2e-4
 
 
 def format_mm(value: float | None, digits: int = 2) -> str:
@@ -38,6 +39,14 @@ def _violations(values: np.ndarray, lower: np.ndarray, upper: np.ndarray, dt: fl
             report[name] = {"max_excess": float(excess[outside, j].max()),
                             "duration_s": float(outside.sum() * dt)}
     return report
+
+
+def settling_time(t: np.ndarray, error: np.ndarray, tolerance: float) -> float | None:
+    """The first sample time from which `error` stays below `tolerance` (None: never)."""
+    above = np.flatnonzero(error >= tolerance)
+    if above.size == 0:
+        return float(t[0]) if t.size else None
+    return float(t[above[-1] + 1]) if above[-1] + 1 < t.size else None
 
 
 def compute_metrics(series: TimeSeries, scenario: Scenario, limits: JointLimits) -> dict:
@@ -62,6 +71,7 @@ def compute_metrics(series: TimeSeries, scenario: Scenario, limits: JointLimits)
         "max_tracking_error_m": float(error.max()) if t.size else None,
         "max_tracking_error_after_4s_m": float(error[after].max()) if after.any() else None,
         "final_tracking_error_m": float(error[-1]) if t.size else None,
+        "tracking_settling_time_s": settling_time(t, error, TRACKING_TOLERANCE_M),
         "min_distance_m": float(series.distances.min()) if has_pairs else None,
         "min_capsule_distance_m": float(capsule.min()) if has_pairs else None,
         "min_distance_by_pair_m": _by_pair(series.pair_keys, series.distances.min(axis=0))

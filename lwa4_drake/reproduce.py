@@ -19,7 +19,7 @@ import numpy as np
 from lwa4_drake import figures
 from lwa4_drake.atomic import write_text_atomically
 from lwa4_drake.experiments import SWEEPS, Batch, Job, run_jobs
-from lwa4_drake.metrics import format_mm
+from lwa4_drake.metrics import SETTLING_TIME_S, TRACKING_TOLERANCE_M, format_mm
 from lwa4_drake.run_folder import load_metrics, load_series
 from lwa4_drake.simulate import TimeSeries
 
@@ -35,6 +35,15 @@ BALANCED_MARGIN_M = 0.03
 CLOSER_FACTOR = 1.5
 #: Link two counts as "clear" of the obstacle in the escape sweep above this distance (m).
 CLEAR_MARGIN_M = 0.03
+#: The benchmark again with the controller's model terms changed, to locate its tracking
+#: error: folder -> overrides (both runs otherwise identical to "benchmark").
+BENCHMARK_ABLATIONS = {
+    "benchmark_ablation/full_n": ("control.nonlinear_terms=full",),
+    "benchmark_ablation/full_n_strict": ("control.nonlinear_terms=full",
+                                         "control.null_space=strict"),
+}
+ABLATION_LABELS = {"benchmark_ablation/full_n": "full N",
+                   "benchmark_ablation/full_n_strict": "full N + strict law"}
 
 
 def two_obstacle_folder(decay: str, model: str, objective: str) -> str:
@@ -51,6 +60,8 @@ def reproduction_jobs() -> list[Job]:
         for objective in TWO_OBSTACLE_OBJECTIVES
     ]
     jobs.append(Job("benchmark", "benchmark", replay=True))
+    jobs += [Job(folder, "benchmark", overrides) for folder, overrides in
+             BENCHMARK_ABLATIONS.items()]
     for name, sweep in SWEEPS.items():
         jobs += [Job(f"sweep_{name}/{job.folder}", job.scenario, job.overrides, job.fit_duration,
                      False, job.value) for job in sweep.jobs()]
@@ -160,6 +171,20 @@ def claims_two_obstacles(r: Results) -> list[Claim]:
     return claims
 
 
+def _ablations(r: Results, key: str) -> list[str]:
+    """One metric of each benchmark ablation run, formatted, e.g. "full N: 0.435 mm"."""
+    return [f"{label}: {format_mm(m[key], 3)}" for folder, label in ABLATION_LABELS.items()
+            if (m := r.metrics(folder)) is not None]
+
+
+def _settling(m: dict, s: TimeSeries) -> list[str]:
+    """When the benchmark's error settles, and how fast the arm still moves at 4 s."""
+    settle = m["tracking_settling_time_s"]
+    speed = np.linalg.norm(s.qdot[np.searchsorted(s.t, SETTLING_TIME_S)])
+    return [f"below 0.2 mm from t = {settle:.2f} s" if settle is not None
+            else "never below 0.2 mm", f"joint speed |q̇| = {speed:.2f} rad/s at 4 s"]
+
+
 def claims_benchmark(r: Results) -> list[Claim]:
     m, s = r.metrics("benchmark"), r.series("benchmark")
     if m is None or s is None:
@@ -171,9 +196,14 @@ def claims_benchmark(r: Results) -> list[Claim]:
     angle = np.unwrap(np.arctan2(u[:, 1], u[:, 0]))
     after = m["max_tracking_error_after_4s_m"]
     return [
-        Claim("6.2, Fig. 12", "tracking error < 0.2 mm after 4 s", format_mm(after), after < 2e-4),
+        Claim("6.2, Fig. 12", "tracking error < 0.2 mm after 4 s",
+              "; ".join([format_mm(after), *_settling(m, s),
+                         *_ablations(r, "max_tracking_error_after_4s_m")]),
+              after < TRACKING_TOLERANCE_M),
         Claim("6.2, Fig. 12", "tracking error about 1 mm at most",
-              format_mm(m["max_tracking_error_m"]), m["max_tracking_error_m"] < 2e-3),
+              "; ".join([format_mm(m["max_tracking_error_m"]),
+                         *_ablations(r, "max_tracking_error_m")]),
+              m["max_tracking_error_m"] < 2e-3),
         Claim("6.2, Figs 13-14", "sudden configuration change from ≈1 s to ≈1.8 s",
               f"joint speed above half its peak ({speed.max():.2f} rad/s) from "
               f"{fast.min():.2f} s to {fast.max():.2f} s", None),
@@ -294,6 +324,11 @@ def draw_figures(r: Results) -> dict[str, Path]:
                            ("Fig. 15", figures.null_space_error),
                            ("benchmark distances", figures.distances)):
             draw(name, lambda make=make, name=name: make(bench, out / f"{_slug(name)}.png"))
+    ablations = {"paper settings": bench} | {
+        label: r.series(folder) for folder, label in ABLATION_LABELS.items()}
+    if all(s is not None for s in ablations.values()):
+        draw("Fig. 12, ablation", lambda: figures.tracking_error_ablation(
+            ablations, TRACKING_TOLERANCE_M, out / "fig12_ablation.png"))
     for key, fig, drawer in (("escape", "Fig. 16", figures.escape_sweep),
                              ("speed", "Fig. 17", figures.speed_sweep)):
         members = [(v, s) for v, f in _sweep_rows(r, key) if (s := r.series(f)) is not None]
@@ -367,10 +402,16 @@ NOTES = [
     "arrives, too little to clear it: link two passes the obstacle later and tilted, where "
     "that floor does not hold, and comes closer (see the Fig. 16 row and figure). An escape "
     "that is started but not finished can be worse than none.",
-    "- **Tracking error after 4 s.** With gravity-only N (the paper's 6.2 setting), the "
-    "self-motion that the escape velocity keeps alive (it never reaches zero) drives "
-    "uncompensated Coriolis torques, so the error after 4 s depends on the link inertias; "
-    "the paper's CAD inertias are not public and ours are estimates (urdf/lwa4.urdf).",
+    "- **Tracking error (peak and after 4 s).** Two terms couple the self-motion into the "
+    "main task: the paper's law (13) leaves J θ̈_N = −J̇ P g (SPEC §3), and gravity-only N "
+    "leaves the Coriolis torques uncompensated. The error is therefore largest during the "
+    "sudden configuration change (the fastest self-motion) and, after the tip stops at "
+    "3.3 s, decays as the arm settles towards the configuration where P g = 0. The "
+    "ablation runs (see the Fig. 12 rows and the ablation figure) remove the terms one by "
+    "one: full N keeps the first; full N with the strict law removes both, and the error "
+    "drops by two orders of magnitude throughout. How fast the self-motion settles depends on the "
+    "link inertias and the path, neither of which the paper publishes (ours: "
+    "urdf/lwa4.urdf, scenarios/benchmark.yaml).",
     "- **Contact.** As in the paper, obstacles exert no force: a link passes through.",
 ]
 

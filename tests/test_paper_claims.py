@@ -31,6 +31,8 @@ JOBS = [
     two_obstacles("capsule", "exponential", 0.02, 168.0),
     two_obstacles("capsule", "reciprocal", 0.02, 168.0),
     Job("benchmark", "benchmark"),
+    Job("benchmark_full_n_strict", "benchmark",
+        ("control.nonlinear_terms=full", "control.null_space=strict", "duration=4.5")),
     *[Job(f"escape_{v:g}", "escape_sweep", (f"avoidance.escape_velocity={v}", "duration=2.5"),
           value=v) for v in (0.1, 5.0, 20.0)],
     *[Job(f"speed_{v:g}", "speed_sweep", (f"trajectory.peak_speed={v}",), fit_duration=True,
@@ -117,6 +119,16 @@ def test_benchmark_avoids_the_obstacle_with_bounded_null_space_error(runs):
     assert m["max_tracking_error_after_4s_m"] < 2e-3
     final = np.linalg.norm(s.task_error[-1])
     assert final < m["max_tracking_error_m"] / 5  # the error decays as the motion ends
+    assert m["tracking_settling_time_s"] is not None  # ... below 0.2 mm before the end
+
+
+def test_benchmark_error_after_4s_comes_from_the_paper_law_and_gravity_only_n(runs):
+    """The same run with full N and the strict law: the self-motion no longer reaches the
+    task (J θ̈_N = 0, exact model), so the error stays at the integrator's level."""
+    paper = runs.metrics("benchmark")["max_tracking_error_after_4s_m"]
+    exact = runs.metrics("benchmark_full_n_strict")
+    assert exact["max_tracking_error_m"] < 1e-4
+    assert exact["max_tracking_error_after_4s_m"] < min(2e-5, paper / 20)
 
 
 def test_escape_sweep_small_v_m_nearly_collide_and_20_keeps_clear(runs):
