@@ -9,9 +9,12 @@ line with a trapezoidal velocity; a zero-length line is a constant hold
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
+
+from lwa4_drake.systems.caching import declare_result_cache, declare_vector_outputs
 
 
 @dataclass(frozen=True)
@@ -27,15 +30,15 @@ class TrapezoidalProfile:
     acceleration: float
     start_time: float = 0.0
 
-    @property
+    @cached_property
     def reached_speed(self) -> float:
         return min(self.peak_speed, float(np.sqrt(self.acceleration * self.length)))
 
-    @property
+    @cached_property
     def ramp_time(self) -> float:
         return self.reached_speed / self.acceleration
 
-    @property
+    @cached_property
     def duration(self) -> float:
         if self.length == 0.0:
             return 0.0
@@ -72,12 +75,15 @@ class LineTrajectory(LeafSystem):
         length = float(np.linalg.norm(displacement))
         self.direction = displacement / length if length > 0 else np.zeros(3)
         self.profile = TrapezoidalProfile(length, peak_speed, acceleration, start_time)
-        for name, order in (("x_desired", 0), ("xdot_desired", 1), ("xddot_desired", 2)):
-            self.DeclareVectorOutputPort(name, 3, self._calc(order))
+        motion = declare_result_cache(self, "motion", self._motion)
+        declare_vector_outputs(self, motion, (
+            ("x_desired", 3, lambda m: m[0]),
+            ("xdot_desired", 3, lambda m: m[1]),
+            ("xddot_desired", 3, lambda m: m[2]),
+        ))
 
-    def _calc(self, order: int):
-        def calc(context, output) -> None:
-            value = self.profile(context.get_time())[order]
-            output.SetFromVector(self.start * (order == 0) + value * self.direction)
-
-        return calc
+    def _motion(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(x_d, ẋ_d, ẍ_d) at the context's time, computed once per time."""
+        s, s_dot, s_ddot = self.profile(context.get_time())
+        d = self.direction
+        return self.start + s * d, s_dot * d, s_ddot * d
