@@ -3,10 +3,12 @@
 One computation serves every objective and both distance models:
 
 * Drake's SceneGraph signed-distance query gives, for every (link capsule,
-  obstacle sphere) pair, the exact distance d, the witness point on the
-  capsule and the unit normal û from the obstacle to the link.
+  obstacle sphere) pair, the exact distance d and the witness point on the
+  capsule.
 * The witness point fixes the critical point on the link's axis segment
-  c = a + s·e (s in [0, 1]; a, e the axis start and vector in the world).
+  c = a + s·e (s in [0, 1]; a, e the axis start and vector in the world),
+  and û = (c − o)/|c − o| points from the obstacle centre o to it: for a
+  sphere against a capsule this is Drake's normal n̂ (tests check it).
 * distance_model "capsule" (default) keeps these. "line" is the paper's model
   (Section 6.1 numbers, drawback 2): the same axis point is slid, unclamped, to
   the foot of the perpendicular from the obstacle centre on the infinite line
@@ -154,7 +156,7 @@ def compute_critical_points(
         return CriticalPoints.empty()
     geo = table.geometry
     lookup = table.lookup
-    index, distances, witness_z, normals, signs = [], [], [], [], []
+    index, distances, witness_z = [], [], []
     for pair in query_object.ComputeSignedDistancePairwiseClosestPoints(np.inf):
         entry = lookup.get((pair.id_A.get_value(), pair.id_B.get_value()))
         if entry is None:  # a link that does not take part
@@ -163,17 +165,13 @@ def compute_critical_points(
         index.append(k)
         distances.append(pair.distance)
         witness_z.append((pair.p_ACa if robot_is_A else pair.p_BCb)[2])
-        normals.append(pair.nhat_BA_W)
-        signs.append(1.0 if robot_is_A else -1.0)
     if len(set(index)) != p:
         raise RuntimeError("the signed-distance query missed a link-obstacle pair")
     capsule_distance = np.array(distances)
     witness_z = np.array(witness_z)
-    normal = np.array(normals) * np.array(signs)[:, None]
     if index != list(range(p)):  # Drake's order is not the table's
         order = np.argsort(index)
-        capsule_distance, witness_z, normal = capsule_distance[order], witness_z[order], \
-            normal[order]
+        capsule_distance, witness_z = capsule_distance[order], witness_z[order]
 
     # A capsule's axis is the z axis of its frame G, centred on G's origin.
     X = np.array([query_object.GetPoseInWorld(link.geometry_id).GetAsMatrix34()
@@ -190,12 +188,10 @@ def compute_critical_points(
     axis_point = axis_start + s[:, None] * axis_vector
     offset = axis_point - centre
     centre_distance = np.sqrt(rowdot(offset, offset))
+    distance = capsule_distance
     if model is DistanceModel.LINE:
         distance = centre_distance - radius - geo["obstacle_radius"]
-        direction = offset / np.maximum(centre_distance, DIRECTION_EPSILON_M)[:, None]
-    else:
-        distance = capsule_distance
-        direction = normal
+    direction = offset / np.maximum(centre_distance, DIRECTION_EPSILON_M)[:, None]
     degenerate = (centre_distance < DIRECTION_EPSILON_M) | ~(
         np.abs(rowdot(direction, direction) - 1.0) < 1e-6
     )

@@ -18,12 +18,16 @@ def link_segments(q):
     return {1: (o[0], o[1]), 2: (o[2], o[3]), 3: (o[4], o[5]), 4: (o[7], tool_position(q))}
 
 
-def point_segment(p, a, b, clamp=True):
+def nearest_on_axis(p, a, b, clamp=True):
     e = b - a
     s = np.dot(p - a, e) / np.dot(e, e)
     if clamp:
         s = np.clip(s, 0.0, 1.0)
-    return np.linalg.norm(a + s * e - p)
+    return a + s * e
+
+
+def point_segment(p, a, b, clamp=True):
+    return np.linalg.norm(nearest_on_axis(p, a, b, clamp) - p)
 
 
 @pytest.mark.parametrize("model", ["capsule", "line"])
@@ -45,9 +49,32 @@ def test_distances_match_hand_geometry(model, rng):
             assert result.points.capsule_distance[k] == pytest.approx(exact, abs=1e-9)
             # û points from the obstacle to the link, and the surface point is at distance d.
             u = result.points.direction[k]
-            assert np.linalg.norm(u) == pytest.approx(1.0)
+            towards = nearest_on_axis(np.array(centre), a, b, clamp=model == "capsule") - centre
+            np.testing.assert_allclose(u, towards / np.linalg.norm(towards), atol=1e-9)
             surface_gap = np.linalg.norm(result.points.surface_point[k] - np.array(centre))
             assert surface_gap - radius == pytest.approx(result.points.distance[k], abs=1e-9)
+
+
+def test_capsule_direction_is_drakes_normal(rng):
+    """û of the capsule model equals SceneGraph's n̂ (from the obstacle to the link)."""
+    obstacles = (("a", (0.2, -0.1, 0.5), 0.0), ("b", (-0.1, 0.3, 0.8), 0.05))
+    rig = make_objective_rig(model="capsule", obstacles=obstacles)
+    robot = {link.geometry_id.get_value() for link in rig.arm.table.links}
+    for _ in range(20):
+        q = random_configuration(rng, rig.arm)
+        result = rig.evaluate(q)
+        _root, query = rig.arm.query(q)
+        normals = {}
+        for pair in query.ComputeSignedDistancePairwiseClosestPoints(np.inf):
+            a, b = pair.id_A.get_value(), pair.id_B.get_value()
+            if (a in robot) != (b in robot):  # n̂_BA points from B to A
+                normals[b if a in robot else a, a if a in robot else b] = \
+                    pair.nhat_BA_W if a in robot else -pair.nhat_BA_W
+        for k, (i, j) in enumerate(zip(rig.arm.table.link_of_pair, rig.arm.table.obstacle_of_pair,
+                                       strict=True)):
+            key = (rig.arm.table.obstacles[j].geometry_id.get_value(),
+                   rig.arm.table.links[i].geometry_id.get_value())
+            np.testing.assert_allclose(result.points.direction[k], normals[key], atol=1e-9)
 
 
 def test_paper_initial_distances_of_link_two():
