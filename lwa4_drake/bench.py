@@ -5,7 +5,7 @@
   integrator, control period and duration driven by Drake's C++
   InverseDynamicsController tracking the joint trajectory our run produced;
   both in this process, median of `repeats` runs after a warm-up.
-* tick: the controller's per-tick cost (controller + objective + SceneGraph
+* tick: the controller's per-tick cost (kinematics, controller, objective, SceneGraph
   query, fresh state each time) over states of that run, median and p99, and
   its parts timed alone on the same states.
 * scaling: the tick with 1 ... 32 sphere obstacles near the arm, and the slope
@@ -158,9 +158,9 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
             screws, tip, J = h.chain.tool_kinematics(scratch)
             rates = screws.rates(qdot)
             J_dot = screws.jacobian_rates(tip[None], J[None], tip_mask, qdot, rates)
-            return screws, tip, J, J_dot[0]
+            return screws, rates, tip, J, J_dot[0]
 
-        screws, tip, J, J_dot = timed("jacobians", jacobians)
+        screws, rates, tip, J, J_dot = timed("jacobians", jacobians)
 
         def pinv():
             p = pseudo_inverse(J, settings.damping)
@@ -169,7 +169,8 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
         timed("pseudo_inverse", pinv)
         zero = np.zeros(3)
         timed("null_space_term", lambda: (
-            objective_vector(points, screws, qdot, weight, scenario.avoidance.escape_velocity),
+            objective_vector(points, screws, rates, qdot, weight,
+                             scenario.avoidance.escape_velocity),
             task_space_law(q, qdot, M, N, tip, J, J_dot, tip, zero, zero, np.zeros(n),
                            np.zeros(n), q, settings)))
     return {"tick": _stats(ticks)} | {name: _stats(samples) for name, samples in parts.items()}

@@ -1,8 +1,9 @@
 """Scenario -> the wired Drake diagram (plant + scene graph + blocks + loggers).
 
     TrajectorySource ──x_d, ẋ_d, ẍ_d──► TaskSpaceController ──τ──► ZOH ──► plant
-    plant ──state──► NullSpaceObjective ──g, ġ──► TaskSpaceController
-    scene graph ──query──► NullSpaceObjective
+    plant ──state──► ChainKinematicsSystem ──J, J̇, screws──► controller, objective
+    plant ──state──► TaskSpaceController (M, N)
+    scene graph ──query──► NullSpaceObjective ──g, ġ──► TaskSpaceController
 
 The controller's torque is sampled and held every control period, as a digital
 controller would (the paper: 10 ms; our default: 1 ms); the plant is
@@ -32,6 +33,7 @@ from lwa4_drake.systems.controller import (
     NullSpaceLaw,
     TaskSpaceController,
 )
+from lwa4_drake.systems.chain_kinematics import ChainKinematicsSystem
 from lwa4_drake.systems.objective import NullSpaceObjective
 from lwa4_drake.systems.trajectory import LineTrajectory
 
@@ -57,6 +59,7 @@ class Handles:
 
     plant: MultibodyPlant
     scene_graph: SceneGraph
+    kinematics: ChainKinematicsSystem
     controller: TaskSpaceController
     objective: NullSpaceObjective
     trajectory: LineTrajectory
@@ -106,22 +109,25 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
         "trapezoidal_trajectory",
         LineTrajectory(tip0, t.displacement, t.peak_speed, t.acceleration, t.start_time),
     )
+    kinematics = builder.AddNamedSystem("chain_kinematics", ChainKinematicsSystem(plant, chain))
     controller = builder.AddNamedSystem(
         "task_space_controller (11)",
-        TaskSpaceController(plant, chain, q0, controller_settings(scenario)),
+        TaskSpaceController(plant, q0, controller_settings(scenario)),
     )
     objective = builder.AddNamedSystem(
         f"{scenario.avoidance.objective}_objective (17)",
         NullSpaceObjective(
-            plant, chain, table, distance_weight(scenario),
+            table, distance_weight(scenario),
             DistanceModel(scenario.avoidance.distance_model), scenario.avoidance.escape_velocity,
         ),
     )
     hold = builder.AddNamedSystem(
         "zero_order_hold", ZeroOrderHold(scenario.control.period, plant.num_actuators())
     )
+    builder.Connect(plant.get_state_output_port(model), kinematics.state_port)
     builder.Connect(plant.get_state_output_port(model), controller.state_port)
-    builder.Connect(plant.get_state_output_port(model), objective.state_port)
+    for consumer in (controller, objective):
+        builder.Connect(kinematics.GetOutputPort("chain_kinematics"), consumer.kinematics_port)
     builder.Connect(scene_graph.get_query_output_port(), objective.query_port)
     for name in ("x_desired", "xdot_desired", "xddot_desired"):
         builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
@@ -144,5 +150,5 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
     diagram = builder.Build()
     diagram.set_name(scenario.name)
-    return diagram, Handles(plant, scene_graph, controller, objective, trajectory, hold, table,
-                            chain, loggers, q0, tip0)
+    return diagram, Handles(plant, scene_graph, kinematics, controller, objective, trajectory,
+                            hold, table, chain, loggers, q0, tip0)

@@ -85,11 +85,12 @@ class DistanceWeight:
 def objective_vector(
     points: CriticalPoints,
     screws: JointScrews,
+    screw_rates: JointScrews,
     qdot: np.ndarray,
     weight: DistanceWeight,
     gain: float,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """g of eq. (17) and its rate ġ, both (n,).
+    """g of eq. (17) and its rate ġ, both (n,); screw_rates = screws.rates(qdot).
 
     J_cᵀû is the joint torque of a unit force û at c, S w with the wrench
     w = [c × û, û] (kinematics.JointScrews.transposed_jacobian_products), so
@@ -121,8 +122,8 @@ def objective_vector(
     ))
     products = screws.transposed_jacobian_products(wrenches)  # [S w, S ẇ]
     JTu = products[:, :p] * points.moved_by
-    JTu_rate = (products[:, p:] + screws.rates(qdot).transposed_jacobian_products(
-        wrenches[:p])) * points.moved_by
+    JTu_rate = (products[:, p:] + screw_rates.transposed_jacobian_products(wrenches[:p])) \
+        * points.moved_by
 
     phi, dphi = weight(points.distance, gain)
     d_rate = rowdot(u, c_rate)

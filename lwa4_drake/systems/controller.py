@@ -13,7 +13,8 @@ Active joints and task rows select a sub-problem: the paper's Section 6.1 holds
 joints 1, 3, 5, 7 and the tip's x–z position. Held joints follow
 q̈ = K_p (q_hold − q) − K_v q̇, and the task uses the active joints only.
 
-Inputs: plant_state, x_desired, xdot_desired, xddot_desired, g, g_dot.
+Inputs: plant_state (for M and N), chain_kinematics (J, J̇ of the tip, from
+ChainKinematicsSystem), x_desired, xdot_desired, xddot_desired, g, g_dot.
 Outputs: torque, and for logging tip_position, task_error, null_space_error
 (zero at held joints), pseudo_inverse_damping (μ², 0 when undamped).
 """
@@ -25,10 +26,10 @@ from enum import Enum
 from functools import cached_property
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem
 
-from lwa4_drake.kinematics import ChainKinematics, moving_mask
 from lwa4_drake.pseudo_inverse import (
     Damping,
     null_space_projector,
@@ -40,6 +41,7 @@ from lwa4_drake.systems.caching import (
     declare_result_cache,
     declare_vector_outputs,
 )
+from lwa4_drake.systems.chain_kinematics import ArmKinematics
 
 
 class NonlinearTerms(str, Enum):
@@ -146,7 +148,6 @@ class TaskSpaceController(LeafSystem):
     def __init__(
         self,
         plant: MultibodyPlant,
-        chain: ChainKinematics,
         q_hold: np.ndarray,
         settings: ControllerSettings,
     ) -> None:
@@ -154,6 +155,8 @@ class TaskSpaceController(LeafSystem):
         self.settings = settings
         nq, n = plant.num_positions(), plant.num_velocities()
         self.state_port = self.DeclareVectorInputPort("plant_state", nq + n)
+        self.kinematics_port = self.DeclareAbstractInputPort(
+            "chain_kinematics", AbstractValue.Make(object()))
         self.x_port = self.DeclareVectorInputPort("x_desired", 3)
         self.xdot_port = self.DeclareVectorInputPort("xdot_desired", 3)
         self.xddot_port = self.DeclareVectorInputPort("xddot_desired", 3)
@@ -161,19 +164,15 @@ class TaskSpaceController(LeafSystem):
         self.g_dot_port = self.DeclareVectorInputPort("g_dot", n)
         plant_context = declare_plant_context_cache(self, plant, self.state_port)
         q_hold = np.asarray(q_hold, dtype=float)
-        tip_mask = moving_mask(np.array([n]), n)
 
         def compute(context) -> ControlTerms:
             pc = plant_context.Eval(context)
-            state = self.state_port.Eval(context)
-            q, qdot = state[:nq], state[nq:]
-            screws, tip, J = chain.tool_kinematics(pc)
-            J_dot = screws.jacobian_rates(tip[None], J[None], tip_mask, qdot, screws.rates(qdot))
+            k: ArmKinematics = self.kinematics_port.Eval(context)
             N = -plant.CalcGravityGeneralizedForces(pc)
             if settings.nonlinear_terms is NonlinearTerms.FULL:
                 N = N + plant.CalcBiasTerm(pc)
             return task_space_law(
-                q, qdot, plant.CalcMassMatrix(pc), N, tip, J, J_dot[0],
+                k.q, k.qdot, plant.CalcMassMatrix(pc), N, k.tip, k.J, k.J_dot,
                 self.x_port.Eval(context), self.xdot_port.Eval(context),
                 self.xddot_port.Eval(context), self.g_port.Eval(context),
                 self.g_dot_port.Eval(context), q_hold, settings,

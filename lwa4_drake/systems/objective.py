@@ -1,6 +1,7 @@
 """The null-space objective block: g and ġ from SceneGraph critical points.
 
-Inputs:  plant_state [q; q̇], geometry_query (SceneGraph QueryObject).
+Inputs:  chain_kinematics (screws and their rates at [q; q̇], from
+ChainKinematicsSystem), geometry_query (SceneGraph QueryObject).
 Outputs: g, g_dot (eq. 17 and its rate), and for logging per pair:
 distances (model), capsule_distances (exact), critical_points (nearest link
 surface points, 3 per pair), directions (û, 3 per pair).
@@ -18,7 +19,6 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import QueryObject
-from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from lwa4_drake.critical_points import (
@@ -27,13 +27,10 @@ from lwa4_drake.critical_points import (
     PairTable,
     compute_critical_points,
 )
-from lwa4_drake.kinematics import ChainKinematics
 from lwa4_drake.objectives import DistanceWeight, objective_vector
-from lwa4_drake.systems.caching import (
-    declare_plant_context_cache,
-    declare_result_cache,
-    declare_vector_outputs,
-)
+from lwa4_drake.robot import NUM_JOINTS
+from lwa4_drake.systems.caching import declare_result_cache, declare_vector_outputs
+from lwa4_drake.systems.chain_kinematics import ArmKinematics
 
 
 @dataclass(frozen=True)
@@ -46,8 +43,6 @@ class ObjectiveResult:
 class NullSpaceObjective(LeafSystem):
     def __init__(
         self,
-        plant: MultibodyPlant,
-        chain: ChainKinematics,
         table: PairTable,
         weight: DistanceWeight,
         model: DistanceModel,
@@ -55,21 +50,19 @@ class NullSpaceObjective(LeafSystem):
     ) -> None:
         super().__init__()
         self.table, self.weight, self.model = table, weight, model
-        n, p = plant.num_velocities(), table.num_pairs
-        self._nq = plant.num_positions()
-        self.state_port = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
+        n, p = NUM_JOINTS, table.num_pairs
+        self.kinematics_port = self.DeclareAbstractInputPort(
+            "chain_kinematics", AbstractValue.Make(object()))
         self.query_port = self.DeclareAbstractInputPort(
             "geometry_query", AbstractValue.Make(QueryObject())
         )
         self._gain = self.DeclareNumericParameter(BasicVector([gain]))
-        plant_context = declare_plant_context_cache(self, plant, self.state_port)
 
         def compute(context) -> ObjectiveResult:
-            qdot = self.state_port.Eval(context)[self._nq :]
-            screws, _, _ = chain.tool_kinematics(plant_context.Eval(context))
+            k: ArmKinematics = self.kinematics_port.Eval(context)
             points = compute_critical_points(self.query_port.Eval(context), table, model)
             gain = context.get_numeric_parameter(self._gain).GetAtIndex(0)
-            g, g_dot = objective_vector(points, screws, qdot, weight, gain)
+            g, g_dot = objective_vector(points, k.screws, k.screw_rates, k.qdot, weight, gain)
             return ObjectiveResult(points, g, g_dot)
 
         self._result = declare_result_cache(self, "objective", compute)
