@@ -56,7 +56,7 @@ class Sweep:
 
 SWEEPS = {
     "escape": Sweep("escape_sweep", "avoidance.escape_velocity",
-                    (0.1, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0)),
+                    (0.1, 0.5, 1.0, 2.0, 5.0, 7.0, 10.0, 12.0, 15.0, 20.0)),
     "speed": Sweep("speed_sweep", "trajectory.peak_speed", (0.06, 0.24, 0.48),
                    fit_duration=True),
 }

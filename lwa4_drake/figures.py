@@ -107,20 +107,23 @@ def run_figures(series: TimeSeries, folder: Path) -> list[Path]:
     return [draw(series, Path(folder) / name) for name, draw in RUN_FIGURES.items()]
 
 
-def link_two_distance(series: TimeSeries) -> np.ndarray:
-    """Smallest distance of link two to any obstacle, per sample."""
+def link_two_distance(series: TimeSeries, exact: bool = False) -> np.ndarray:
+    """Smallest distance of link two to any obstacle, per sample: in the run's distance
+    model, or on the exact capsules (`exact`, what decides a collision)."""
     columns = [k for k, key in enumerate(series.pair_keys) if key.startswith(LINK_TWO)]
-    return series.distances[:, columns].min(axis=1)
+    distances = series.capsule_distances if exact else series.distances
+    return distances[:, columns].min(axis=1)
 
 
-def escape_sweep(members: Sequence[tuple[float, TimeSeries]], path: Path) -> Path:
+def escape_sweep(members: Sequence[tuple[float, TimeSeries]], path: Path,
+                 variant: str = "") -> Path:
     """Fig. 16: distance of link two to the obstacle over time, one line per v_m."""
     fig, ax = plt.subplots(figsize=(7, 4))
     for value, series in members:
         ax.plot(series.t, 1e3 * link_two_distance(series), label=f"v_m = {value:g}")
     ax.axhline(0.0, color="r", lw=0.8)
     ax.set(xlabel="t (s)", ylabel="link two distance (mm)",
-           title="Effect of the escape velocity (Fig. 16)")
+           title=f"Effect of the escape velocity (Fig. 16{', ' + variant if variant else ''})")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     return _save(fig, path)

@@ -35,6 +35,13 @@ BALANCED_MARGIN_M = 0.03
 CLOSER_FACTOR = 1.5
 #: Link two counts as "clear" of the obstacle in the escape sweep above this distance (m).
 CLEAR_MARGIN_M = 0.03
+#: The report's sweeps: folder name -> (sweep, extra overrides, label). The escape sweep
+#: runs under exact capsules and again under the paper's line model.
+SWEEP_VARIANTS = {
+    "escape": ("escape", (), "capsule model"),
+    "escape_line": ("escape", ("avoidance.distance_model=line",), "the paper's line model"),
+    "speed": ("speed", (), ""),
+}
 #: The benchmark again with the controller's model terms changed, to locate its tracking
 #: error: folder -> overrides (both runs otherwise identical to "benchmark").
 BENCHMARK_ABLATIONS = {
@@ -62,9 +69,9 @@ def reproduction_jobs() -> list[Job]:
     jobs.append(Job("benchmark", "benchmark", replay=True))
     jobs += [Job(folder, "benchmark", overrides) for folder, overrides in
              BENCHMARK_ABLATIONS.items()]
-    for name, sweep in SWEEPS.items():
-        jobs += [Job(f"sweep_{name}/{job.folder}", job.scenario, job.overrides, job.fit_duration,
-                     False, job.value) for job in sweep.jobs()]
+    for name, (sweep, extra, _) in SWEEP_VARIANTS.items():
+        jobs += [Job(f"sweep_{name}/{job.folder}", job.scenario, job.overrides + extra,
+                     job.fit_duration, False, job.value) for job in SWEEPS[sweep].jobs()]
     jobs += [
         Job("drawback_perpendicular/in_plane", "drawback_perpendicular"),
         Job("drawback_perpendicular/off_plane", "drawback_perpendicular",
@@ -220,43 +227,65 @@ def claims_benchmark(r: Results) -> list[Claim]:
 
 
 def _sweep_rows(r: Results, name: str) -> list[tuple[float, str]]:
-    return [(job.value, f"sweep_{name}/{job.folder}") for job in SWEEPS[name].jobs()]
+    """(value, folder) of each member of the report's sweep `name` (SWEEP_VARIANTS)."""
+    return [(job.value, f"sweep_{name}/{job.folder}")
+            for job in SWEEPS[SWEEP_VARIANTS[name][0]].jobs()]
 
 
 def claims_escape_sweep(r: Results) -> list[Claim]:
-    rows = []
-    for value, folder in _sweep_rows(r, "escape"):
+    return [claim for name in ("escape", "escape_line") for claim in _escape_claims(r, name)]
+
+
+def _escape_claims(r: Results, name: str) -> list[Claim]:
+    section = f"6.2, Fig. 16 ({SWEEP_VARIANTS[name][2]})"
+    rows, collided = [], []
+    for value, folder in _sweep_rows(r, name):
         s = r.series(folder)
         if s is not None:
             d = figures.link_two_distance(s)
             rows.append((value, d.min(), s.t[d.argmin()]))
+            if value > 0.1 and figures.link_two_distance(s, exact=True).min() < 0:
+                collided.append(value)
     if len(rows) < 2:
-        return [Claim("6.2, Fig. 16", "escape sweep", "runs failed", None)]
+        return [Claim(section, "escape sweep", "runs failed", None)]
     values, minima, times = (np.array(c) for c in zip(*rows, strict=True))
     slow = values < 5
-    clear = values[minima > CLEAR_MARGIN_M]
     table = ", ".join(f"{v:g}: {format_mm(d)} at {t:.2f} s" for v, d, t in rows)
+    if collided:
+        table += ("; link two enters the obstacle (exact capsule) at v_m = "
+                  + ", ".join(f"{v:g}" for v in collided))
     v01 = [d for v, d, _ in rows if v == 0.1]
     return [
-        Claim("6.2, Fig. 16", "min link-two distance does not decrease as v_m grows",
+        Claim(section, "min link-two distance does not decrease as v_m grows",
               table, bool(np.all(np.diff(minima) >= -5e-4))),
-        Claim("6.2, Fig. 16", "v_m < 5: link two almost collides at about t = 1 s",
+        Claim(section, "v_m < 5: link two almost collides at about t = 1 s",
               f"v_m < 5: min {format_mm(minima[slow].max())} or less, at t = "
               f"{times[slow].min():.2f}-{times[slow].max():.2f} s",
               bool(np.all(minima[slow] < CLEAR_MARGIN_M) and np.all(np.abs(times[slow] - 1) < 0.5))),
-        Claim("6.2, Fig. 16", "critical escape velocity 5 m/s",
-              f"smallest swept v_m keeping link two > {format_mm(CLEAR_MARGIN_M)} away: "
-              f"{clear.min():g}" if clear.size else "none of the swept values", None),
-        Claim("6.2, Fig. 16", "v_m = 0.1: link two passes through the obstacle",
+        Claim(section, "critical escape velocity 5 m/s",
+              f"smallest swept v_m from which every larger one keeps link two "
+              f"> {format_mm(CLEAR_MARGIN_M)} away: "
+              + (f"{critical:g}" if (critical := _critical(values, minima)) is not None
+                 else "none of the swept values"), None),
+        Claim(section, "v_m = 0.1: link two passes through the obstacle",
               f"min link-two distance {format_mm(v01[0])}: no penetration. The −x path swings link "
               "two through the vertical, where its axis passes 60 mm from the obstacle "
               "whatever joint 1 does (drawback 1); 60 − 40 mm link radius = 20 mm is the "
               "floor a point obstacle can reach" if v01 else "run failed",
               bool(v01[0] < 0) if v01 else None),
-        Claim("6.2, Fig. 16", "v_m = 20 keeps link two clear",
+        Claim(section, "v_m = 20 keeps link two clear",
               format_mm(minima[values == 20][0]) if (values == 20).any() else "run failed",
               bool(minima[values == 20][0] > CLEAR_MARGIN_M) if (values == 20).any() else None),
     ]
+
+
+def _critical(values: np.ndarray, minima: np.ndarray) -> float | None:
+    """The smallest swept v_m from which every larger one keeps link two clear (sorted
+    values; None when the largest does not)."""
+    unclear = np.flatnonzero(minima <= CLEAR_MARGIN_M)
+    if unclear.size == 0:
+        return float(values[0])
+    return float(values[unclear[-1] + 1]) if unclear[-1] + 1 < values.size else None
 
 
 def claims_speed_sweep(r: Results) -> list[Claim]:
@@ -329,8 +358,11 @@ def draw_figures(r: Results) -> dict[str, Path]:
     if all(s is not None for s in ablations.values()):
         draw("Fig. 12, ablation", lambda: figures.tracking_error_ablation(
             ablations, TRACKING_TOLERANCE_M, out / "fig12_ablation.png"))
-    for key, fig, drawer in (("escape", "Fig. 16", figures.escape_sweep),
-                             ("speed", "Fig. 17", figures.speed_sweep)):
+    for key, fig, drawer in (
+            ("escape", "Fig. 16", figures.escape_sweep),
+            ("escape_line", "Fig. 16, line model",
+             lambda members, path: figures.escape_sweep(members, path, "line model")),
+            ("speed", "Fig. 17", figures.speed_sweep)):
         members = [(v, s) for v, f in _sweep_rows(r, key) if (s := r.series(f)) is not None]
         if members:
             draw(fig, lambda drawer=drawer, members=members, fig=fig:
@@ -396,12 +428,13 @@ NOTES = [
     "joint 1 does: 20 mm is the least distance our geometry allows. The paper's "
     "penetration would need an obstacle radius or a path it does not state; we do not "
     "bend the scenario to force it.",
-    "- **Where the escape sweep is not monotone.** Below the critical v_m, link two crosses "
-    "the vertical about 60 mm from X_O and bottoms out at the 20 mm floor. Just below the "
-    "critical value (v_m = 10 in our runs) joint 1 has turned part of the way when link two "
-    "arrives, too little to clear it: link two passes the obstacle later and tilted, where "
-    "that floor does not hold, and comes closer (see the Fig. 16 row and figure). An escape "
-    "that is started but not finished can be worse than none.",
+    "- **Where the escape sweep is not monotone.** Well below the critical v_m, link two "
+    "crosses the vertical about 60 mm from X_O and bottoms out at the 20 mm floor. Just "
+    "below the critical value joint 1 has turned part of the way when link two arrives, too "
+    "little to clear it: link two passes the obstacle later and tilted, where that floor "
+    "does not hold, and comes closer, in some runs into the obstacle (see the Fig. 16 rows: "
+    "both distance models show it, at different v_m). An escape that is started but not "
+    "finished can be worse than none; the paper's coarser sweep would not show this band.",
     "- **Tracking error (peak and after 4 s).** Two terms couple the self-motion into the "
     "main task: the paper's law (13) leaves J θ̈_N = −J̇ P g (SPEC §3), and gravity-only N "
     "leaves the Coriolis torques uncompensated. The error is therefore largest during the "

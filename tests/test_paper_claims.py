@@ -34,7 +34,7 @@ JOBS = [
     Job("benchmark_full_n_strict", "benchmark",
         ("control.nonlinear_terms=full", "control.null_space=strict", "duration=4.5")),
     *[Job(f"escape_{v:g}", "escape_sweep", (f"avoidance.escape_velocity={v}", "duration=2.5"),
-          value=v) for v in (0.1, 5.0, 20.0)],
+          value=v) for v in (0.1, 5.0, 12.0, 15.0, 20.0)],
     *[Job(f"speed_{v:g}", "speed_sweep", (f"trajectory.peak_speed={v}",), fit_duration=True,
           value=v) for v in (0.06, 0.24, 0.48)],
     Job("perpendicular", "drawback_perpendicular", ("duration=7.5",)),
@@ -144,6 +144,15 @@ def test_escape_sweep_small_v_m_nearly_collide_and_20_keeps_clear(runs):
             assert d.min() < 0.021
     assert minima[0.1] == pytest.approx(0.020, abs=5e-4)  # v_m = 0.1: no penetration
     assert minima[20.0] > 0.05
+
+
+def test_escape_sweep_unfinished_escape_is_worse_than_none(runs):
+    """Just below the critical v_m (capsules: 12) joint 1 turns part of the way before link
+    two arrives; the link passes later and tilted and enters the obstacle, where v_m = 5
+    stays at the 20 mm floor and v_m = 15 clears it (REPORT.md, Fig. 16)."""
+    minimum = {v: link_two_distance(runs.series(f"escape_{v:g}")).min() for v in (5, 12, 15)}
+    assert minimum[12] < 0.0 < 0.015 < minimum[5]
+    assert minimum[15] > 0.05
 
 
 def test_faster_task_comes_closer(runs):
