@@ -10,7 +10,7 @@
   its parts timed alone on the same states.
 * scaling: the tick with 1 ... 32 sphere obstacles near the arm, and the slope
   in µs per (link, obstacle) pair.
-* sweep: `sweep escape` with one process against all cores.
+* sweep: `sweep escape` (all its values) with one process against all cores.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from lwa4_drake.critical_points import DistanceModel, compute_critical_points
 from lwa4_drake.diagram import build_diagram, controller_settings, distance_weight
-from lwa4_drake.experiments import run_sweep
+from lwa4_drake.experiments import SWEEPS, run_sweep
 from lwa4_drake.info import drake_version
 from lwa4_drake.kinematics import moving_mask
 from lwa4_drake.objectives import objective_vector
@@ -215,7 +215,7 @@ def sweep_speedup(values: tuple[float, ...]) -> dict:
 
 
 def run_bench(repeats: int = 5, tick_samples: int = 2000,
-              sweep_values: tuple[float, ...] = (0.1, 0.5, 1.0, 2.0, 5.0, 20.0)) -> dict:
+              sweep_values: tuple[float, ...] = SWEEPS["escape"].values) -> dict:
     scenario = load_scenario("benchmark")
     benchmark, series = benchmark_speed(scenario, repeats)
     pick = np.linspace(0, series.t.size - 1, tick_samples).astype(int)
