@@ -422,7 +422,10 @@ NOTES = [
     "the reciprocal one, which is the paper's claim. Both are reported above.",
     "- **Line vs capsule.** The paper's 6.1 numbers (71.66/78.43 mm) are distances to the "
     "infinite line through link two; ob1's foot lies past the elbow (drawback 2), so the "
-    "exact capsule gives 71.83 mm.",
+    "exact capsule gives 71.83 mm. For the paper's conclusion this changes nothing: under "
+    "exact capsules the 6.1 comparison comes out as under the line model, for both λ (the "
+    "6.1 rows). Exact geometry does move the escape sweep's band of near misses and its "
+    "critical v_m (the two Fig. 16 row sets).",
     "- **v_m = 0.1 does not penetrate here.** With point obstacles and 40 mm links, the "
     "benchmark's −x path brings link two through the vertical, 60 mm from X_O whatever "
     "joint 1 does: 20 mm is the least distance our geometry allows. The paper's "
