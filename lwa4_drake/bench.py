@@ -33,7 +33,6 @@ from lwa4_drake.critical_points import DistanceModel, compute_critical_points
 from lwa4_drake.diagram import build_diagram, controller_settings, distance_weight
 from lwa4_drake.experiments import SWEEPS, run_sweep
 from lwa4_drake.info import drake_version
-from lwa4_drake.kinematics import moving_mask
 from lwa4_drake.objectives import objective_vector
 from lwa4_drake.pseudo_inverse import null_space_projector, pseudo_inverse, pseudo_inverse_rate
 from lwa4_drake.scenario import Scenario, load_scenario
@@ -124,7 +123,6 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
     settings, weight = controller_settings(scenario), distance_weight(scenario)
     model = DistanceModel(scenario.avoidance.distance_model)
     n = plant.num_velocities()
-    tip_mask = moving_mask(np.array([n]), n)
     parts: dict[str, list[float]] = {k: [] for k in (
         "dynamics", "distance_query", "jacobians", "pseudo_inverse", "null_space_term")}
 
@@ -154,24 +152,17 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
         points = timed("distance_query", lambda: compute_critical_points(
             query, h.pair_table, model))
 
-        def jacobians():
-            screws, tip, J = h.chain.tool_kinematics(scratch)
-            rates = screws.rates(qdot)
-            J_dot = screws.jacobian_rates(tip[None], J[None], tip_mask, qdot, rates)
-            return screws, rates, tip, J, J_dot[0]
-
-        screws, rates, tip, J, J_dot = timed("jacobians", jacobians)
+        k = timed("jacobians", lambda: h.chain.arm_kinematics(scratch, q, qdot))
 
         def pinv():
-            p = pseudo_inverse(J, settings.damping)
-            return p, pseudo_inverse_rate(J, J_dot, p), null_space_projector(J, p.J_pinv)
+            p = pseudo_inverse(k.J, settings.damping)
+            return p, pseudo_inverse_rate(k.J, k.J_dot, p), null_space_projector(k.J, p.J_pinv)
 
         timed("pseudo_inverse", pinv)
         zero = np.zeros(3)
         timed("null_space_term", lambda: (
-            objective_vector(points, screws, rates, qdot, weight,
-                             scenario.avoidance.escape_velocity),
-            task_space_law(q, qdot, M, N, tip, J, J_dot, tip, zero, zero, np.zeros(n),
+            objective_vector(points, k, weight, scenario.avoidance.escape_velocity),
+            task_space_law(q, qdot, M, N, k.tip, k.J, k.J_dot, k.tip, zero, zero, np.zeros(n),
                            np.zeros(n), q, settings)))
     return {"tick": _stats(ticks)} | {name: _stats(samples) for name, samples in parts.items()}
 

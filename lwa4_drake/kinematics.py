@@ -88,11 +88,11 @@ class JointScrews:
         """
         return self.plucker @ wrenches.T
 
-    def rates(self, qdot: np.ndarray) -> JointScrews:
-        """(ż, ṁ) as a JointScrews: each axis carried by its parent's spatial velocity."""
+    def rates(self, body_twists: np.ndarray) -> JointScrews:
+        """(ż, ṁ) as a JointScrews, given body_twists = self.body_twists(q̇): each axis is
+        carried by its parent's twist, the body twist of the joint before it."""
         n = self.num_joints
-        twists = self.plucker * qdot[:, None]
-        parent = twists.cumsum(axis=0) - twists  # (ω_j⁻, v_j⁻)
+        parent = np.concatenate((np.zeros((1, 6)), body_twists[:-1]))  # (ω_j⁻, v_j⁻)
         omega, axes = parent[:, :3], self.axes
         # ż = ω⁻ × z and ṁ = ω⁻ × m + v⁻ × z, in one cross product of stacked rows.
         products = cross(np.concatenate((omega, omega, parent[:, 3:])),
@@ -104,7 +104,7 @@ class JointScrews:
         self, points: np.ndarray, J: np.ndarray, mask: np.ndarray, qdot: np.ndarray,
         rates: JointScrews,
     ) -> np.ndarray:
-        """(k, 3, n) J̇ of k world points with Jacobians J, given rates = self.rates(q̇)."""
+        """(k, 3, n) J̇ of k world points with Jacobians J, given the screw rates at q̇."""
         return (rates.moments.T[None] - skew(points) @ rates.axes.T
                 - skew(J @ qdot) @ self.axes.T) * mask
 
@@ -113,7 +113,22 @@ class JointScrews:
     ) -> tuple[np.ndarray, np.ndarray]:
         """(J, J̇), each (k, 3, n), of k world points moving with the chain at q̇."""
         J = self.jacobians(points, mask)
-        return J, self.jacobian_rates(points, J, mask, qdot, self.rates(qdot))
+        return J, self.jacobian_rates(points, J, mask, qdot,
+                                      self.rates(self.body_twists(qdot)))
+
+
+@dataclass(frozen=True)
+class ArmKinematics:
+    """Everything kinematic at one state [q; q̇]."""
+
+    q: np.ndarray
+    qdot: np.ndarray
+    screws: JointScrews  # [z_j, m_j] of the joints
+    screw_rates: JointScrews  # [ż_j, ṁ_j]
+    body_twists: np.ndarray  # (n, 6) JointScrews.body_twists(q̇)
+    tip: np.ndarray  # (3,) tool point
+    J: np.ndarray  # (3, n) tool Jacobian
+    J_dot: np.ndarray  # (3, n) its rate
 
 
 class ChainKinematics:
@@ -129,6 +144,8 @@ class ChainKinematics:
         self._tool = tool_frame
         self._world = plant.world_frame()
         self._origin = np.zeros(3)
+        n = plant.num_velocities()
+        self._tool_mask = moving_mask(np.array([n]), n)
 
     def tool_kinematics(self, plant_context) -> tuple[JointScrews, np.ndarray, np.ndarray]:
         """(screws, tool position p (3,), tool Jacobian J = ∂p/∂q (3×n))."""
@@ -139,3 +156,12 @@ class ChainKinematics:
             plant_context, self._tool, self._origin, self._world)[:, 0]
         axes, J = J6[:3].T, J6[3:]
         return JointScrews(np.concatenate((axes, J.T + cross(tip, axes)), axis=1)), tip, J
+
+    def arm_kinematics(self, plant_context, q: np.ndarray, qdot: np.ndarray) -> ArmKinematics:
+        """The screws, their rates, the body twists, the tool point, J and J̇ at [q; q̇]
+        (`plant_context` set to that state)."""
+        screws, tip, J = self.tool_kinematics(plant_context)
+        twists = screws.body_twists(qdot)
+        rates = screws.rates(twists)
+        J_dot = screws.jacobian_rates(tip[None], J[None], self._tool_mask, qdot, rates)[0]
+        return ArmKinematics(q, qdot, screws, rates, twists, tip, J, J_dot)

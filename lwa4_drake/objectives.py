@@ -35,7 +35,7 @@ from enum import Enum
 import numpy as np
 
 from lwa4_drake.critical_points import CriticalPoints, rowdot
-from lwa4_drake.kinematics import JointScrews, cross
+from lwa4_drake.kinematics import ArmKinematics, cross
 
 
 class Objective(str, Enum):
@@ -84,24 +84,23 @@ class DistanceWeight:
 
 def objective_vector(
     points: CriticalPoints,
-    screws: JointScrews,
-    screw_rates: JointScrews,
-    qdot: np.ndarray,
+    kinematics: ArmKinematics,
     weight: DistanceWeight,
     gain: float,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """g of eq. (17) and its rate ġ, both (n,); screw_rates = screws.rates(qdot).
+    """g of eq. (17) and its rate ġ, both (n,), at the state of `kinematics`.
 
     J_cᵀû is the joint torque of a unit force û at c, S w with the wrench
     w = [c × û, û] (kinematics.JointScrews.transposed_jacobian_products), so
     ġ's three Jacobian terms are one product rule: d/dt(S w) = Ṡ w + S ẇ with
     ẇ = [ċ × û + c × u̇, u̇] and ċ = J_c q̇ + ṡ e the critical point's velocity.
     """
-    n, p = screws.num_joints, points.distance.size
+    screws, p = kinematics.screws, points.distance.size
+    n = screws.num_joints
     if p == 0:
         return np.zeros(n), np.zeros(n)
     u, e, c, a = points.direction, points.axis_vector, points.axis_point, points.axis_start
-    twist = screws.body_twists(qdot)[points.joint_count - 1]  # (ω, v₀) of each pair's link
+    twist = kinematics.body_twists[points.joint_count - 1]  # (ω, v₀) of each pair's link
     omega = twist[:, :3]
     moved = cross(np.concatenate((omega, omega, omega)), np.concatenate((c, a, e)))
     c_rate = moved[:p] + twist[:, 3:]  # velocity of the material point at c
@@ -122,8 +121,8 @@ def objective_vector(
     ))
     products = screws.transposed_jacobian_products(wrenches)  # [S w, S ẇ]
     JTu = products[:, :p] * points.moved_by
-    JTu_rate = (products[:, p:] + screw_rates.transposed_jacobian_products(wrenches[:p])) \
-        * points.moved_by
+    JTu_rate = (products[:, p:] + kinematics.screw_rates.transposed_jacobian_products(
+        wrenches[:p])) * points.moved_by
 
     phi, dphi = weight(points.distance, gain)
     d_rate = rowdot(u, c_rate)

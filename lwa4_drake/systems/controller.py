@@ -30,6 +30,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem
 
+from lwa4_drake.kinematics import ArmKinematics
 from lwa4_drake.pseudo_inverse import (
     Damping,
     null_space_projector,
@@ -41,7 +42,6 @@ from lwa4_drake.systems.caching import (
     declare_result_cache,
     declare_vector_outputs,
 )
-from lwa4_drake.systems.chain_kinematics import ArmKinematics
 
 
 class NonlinearTerms(str, Enum):

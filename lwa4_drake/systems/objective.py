@@ -1,7 +1,7 @@
 """The null-space objective block: g and ġ from SceneGraph critical points.
 
-Inputs:  chain_kinematics (screws and their rates at [q; q̇], from
-ChainKinematicsSystem), geometry_query (SceneGraph QueryObject).
+Inputs:  chain_kinematics (ArmKinematics at [q; q̇], from ChainKinematicsSystem),
+geometry_query (SceneGraph QueryObject).
 Outputs: g, g_dot (eq. 17 and its rate), and for logging per pair:
 distances (model), capsule_distances (exact), critical_points (nearest link
 surface points, 3 per pair), directions (û, 3 per pair).
@@ -27,10 +27,10 @@ from lwa4_drake.critical_points import (
     PairTable,
     compute_critical_points,
 )
+from lwa4_drake.kinematics import ArmKinematics
 from lwa4_drake.objectives import DistanceWeight, objective_vector
 from lwa4_drake.robot import NUM_JOINTS
 from lwa4_drake.systems.caching import declare_result_cache, declare_vector_outputs
-from lwa4_drake.systems.chain_kinematics import ArmKinematics
 
 
 @dataclass(frozen=True)
@@ -62,7 +62,7 @@ class NullSpaceObjective(LeafSystem):
             k: ArmKinematics = self.kinematics_port.Eval(context)
             points = compute_critical_points(self.query_port.Eval(context), table, model)
             gain = context.get_numeric_parameter(self._gain).GetAtIndex(0)
-            g, g_dot = objective_vector(points, k.screws, k.screw_rates, k.qdot, weight, gain)
+            g, g_dot = objective_vector(points, k, weight, gain)
             return ObjectiveResult(points, g, g_dot)
 
         self._result = declare_result_cache(self, "objective", compute)
