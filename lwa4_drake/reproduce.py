@@ -43,14 +43,12 @@ SWEEP_VARIANTS = {
     "speed": ("speed", (), ""),
 }
 #: The benchmark again with the controller's model terms changed, to locate its tracking
-#: error: folder -> overrides (both runs otherwise identical to "benchmark").
+#: error: folder -> (label, overrides); both runs otherwise identical to "benchmark".
 BENCHMARK_ABLATIONS = {
-    "benchmark_ablation/full_n": ("control.nonlinear_terms=full",),
-    "benchmark_ablation/full_n_strict": ("control.nonlinear_terms=full",
-                                         "control.null_space=strict"),
+    "benchmark_ablation/full_n": ("full N", ("control.nonlinear_terms=full",)),
+    "benchmark_ablation/full_n_strict": ("full N + strict law", (
+        "control.nonlinear_terms=full", "control.null_space=strict")),
 }
-ABLATION_LABELS = {"benchmark_ablation/full_n": "full N",
-                   "benchmark_ablation/full_n_strict": "full N + strict law"}
 
 
 def two_obstacle_folder(decay: str, model: str, objective: str) -> str:
@@ -67,7 +65,7 @@ def reproduction_jobs() -> list[Job]:
         for objective in TWO_OBSTACLE_OBJECTIVES
     ]
     jobs.append(Job("benchmark", "benchmark", replay=True))
-    jobs += [Job(folder, "benchmark", overrides) for folder, overrides in
+    jobs += [Job(folder, "benchmark", overrides) for folder, (_, overrides) in
              BENCHMARK_ABLATIONS.items()]
     for name, (sweep, extra, _) in SWEEP_VARIANTS.items():
         jobs += [Job(f"sweep_{name}/{job.folder}", job.scenario, job.overrides + extra,
@@ -180,8 +178,8 @@ def claims_two_obstacles(r: Results) -> list[Claim]:
 
 def _ablations(r: Results, key: str) -> list[str]:
     """One metric of each benchmark ablation run, formatted, e.g. "full N: 0.435 mm"."""
-    return [f"{label}: {format_mm(m[key], 3)}" for folder, label in ABLATION_LABELS.items()
-            if (m := r.metrics(folder)) is not None]
+    return [f"{label}: {format_mm(m[key], 3)}" for folder, (label, _) in
+            BENCHMARK_ABLATIONS.items() if (m := r.metrics(folder)) is not None]
 
 
 def _settling(m: dict, s: TimeSeries) -> list[str]:
@@ -354,7 +352,7 @@ def draw_figures(r: Results) -> dict[str, Path]:
                            ("benchmark distances", figures.distances)):
             draw(name, lambda make=make, name=name: make(bench, out / f"{_slug(name)}.png"))
     ablations = {"paper settings": bench} | {
-        label: r.series(folder) for folder, label in ABLATION_LABELS.items()}
+        label: r.series(folder) for folder, (label, _) in BENCHMARK_ABLATIONS.items()}
     if all(s is not None for s in ablations.values()):
         draw("Fig. 12, ablation", lambda: figures.tracking_error_ablation(
             ablations, TRACKING_TOLERANCE_M, out / "fig12_ablation.png"))
