@@ -59,22 +59,18 @@ def test_capsule_direction_is_drakes_normal(rng):
     """û of the capsule model equals SceneGraph's n̂ (from the obstacle to the link)."""
     obstacles = (("a", (0.2, -0.1, 0.5), 0.0), ("b", (-0.1, 0.3, 0.8), 0.05))
     rig = make_objective_rig(model="capsule", obstacles=obstacles)
-    robot = {link.geometry_id.get_value() for link in rig.arm.table.links}
+    lookup = rig.arm.table.lookup
     for _ in range(20):
         q = random_configuration(rng, rig.arm)
         result = rig.evaluate(q)
         _root, query = rig.arm.query(q)
-        normals = {}
+        checked = set()
         for pair in query.ComputeSignedDistancePairwiseClosestPoints(np.inf):
-            a, b = pair.id_A.get_value(), pair.id_B.get_value()
-            if (a in robot) != (b in robot):  # n̂_BA points from B to A
-                normals[b if a in robot else a, a if a in robot else b] = \
-                    pair.nhat_BA_W if a in robot else -pair.nhat_BA_W
-        for k, (i, j) in enumerate(zip(rig.arm.table.link_of_pair, rig.arm.table.obstacle_of_pair,
-                                       strict=True)):
-            key = (rig.arm.table.obstacles[j].geometry_id.get_value(),
-                   rig.arm.table.links[i].geometry_id.get_value())
-            np.testing.assert_allclose(result.points.direction[k], normals[key], atol=1e-9)
+            k, robot_is_A = lookup[(pair.id_A.get_value(), pair.id_B.get_value())]
+            normal = pair.nhat_BA_W if robot_is_A else -pair.nhat_BA_W  # n̂_BA: from B to A
+            np.testing.assert_allclose(result.points.direction[k], normal, atol=1e-9)
+            checked.add(k)
+        assert checked == set(range(rig.arm.table.num_pairs))
 
 
 def test_paper_initial_distances_of_link_two():
