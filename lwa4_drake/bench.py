@@ -5,9 +5,13 @@
   integrator, control period and duration driven by Drake's C++
   InverseDynamicsController tracking the joint trajectory our run produced;
   both in this process, median of `repeats` runs after a warm-up.
-* tick: the controller's per-tick cost (kinematics, controller, objective, SceneGraph
-  query, fresh state each time) over states of that run, median and p99, and
-  its parts timed alone on the same states.
+* tick: the controller's per-tick cost (objective with its SceneGraph query,
+  kinematics, the law; a fresh state each time) over states of that run,
+  median and p99, and its parts timed alone on the same states: the Drake calls
+  (M, N; the distance query), the compiled arithmetic, and the rest, which is
+  the systems framework's dispatch and the Python glue.
+* compile: the first-run compile time of the numba kernels (a fresh process
+  with an empty cache, against one with the cache warm); never in the tick.
 * scaling: the tick with 1 ... 32 sphere obstacles near the arm, and the slope
   in µs per (link, obstacle) pair.
 * sweep: `sweep escape` (all its values) with one process against all cores.
@@ -17,6 +21,8 @@ from __future__ import annotations
 
 import os
 import platform
+import subprocess
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -29,16 +35,14 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, ZeroOrderHold
 from pydrake.trajectories import PiecewisePolynomial
 
-from lwa4_drake.critical_points import DistanceModel, compute_critical_points
+from lwa4_drake.critical_points import DistanceModel, PairQuery, compute_critical_points
 from lwa4_drake.diagram import build_diagram, controller_settings, distance_weight
 from lwa4_drake.experiments import SWEEPS, run_sweep
 from lwa4_drake.info import drake_version
-from lwa4_drake.objectives import objective_vector
-from lwa4_drake.pseudo_inverse import null_space_projector, pseudo_inverse, pseudo_inverse_rate
 from lwa4_drake.scenario import Scenario, load_scenario
 from lwa4_drake.scene import add_scene
 from lwa4_drake.simulate import TimeSeries, simulate, simulator_config
-from lwa4_drake.systems.controller import task_space_law
+from lwa4_drake.systems.controller import control_terms
 
 OBSTACLE_COUNTS = (1, 2, 4, 8, 16, 32)
 
@@ -119,12 +123,24 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
     controller_context = h.controller.GetMyContextFromRoot(root)
     objective_context = h.objective.GetMyContextFromRoot(root)
     h.objective.set_gain(objective_context, scenario.avoidance.escape_velocity)
+    torque = h.controller.GetOutputPort("torque")
+    ticks = []
+    for t, state in zip(times, states, strict=True):
+        root.SetTime(t)
+        plant.SetPositionsAndVelocities(plant_context, state)
+        start = time.perf_counter()
+        torque.Eval(controller_context)
+        ticks.append(time.perf_counter() - start)
+    if not parts_too:
+        return {"tick": _stats(ticks)}
+
     scratch = plant.CreateDefaultContext()
     settings, weight = controller_settings(scenario), distance_weight(scenario)
     model = DistanceModel(scenario.avoidance.distance_model)
-    n = plant.num_velocities()
+    query, chain, n = PairQuery(h.pair_table), h.chain, plant.num_velocities()
+    gain = scenario.avoidance.escape_velocity
     parts: dict[str, list[float]] = {k: [] for k in (
-        "dynamics", "distance_query", "jacobians", "pseudo_inverse", "null_space_term")}
+        "drake_dynamics", "drake_distance_query", "compiled_arithmetic")}
 
     def timed(name: str, fn: Callable):
         start = time.perf_counter()
@@ -132,39 +148,47 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
         parts[name].append(time.perf_counter() - start)
         return result
 
-    ticks = []
-    for t, state in zip(times, states, strict=True):
-        root.SetTime(t)
-        plant.SetPositionsAndVelocities(plant_context, state)
-        start = time.perf_counter()
-        h.controller.terms(controller_context)
-        ticks.append(time.perf_counter() - start)
-    if not parts_too:
-        return {"tick": _stats(ticks)}
     for t, state in zip(times, states, strict=True):
         q, qdot = state[:n], state[n:]
         root.SetTime(t)
         plant.SetPositionsAndVelocities(plant_context, state)
-        plant.SetPositionsAndVelocities(scratch, state)
-        M, N = timed("dynamics", lambda: (plant.CalcMassMatrix(scratch), plant.CalcBiasTerm(
-            scratch) - plant.CalcGravityGeneralizedForces(scratch)))
-        query = h.objective.query_port.Eval(objective_context)
-        points = timed("distance_query", lambda: compute_critical_points(
-            query, h.pair_table, model))
 
-        k = timed("jacobians", lambda: h.chain.arm_kinematics(scratch, q, qdot))
+        def dynamics():
+            plant.SetPositionsAndVelocities(scratch, state)
+            return plant.CalcMassMatrix(scratch), plant.CalcBiasTerm(
+                scratch) - plant.CalcGravityGeneralizedForces(scratch)
 
-        def pinv():
-            p = pseudo_inverse(k.J, settings.damping)
-            return p, pseudo_inverse_rate(k.J, k.J_dot, p), null_space_projector(k.J, p.J_pinv)
+        M, N = timed("drake_dynamics", dynamics)
+        query_object = h.objective.query_port.Eval(objective_context)
+        measured = timed("drake_distance_query", lambda: query(query_object))
+        motion = h.trajectory.motion(t)
 
-        timed("pseudo_inverse", pinv)
-        zero = np.zeros(3)
-        timed("null_space_term", lambda: (
-            objective_vector(points, k, weight, scenario.avoidance.escape_velocity),
-            task_space_law(q, qdot, M, N, k.tip, k.J, k.J_dot, k.tip, zero, zero, np.zeros(n),
-                           np.zeros(n), q, settings)))
-    return {"tick": _stats(ticks)} | {name: _stats(samples) for name, samples in parts.items()}
+        def arithmetic():
+            kinematics = chain(q, qdot)
+            points = compute_critical_points(h.pair_table, measured, kinematics, model)
+            g, g_dot = weight.objective_vector(points, gain)
+            return control_terms(settings, q, qdot, M, N, chain(q, qdot), motion, g, g_dot, q)
+
+        timed("compiled_arithmetic", arithmetic)
+    result = {"tick": _stats(ticks)} | {name: _stats(v) for name, v in parts.items()}
+    result["dispatch_and_glue"] = {key: result["tick"][key] - sum(
+        result[name][key] for name in parts) for key in ("median_us", "p99_us")}
+    return result
+
+
+def compile_time() -> dict:
+    """Seconds for a fresh process to import the package and run a 2-step scenario, with an
+    empty numba cache (first run: compiles) and again with that cache warm."""
+    code = ("import time; t = time.perf_counter(); from lwa4_drake.scenario import load_scenario;"
+            "from lwa4_drake.simulate import simulate;"
+            "simulate(load_scenario('benchmark', ['duration=0.002']));"
+            "print(time.perf_counter() - t)")
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        cold, warm = (float(subprocess.run([sys.executable, "-c", code], env=env, check=True,
+                                           capture_output=True, text=True).stdout)
+                      for _ in range(2))
+    return {"cold_s": cold, "warm_s": warm, "compile_s": cold - warm}
 
 
 def obstacles_near_the_arm(count: int, rng: np.random.Generator) -> list[str]:
@@ -217,6 +241,7 @@ def run_bench(repeats: int = 5, tick_samples: int = 2000,
                     "drake": drake_version()},
         "benchmark": benchmark,
         "tick": tick_cost(scenario, states, times),
+        "compile": compile_time(),
         "scaling": scaling("benchmark", states[::4], times[::4]),
         "sweep": sweep_speedup(sweep_values),
     }
@@ -234,6 +259,10 @@ def format_bench(result: dict) -> str:
         "controller tick (µs):           median      p99",
     ]
     lines += [f"  {name:26s} {v['median_us']:9.1f} {v['p99_us']:8.1f}" for name, v in tick.items()]
+    if "compile" in result:
+        c = result["compile"]
+        lines.append(f"first-run compile of the kernels {c['compile_s']:.1f} s (fresh process: "
+                     f"{c['cold_s']:.1f} s with an empty cache, {c['warm_s']:.1f} s warm)")
     lines.append("scaling with obstacles (tick µs):")
     lines += [f"  {r['obstacles']:3d} obstacles ({r['pairs']:3d} pairs) {r['median_us']:9.1f} "
               f"{r['p99_us']:8.1f}" for r in s["rows"]]

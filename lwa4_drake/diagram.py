@@ -1,13 +1,14 @@
 """Scenario -> the wired Drake diagram (plant + scene graph + blocks + loggers).
 
-    TrajectorySource ──x_d, ẋ_d, ẍ_d──► TaskSpaceController ──τ──► ZOH ──► plant
-    plant ──state──► ChainKinematicsSystem ──J, J̇, screws──► controller, objective
-    plant ──state──► TaskSpaceController (M, N)
-    scene graph ──query──► NullSpaceObjective ──g, ġ──► TaskSpaceController
+    TrapezoidalTrajectory ──desired_motion──► TaskSpaceController ──τ──► ZOH ──► plant
+    plant ──state──► NullSpaceObjective ◄──query── scene graph
+    NullSpaceObjective ──objective (g, ġ, …)──► TaskSpaceController
+    plant ──state──► TaskSpaceController (M, N, J, J̇)
 
-The controller's torque is sampled and held every control period, as a digital
-controller would (the paper: 10 ms; our default: 1 ms); the plant is
-continuous (time_step = 0) and exact.
+Vector ports only. The controller's torque is sampled and held every control
+period, as a digital controller would (the paper: 10 ms; our default: 1 ms);
+the plant is continuous (time_step = 0) and exact. Four loggers record the
+plant state, the held torque, the controller's log and the objective's vector.
 """
 
 from __future__ import annotations
@@ -33,24 +34,8 @@ from lwa4_drake.systems.controller import (
     NullSpaceLaw,
     TaskSpaceController,
 )
-from lwa4_drake.systems.chain_kinematics import ChainKinematicsSystem
 from lwa4_drake.systems.objective import NullSpaceObjective
 from lwa4_drake.systems.trajectory import LineTrajectory
-
-#: Logged signals: name -> (system attribute, output port name); "plant" is the state.
-LOGGED_OUTPUTS = {
-    "torque": ("hold", None),
-    "tip_position": ("controller", "tip_position"),
-    "task_error": ("controller", "task_error"),
-    "null_space_error": ("controller", "null_space_error"),
-    "damping": ("controller", "pseudo_inverse_damping"),
-    "x_desired": ("trajectory", "x_desired"),
-    "g": ("objective", "g"),
-    "distances": ("objective", "distances"),
-    "capsule_distances": ("objective", "capsule_distances"),
-    "critical_points": ("objective", "critical_points"),
-    "directions": ("objective", "directions"),
-}
 
 
 @dataclass
@@ -59,7 +44,6 @@ class Handles:
 
     plant: MultibodyPlant
     scene_graph: SceneGraph
-    kinematics: ChainKinematicsSystem
     controller: TaskSpaceController
     objective: NullSpaceObjective
     trajectory: LineTrajectory
@@ -82,6 +66,7 @@ def controller_settings(scenario: Scenario) -> ControllerSettings:
         damping=Damping(c.damping_threshold, c.max_damping),
         active_joints=tuple(sorted(j - 1 for j in c.active_joints)),
         task_rows=tuple(sorted(AXES.index(a) for a in c.task_axes)),
+        divergence_speed=scenario.divergence_speed,
     )
 
 
@@ -100,55 +85,48 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     )
     chain = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME, model))
     q0 = np.radians(scenario.q0_deg)
-    plant_context = plant.CreateDefaultContext()
-    plant.SetPositions(plant_context, q0)
-    _, tip0, _ = chain.tool_kinematics(plant_context)
+    n = chain.num_joints
+    tip0 = chain(q0, np.zeros(n)).tip
 
     t = scenario.trajectory
     trajectory = builder.AddNamedSystem(
         "trapezoidal_trajectory",
         LineTrajectory(tip0, t.displacement, t.peak_speed, t.acceleration, t.start_time),
     )
-    kinematics = builder.AddNamedSystem("chain_kinematics", ChainKinematicsSystem(plant, chain))
-    controller = builder.AddNamedSystem(
-        "task_space_controller (11)",
-        TaskSpaceController(plant, q0, controller_settings(scenario)),
-    )
     objective = builder.AddNamedSystem(
         f"{scenario.avoidance.objective}_objective (17)",
         NullSpaceObjective(
-            table, distance_weight(scenario),
+            chain, table, distance_weight(scenario),
             DistanceModel(scenario.avoidance.distance_model), scenario.avoidance.escape_velocity,
         ),
+    )
+    controller = builder.AddNamedSystem(
+        "task_space_controller (11)",
+        TaskSpaceController(plant, chain, q0, controller_settings(scenario),
+                            scenario.control.period, objective.layout.size),
     )
     hold = builder.AddNamedSystem(
         "zero_order_hold", ZeroOrderHold(scenario.control.period, plant.num_actuators())
     )
-    builder.Connect(plant.get_state_output_port(model), kinematics.state_port)
-    builder.Connect(plant.get_state_output_port(model), controller.state_port)
-    for consumer in (controller, objective):
-        builder.Connect(kinematics.GetOutputPort("chain_kinematics"), consumer.kinematics_port)
+    state = plant.get_state_output_port(model)
+    builder.Connect(state, objective.state_port)
+    builder.Connect(state, controller.state_port)
     builder.Connect(scene_graph.get_query_output_port(), objective.query_port)
-    for name in ("x_desired", "xdot_desired", "xddot_desired"):
-        builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
-    builder.Connect(objective.GetOutputPort("g"), controller.g_port)
-    builder.Connect(objective.GetOutputPort("g_dot"), controller.g_dot_port)
+    builder.Connect(trajectory.GetOutputPort("desired_motion"), controller.motion_port)
+    builder.Connect(objective.GetOutputPort("objective"), controller.objective_port)
     builder.Connect(controller.GetOutputPort("torque"), hold.get_input_port())
     builder.Connect(hold.get_output_port(), plant.get_actuation_input_port(model))
 
-    systems = {"controller": controller, "objective": objective, "trajectory": trajectory,
-               "hold": hold}
-    loggers = {"state": LogVectorOutput(plant.get_state_output_port(model), builder,
-                                        scenario.log_period)}
-    for key, (system, port) in LOGGED_OUTPUTS.items():
-        source = systems[system]
-        output = source.get_output_port() if port is None else source.GetOutputPort(port)
-        loggers[key] = LogVectorOutput(output, builder, scenario.log_period)
+    logged = {"state": state, "torque": hold.get_output_port(),
+              "controller": controller.GetOutputPort("controller_log"),
+              "objective": objective.GetOutputPort("objective")}
+    loggers = {}
+    for key, port in logged.items():
+        loggers[key] = LogVectorOutput(port, builder, scenario.log_period)
         loggers[key].set_name(f"log_{key}")
-    loggers["state"].set_name("log_state")
     if meshcat is not None:
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
     diagram = builder.Build()
     diagram.set_name(scenario.name)
-    return diagram, Handles(plant, scene_graph, kinematics, controller, objective, trajectory,
-                            hold, table, chain, loggers, q0, tip0)
+    return diagram, Handles(plant, scene_graph, controller, objective, trajectory, hold, table,
+                            chain, loggers, q0, tip0)

@@ -1,4 +1,4 @@
-"""Objective vectors g for the null-space sub-task, and their rates ġ.
+"""Objective vectors g for the null-space sub-task (Sections 4.3, 5).
 
 Every objective here has the form
 
@@ -15,16 +15,9 @@ with a scalar weight φ of the distance:
   with d replaced by max(d, floor) where it would make φ vanish or blow up.
 
 û points from the obstacle to the critical point: the link is pushed away
-(the paper's text says the opposite, which would pull it in; SPEC §4).
-
-The rate follows by the product rule along q̇ (g depends on q only):
-
-    ġ = Σ φ'(d) ḋ J_cᵀû + φ (J̇_cᵀ û + ṡ J_eᵀ û + J_cᵀ u̇),
-
-where the critical point c = a + s e slides along the link axis at rate ṡ,
-J_e = J_b − J_a is the Jacobian of the axis vector e, ḋ = û·J_c q̇ and
-u̇ = (I − ûûᵀ)(J_c q̇ + ṡ e)/|c − o|. No point Jacobian is formed: each
-J_cᵀ(·) is a joint-torque product of the screws (see objective_vector).
+(the paper's text says the opposite, which would pull it in; SPEC §4). The
+rate ġ = Σ φ'(d) ḋ J_cᵀû + φ d/dt(J_cᵀû) follows by the product rule (g
+depends on q only). The arithmetic is compiled (compiled/objective.py).
 """
 
 from __future__ import annotations
@@ -34,8 +27,7 @@ from enum import Enum
 
 import numpy as np
 
-from lwa4_drake.critical_points import CriticalPoints, rowdot
-from lwa4_drake.kinematics import ArmKinematics, cross
+from lwa4_drake.compiled import objective as kernels
 
 
 class Objective(str, Enum):
@@ -44,9 +36,12 @@ class Objective(str, Enum):
     DISTANCE_SUM = "distance_sum"
     DISTANCE_SQUARED = "distance_squared"
 
-
-#: Smallest centre-to-axis distance (m) used in u̇; guards a point obstacle on the axis.
-RATE_DISTANCE_FLOOR_M = 1e-6
+    @property
+    def code(self) -> int:
+        """The kernel's code for this objective (compiled/objective.py)."""
+        return {Objective.EXPONENTIAL: kernels.EXPONENTIAL, Objective.RECIPROCAL:
+                kernels.RECIPROCAL, Objective.DISTANCE_SUM: kernels.DISTANCE_SUM,
+                Objective.DISTANCE_SQUARED: kernels.DISTANCE_SQUARED}[self]
 
 
 @dataclass(frozen=True)
@@ -63,17 +58,11 @@ class DistanceWeight:
     floor: float = 1e-3
 
     def __call__(self, d: np.ndarray, k: float) -> tuple[np.ndarray, np.ndarray]:
-        above = d > self.floor
-        if self.objective is Objective.EXPONENTIAL:
-            phi = k * np.exp(-np.maximum(d, 0.0) / self.decay_length)
-            return phi, np.where(d > 0.0, -phi / self.decay_length, 0.0)
-        clamped = np.maximum(d, self.floor)
-        if self.objective is Objective.RECIPROCAL:
-            return k / clamped**2, np.where(above, -2.0 * k / clamped**3, 0.0)
-        if self.objective is Objective.DISTANCE_SQUARED:
-            return 2.0 * k * clamped, np.where(above, 2.0 * k, 0.0)
-        return np.full_like(d, k), np.zeros_like(d)
-
+        d = np.asarray(d, dtype=float)
+        values = np.array([kernels.weight(self.objective.code, float(x), k, self.decay_length,
+                                          self.floor) for x in d.ravel()], dtype=float)
+        values = values.reshape(d.shape + (2,))
+        return values[..., 0], values[..., 1]
 
     def matched_gain(self, d0: float, escape_velocity: float) -> float:
         """k giving the same escape speed at distance d0 as v_m exp(−d0/λ) (fair comparison)."""
@@ -81,49 +70,8 @@ class DistanceWeight:
         target = exponential(np.array([d0]), escape_velocity)[0][0]
         return float(target / self(np.array([d0]), 1.0)[0][0])
 
-
-def objective_vector(
-    points: CriticalPoints,
-    kinematics: ArmKinematics,
-    weight: DistanceWeight,
-    gain: float,
-) -> tuple[np.ndarray, np.ndarray]:
-    """g of eq. (17) and its rate ġ, both (n,), at the state of `kinematics`.
-
-    J_cᵀû is the joint torque of a unit force û at c, S w with the wrench
-    w = [c × û, û] (kinematics.JointScrews.transposed_jacobian_products), so
-    ġ's three Jacobian terms are one product rule: d/dt(S w) = Ṡ w + S ẇ with
-    ẇ = [ċ × û + c × u̇, u̇] and ċ = J_c q̇ + ṡ e the critical point's velocity.
-    """
-    screws, p = kinematics.screws, points.distance.size
-    n = screws.num_joints
-    if p == 0:
-        return np.zeros(n), np.zeros(n)
-    u, e, c, a = points.direction, points.axis_vector, points.axis_point, points.axis_start
-    twist = kinematics.body_twists[points.joint_count - 1]  # (ω, v₀) of each pair's link
-    omega = twist[:, :3]
-    moved = cross(np.concatenate((omega, omega, omega)), np.concatenate((c, a, e)))
-    c_rate = moved[:p] + twist[:, 3:]  # velocity of the material point at c
-    a_rate, e_rate = moved[p:2 * p] + twist[:, 3:], moved[2 * p:]
-    s_rate = np.where(
-        points.sliding,
-        (rowdot(points.obstacle_centre - a, e_rate) - rowdot(a_rate, e)) / rowdot(e, e),
-        0.0,
-    )
-    w_rate = c_rate + s_rate[:, None] * e  # ċ, sliding included
-    u_rate = (w_rate - u * rowdot(u, w_rate)[:, None]) / np.maximum(
-        points.centre_distance, RATE_DISTANCE_FLOOR_M
-    )[:, None]
-    moments = cross(np.concatenate((c, w_rate, c)), np.concatenate((u, u, u_rate)))
-    wrenches = np.concatenate((
-        np.concatenate((moments[:p], u), axis=1),
-        np.concatenate((moments[p:2 * p] + moments[2 * p:], u_rate), axis=1),
-    ))
-    products = screws.transposed_jacobian_products(wrenches)  # [S w, S ẇ]
-    JTu = products[:, :p] * points.moved_by
-    JTu_rate = (products[:, p:] + kinematics.screw_rates.transposed_jacobian_products(
-        wrenches[:p])) * points.moved_by
-
-    phi, dphi = weight(points.distance, gain)
-    d_rate = rowdot(u, c_rate)
-    return JTu @ phi, JTu @ (dphi * d_rate) + JTu_rate @ phi
+    def objective_vector(self, points, gain: float) -> tuple[np.ndarray, np.ndarray]:
+        """(g, ġ) of eq. (17) from the critical points' per-pair terms."""
+        return kernels.objective_vector(self.objective.code, gain, self.decay_length, self.floor,
+                                        points.distance, points.JTu, points.JTu_rate,
+                                        points.distance_rate)

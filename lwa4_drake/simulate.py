@@ -1,11 +1,12 @@
 """Run a scenario: build its diagram, simulate, return the logged TimeSeries.
 
 The plant is continuous; it is integrated by fixed-step RK3 with steps of at
-most 1 ms that land on every control sample. A monitor stops the run at once
-when the state or the torque stops being finite or a joint speed exceeds the
-scenario's divergence_speed; the series up to that point is kept and the
-status says "diverged". An exception inside a block ends the run the same way
-with status "failed", and Ctrl-C with status "interrupted".
+most 1 ms that land on every control sample. The controller's periodic check
+stops the run at the first control sample where the state or the torque stops
+being finite or a joint speed exceeds the scenario's divergence_speed; the
+series up to that point is kept and the status says "diverged". An exception
+inside a block ends the run the same way with status "failed", and Ctrl-C
+with status "interrupted".
 """
 
 from __future__ import annotations
@@ -18,13 +19,19 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.geometry import Meshcat
-from pydrake.systems.analysis import Simulator, SimulatorConfig, ApplySimulatorConfig
+from pydrake.systems.analysis import (
+    ApplySimulatorConfig,
+    Simulator,
+    SimulatorConfig,
+    SimulatorStatus,
+)
 from pydrake.systems.framework import EventStatus
 
 from lwa4_drake.atomic import write_atomically
 from lwa4_drake.diagram import Handles, build_diagram, distance_weight
 from lwa4_drake.objectives import Objective
 from lwa4_drake.scenario import Scenario
+from lwa4_drake.systems.controller import TaskSpaceController
 
 #: Longest integration step (s); the control period is split into equal steps no longer.
 MAX_INTEGRATION_STEP_S = 1e-3
@@ -116,34 +123,22 @@ def simulate(
     ApplySimulatorConfig(simulator_config(scenario), simulator)
     root = simulator.get_mutable_context()
     plant, objective = handles.plant, handles.objective
-    plant_context = plant.GetMyContextFromRoot(root)
-    plant.SetPositions(plant_context, handles.q0)
+    plant.SetPositions(plant.GetMyContextFromRoot(root), handles.q0)
     objective_context = objective.GetMyContextFromRoot(root)
     gain = resolve_gain(scenario, handles, objective_context)
     objective.set_gain(objective_context, gain)
-    hold_context = handles.hold.GetMyContextFromRoot(root)
     outcome = {"status": "ok", "message": ""}
-
-    def monitor(context):
-        state = plant.GetPositionsAndVelocities(plant_context)
-        torque = hold_context.get_discrete_state_vector().value()
-        if not (np.isfinite(state).all() and np.isfinite(torque).all()):
-            outcome.update(status="diverged",
-                           message=f"non-finite state or torque at t = {context.get_time():.4f} s")
-        elif np.abs(state[plant.num_positions():]).max() > scenario.divergence_speed:
-            outcome.update(status="diverged",
-                           message=f"joint speed above {scenario.divergence_speed} rad/s "
-                                   f"at t = {context.get_time():.4f} s")
-        if outcome["status"] != "ok":
-            return EventStatus.ReachedTermination(diagram, outcome["message"])
-        if progress is not None:
+    if progress is not None:
+        def monitor(context):
             progress(context.get_time(), scenario.duration)
-        return EventStatus.DidNothing()
+            return EventStatus.DidNothing()
 
-    simulator.set_monitor(monitor)
+        simulator.set_monitor(monitor)
     start = time.perf_counter()
     try:
-        simulator.AdvanceTo(scenario.duration)
+        status = simulator.AdvanceTo(scenario.duration)
+        if status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition:
+            outcome.update(status="diverged", message=status.message())
     except KeyboardInterrupt:
         outcome.update(status="interrupted",
                        message=f"interrupted at t = {root.get_time():.4f} s")
@@ -157,28 +152,20 @@ def simulate(
 
 
 def _collect(handles: Handles, root, gain: float) -> TimeSeries:
-    logs = {key: logger.FindLog(root) for key, logger in
-            handles.loggers.items()}
+    logs = {key: logger.FindLog(root) for key, logger in handles.loggers.items()}
     count = min(log.num_samples() for log in logs.values())
     data = {key: log.data()[:, :count].T for key, log in logs.items()}
-    nq = handles.plant.num_positions()
-    p = handles.pair_table.num_pairs
+    n = handles.chain.num_joints
     table = handles.pair_table
+    p = table.num_pairs
     return TimeSeries(
         t=logs["state"].sample_times()[:count],
-        q=data["state"][:, :nq],
-        qdot=data["state"][:, nq:],
+        q=data["state"][:, :n],
+        qdot=data["state"][:, n:],
         torque=data["torque"],
-        tip_position=data["tip_position"],
-        x_desired=data["x_desired"],
-        task_error=data["task_error"],
-        null_space_error=data["null_space_error"],
-        damping=data["damping"][:, 0],
-        g=data["g"],
-        distances=data["distances"],
-        capsule_distances=data["capsule_distances"],
-        critical_points=data["critical_points"].reshape(count, p, 3),
-        directions=data["directions"].reshape(count, p, 3),
+        **TaskSpaceController.unpack_log(data["controller"], n),
+        **{key: value for key, value in handles.objective.layout.unpack(data["objective"]).items()
+           if key != "g_dot"},
         obstacle_centres=np.array([table.obstacles[j].centre for j in table.obstacle_of_pair]
                                   ).reshape(p, 3),
         pair_keys=table.keys,

@@ -14,7 +14,6 @@ from lwa4_drake.objectives import DistanceWeight, Objective
 from lwa4_drake.robot import TOOL_FRAME, tool_point_in_last_body
 from lwa4_drake.scenario import scenario_from_document
 from lwa4_drake.scene import add_scene
-from lwa4_drake.systems.chain_kinematics import ChainKinematicsSystem
 from lwa4_drake.systems.objective import NullSpaceObjective
 
 OB1 = (0.04, 0.0, 0.65)
@@ -99,12 +98,10 @@ def make_objective_rig(objective="exponential", model="capsule", obstacles=TWO_O
     blocks = {}
 
     def add_objective(builder, scene, chain, table):
-        kinematics = builder.AddSystem(ChainKinematicsSystem(scene.plant, chain))
         block = builder.AddSystem(NullSpaceObjective(
-            table, DistanceWeight(Objective(objective), decay_length, floor),
+            chain, table, DistanceWeight(Objective(objective), decay_length, floor),
             DistanceModel(model), 1.0))
-        builder.Connect(scene.plant.get_state_output_port(scene.model), kinematics.state_port)
-        builder.Connect(kinematics.GetOutputPort("chain_kinematics"), block.kinematics_port)
+        builder.Connect(scene.plant.get_state_output_port(scene.model), block.state_port)
         builder.Connect(scene.scene_graph.get_query_output_port(), block.query_port)
         blocks["objective"] = block
 

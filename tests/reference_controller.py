@@ -39,27 +39,55 @@ def point_jacobian_and_rate(plant, context, model, k: int, p_W: np.ndarray):
     return J, J_dot
 
 
-def reference_objective(plant, context, model, points, weight, gain):
+def reference_critical_points(query_object, table, line_model: bool):
+    """Per pair (d, c, û, a, e, sliding, |c − o|, o, k) from Drake's poses and witness points,
+    pair by pair."""
+    found = {}
+    for pair in query_object.ComputeSignedDistancePairwiseClosestPoints(np.inf):
+        entry = table.lookup.get((pair.id_A.get_value(), pair.id_B.get_value()))
+        if entry is not None:
+            k, robot_is_A = entry
+            found[k] = (pair.distance, (pair.p_ACa if robot_is_A else pair.p_BCb)[2])
+    points = []
+    for k in range(table.num_pairs):
+        link, obstacle = table.links[table.link_of_pair[k]], table.obstacles[table.obstacle_of_pair[k]]
+        X = query_object.GetPoseInWorld(link.geometry_id)
+        e = X.rotation().matrix()[:, 2] * link.length
+        a = X.translation() - 0.5 * e
+        o = obstacle.centre
+        d, witness_z = found[k]
+        if line_model:
+            s, sliding = np.dot(o - a, e) / link.length**2, True
+        else:
+            s = min(max(witness_z / link.length + 0.5, 0.0), 1.0)
+            sliding = 0.0 < s < 1.0
+        c = a + s * e
+        centre_distance = np.linalg.norm(c - o)
+        if line_model:
+            d = centre_distance - link.radius - obstacle.radius
+        points.append((d, c, (c - o) / centre_distance, a, e, sliding, centre_distance, o,
+                       link.joint_count))
+    return points
+
+
+def reference_objective(plant, context, model, query_object, table, line_model, weight, gain):
     """g and ġ of eq. (17), pair by pair (critical points from the same SceneGraph query)."""
     n = plant.num_velocities()
     qdot = plant.GetVelocities(context)
     g, g_dot = np.zeros(n), np.zeros(n)
-    for k in range(points.distance.size):
-        link = int(points.joint_count[k])
-        c, u, a, e = (points.axis_point[k], points.direction[k], points.axis_start[k],
-                      points.axis_vector[k])
+    for d, c, u, a, e, sliding, centre_distance, o, link in reference_critical_points(
+            query_object, table, line_model):
         J_c, J_c_dot = point_jacobian_and_rate(plant, context, model, link, c)
         J_a, _ = point_jacobian_and_rate(plant, context, model, link, a)
         J_b, _ = point_jacobian_and_rate(plant, context, model, link, a + e)
-        phi, dphi = (float(x[0]) for x in weight(np.array([points.distance[k]]), gain))
+        phi, dphi = (float(x[0]) for x in weight(np.array([d]), gain))
         c_rate = J_c @ qdot
         e_rate = (J_b - J_a) @ qdot
         s_rate = 0.0
-        if points.sliding[k]:
-            s_rate = (np.dot(points.obstacle_centre[k] - a, e_rate) - np.dot(J_a @ qdot, e)) \
-                / np.dot(e, e)
+        if sliding:
+            s_rate = (np.dot(o - a, e_rate) - np.dot(J_a @ qdot, e)) / np.dot(e, e)
         w_rate = c_rate + s_rate * e
-        u_rate = (w_rate - u * np.dot(u, w_rate)) / max(points.centre_distance[k], 1e-6)
+        u_rate = (w_rate - u * np.dot(u, w_rate)) / max(centre_distance, 1e-6)
         g += phi * J_c.T @ u
         g_dot += (dphi * np.dot(u, c_rate) * J_c.T @ u + phi * (
             J_c_dot.T @ u + s_rate * (J_b - J_a).T @ u + J_c.T @ u_rate))

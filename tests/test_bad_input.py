@@ -120,7 +120,7 @@ def test_a_failing_block_ends_the_run_cleanly(tmp_path, capsys):
                     "control: {max_damping: 0.0}\n")
     assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-replay"]) == 1
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "run failed" in err and "Singular matrix" in err
+    assert len(err.splitlines()) == 1 and "run failed" in err and "singular" in err.lower()
     metrics = load_metrics(tmp_path / "out")
     assert metrics["status"] == "failed" and "t = 0.0000 s" in metrics["message"]
     assert (tmp_path / "out" / "timeseries.npz").is_file()
@@ -128,20 +128,20 @@ def test_a_failing_block_ends_the_run_cleanly(tmp_path, capsys):
 
 def test_interrupting_a_run_keeps_what_was_computed(tmp_path):
     command = [sys.executable, "-m", "lwa4_drake.cli", "run", "benchmark", "--no-replay",
-               "--out", str(tmp_path)]
+               "--set", "duration=60", "--out", str(tmp_path)]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                start_new_session=True)
     deadline = time.time() + 120
     while time.time() < deadline and not (tmp_path / "scenario.yaml").is_file():
         time.sleep(0.1)  # written just before the simulation starts
-    time.sleep(2.0)  # well into the simulated 6 s
+    time.sleep(2.0)  # well into the simulated 60 s
     os.killpg(process.pid, signal.SIGINT)
     _, err = process.communicate(timeout=60)
     assert process.returncode == 130, err
     metrics = load_metrics(tmp_path)
     series = load_series(tmp_path)
     assert metrics["status"] == "interrupted"
-    assert 0 < series.t[-1] < 6.0
+    assert 0 < series.t[-1] < 60.0
 
 
 def test_atomic_write_leaves_nothing_on_failure(tmp_path):

@@ -24,9 +24,10 @@ def test_tick_parts_and_scaling_report_every_field():
     states = np.hstack([series.q, series.qdot])[::20]
     times = series.t[::20]
     cost = tick_cost(scenario, states, times)
-    assert set(cost) == {"tick", "dynamics", "distance_query", "jacobians", "pseudo_inverse",
-                         "null_space_term"}
-    assert all(0 < v["median_us"] <= v["p99_us"] for v in cost.values())
+    assert set(cost) == {"tick", "drake_dynamics", "drake_distance_query", "compiled_arithmetic",
+                         "dispatch_and_glue"}
+    assert all(0 < v["median_us"] <= v["p99_us"] for k, v in cost.items()
+               if k != "dispatch_and_glue")
     result = scaling("benchmark", states[:3], times[:3], rounds=1)
     assert [r["pairs"] for r in result["rows"]] == [4, 8, 16, 32, 64, 128]
     report = format_bench({

@@ -7,13 +7,10 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from lwa4_drake.diagram import build_diagram
-from lwa4_drake.kinematics import moving_mask
-from lwa4_drake.pseudo_inverse import Damping, null_space_projector, pseudo_inverse
 from lwa4_drake.scenario import scenario_from_document
 from lwa4_drake.simulate import simulate
-from lwa4_drake.systems.controller import ControllerSettings, NullSpaceLaw, task_space_law
+from lwa4_drake.systems.controller import ControllerSettings, NullSpaceLaw, control_terms
 from tests.conftest import random_configuration
-from tests.test_pseudo_inverse import tip_jacobian
 
 NEAR_LINK_TWO = {"name": "near", "position": [0.12, 0.05, 0.5], "radius": 0.0}
 
@@ -41,14 +38,15 @@ def scenario(**overrides):
 def test_paper_and_strict_differ_exactly_by_the_drift_term(arm, rng):
     for _ in range(20):
         q, qdot = random_configuration(rng, arm), rng.normal(size=7)
-        J, J_dot = tip_jacobian(arm, q, qdot)
+        kinematics = arm.chain(q, qdot)
+        J, J_dot = kinematics.J, kinematics.J_dot
         g, g_dot = rng.normal(size=7), rng.normal(size=7)
-        args = (q, qdot, np.eye(7), np.zeros(7), rng.normal(size=3), J, J_dot, rng.normal(size=3),
-                rng.normal(size=3), rng.normal(size=3), g, g_dot, q)
-        paper = task_space_law(*args, ControllerSettings(null_space=NullSpaceLaw.PAPER))
-        strict = task_space_law(*args, ControllerSettings(null_space=NullSpaceLaw.STRICT))
-        Jp = pseudo_inverse(J, Damping()).J_pinv
-        P = null_space_projector(J, Jp)
+        args = (q, qdot, np.eye(7), np.zeros(7), kinematics, rng.normal(size=9), g, g_dot, q)
+        paper = control_terms(ControllerSettings(null_space=NullSpaceLaw.PAPER), *args)
+        strict = control_terms(ControllerSettings(null_space=NullSpaceLaw.STRICT), *args)
+        Jp = np.linalg.pinv(J)
+        P = np.eye(7) - Jp @ J
+        np.testing.assert_allclose(paper.projector, P, atol=1e-9)
         np.testing.assert_allclose(strict.qddot - paper.qddot, Jp @ J_dot @ P @ g, atol=1e-10)
 
 
@@ -61,13 +59,12 @@ def task_residual(handles, root):
     M = plant.CalcMassMatrix(plant_context)
     forces = plant.CalcGravityGeneralizedForces(plant_context) - plant.CalcBiasTerm(plant_context)
     qddot = np.linalg.solve(M, terms.torque + forces)
-    qdot = plant.GetVelocities(plant_context)
-    screws, tip, _ = handles.chain.tool_kinematics(plant_context)
-    J, J_dot = screws.jacobians_and_rates(tip[None], moving_mask(np.array([7]), 7), qdot)
-    J, J_dot = J[0], J_dot[0]
+    q, qdot = plant.GetPositions(plant_context), plant.GetVelocities(plant_context)
+    kinematics = handles.chain(q, qdot)
+    J, J_dot = kinematics.J, kinematics.J_dot
     traj_context = handles.trajectory.GetMyContextFromRoot(root)
-    xdot_d = handles.trajectory.GetOutputPort("xdot_desired").Eval(traj_context)
-    xddot_d = handles.trajectory.GetOutputPort("xddot_desired").Eval(traj_context)
+    motion = handles.trajectory.GetOutputPort("desired_motion").Eval(traj_context)
+    xdot_d, xddot_d = motion[3:6], motion[6:]
     s = controller.settings
     e_ddot = xddot_d - (J @ qddot + J_dot @ qdot)
     e_dot = xdot_d - J @ qdot

@@ -1,75 +1,102 @@
-"""Screw-axis Jacobians against Drake, and their rates against finite differences."""
+"""The compiled chain kinematics against Drake, and its rates against finite differences."""
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from lwa4_drake.kinematics import moving_mask
 from lwa4_drake.robot import BODY_NAMES
 from tests.conftest import random_configuration
 
 
-def point_jacobian(arm, q, k, p_B, qdot=None):
-    """(J, J̇ or None, p_W, plant_context) of point p_B fixed in arm_k_link."""
-    _, plant_context, _ = arm.contexts(q)
-    body = arm.plant.GetBodyByName(BODY_NAMES[k - 1], arm.model)
-    p_W = arm.plant.EvalBodyPoseInWorld(plant_context, body).multiply(p_B)
-    screws, _, _ = arm.chain.tool_kinematics(plant_context)
-    mask = moving_mask(np.array([k]), 7)
-    if qdot is None:
-        return screws.jacobians(p_W[None], mask)[0], None, p_W, plant_context
-    J, J_dot = screws.jacobians_and_rates(p_W[None], mask, qdot)
-    return J[0], J_dot[0], p_W, plant_context
+def point_jacobian(kinematics, k: int, p_W: np.ndarray) -> np.ndarray:
+    """J (3×n) of a world point fixed on arm_k_link, from the screws: m_j − p × z_j (eq. 4)."""
+    z, m = kinematics.screws[:, :3], kinematics.screws[:, 3:]
+    J = (m - np.cross(p_W, z)).T
+    J[:, k:] = 0.0
+    return J
 
 
 def drake_frame(arm, k):
     return arm.plant.GetBodyByName(BODY_NAMES[k - 1], arm.model).body_frame()
 
 
+def test_body_origins_and_axes_match_drake(arm, rng):
+    for _ in range(20):
+        q = random_configuration(rng, arm)
+        _, plant_context, _ = arm.contexts(q)
+        kinematics = arm.chain(q, np.zeros(7))
+        for k in range(1, 8):
+            X = drake_frame(arm, k).CalcPoseInWorld(plant_context)
+            np.testing.assert_allclose(kinematics.origins[k - 1], X.translation(), atol=1e-12)
+            np.testing.assert_allclose(kinematics.screws[k - 1, :3], X.rotation().matrix()[:, 2],
+                                       atol=1e-12)
+
+
 def test_jacobians_match_drake(arm, rng):
     plant = arm.plant
     for _ in range(30):
         q = random_configuration(rng, arm)
+        _, plant_context, _ = arm.contexts(q)
+        kinematics = arm.chain(q, rng.normal(size=7))
         for k in range(1, 8):
             p_B = rng.normal(size=3) * 0.2
-            J, _, _, plant_context = point_jacobian(arm, q, k, p_B)
+            p_W = plant.EvalBodyPoseInWorld(
+                plant_context, plant.GetBodyByName(BODY_NAMES[k - 1], arm.model)).multiply(p_B)
             J_drake = plant.CalcJacobianTranslationalVelocity(
                 plant_context, JacobianWrtVariable.kV, drake_frame(arm, k), p_B,
                 plant.world_frame(), plant.world_frame())
-            np.testing.assert_allclose(J, J_drake, atol=1e-12)
-            J_both, _, _, _ = point_jacobian(arm, q, k, p_B, np.ones(7))
-            np.testing.assert_array_equal(J_both, J)
+            np.testing.assert_allclose(point_jacobian(kinematics, k, p_W), J_drake, atol=1e-12)
 
 
-def test_jacobian_rate_matches_central_difference_and_drake_bias(arm, rng):
+def test_tool_jacobian_rate_matches_central_difference_and_drake_bias(arm, rng):
     plant = arm.plant
     h = 1e-6
+    tool = plant.GetFrameByName("lwa4_tool")
     for _ in range(20):
-        q = random_configuration(rng, arm)
-        qdot = rng.normal(size=7)
-        k = int(rng.integers(1, 8))
-        p_B = rng.normal(size=3) * 0.2
-        _, J_dot, _, plant_context = point_jacobian(arm, q, k, p_B, qdot)
-        reference = (point_jacobian(arm, q + h * qdot, k, p_B)[0]
-                     - point_jacobian(arm, q - h * qdot, k, p_B)[0]) / (2 * h)
-        np.testing.assert_allclose(J_dot, reference, atol=1e-7)
-
-        plant.SetVelocities(plant_context, qdot)
+        q, qdot = random_configuration(rng, arm), rng.normal(size=7)
+        kinematics = arm.chain(q, qdot)
+        reference = (arm.chain(q + h * qdot, qdot).J - arm.chain(q - h * qdot, qdot).J) / (2 * h)
+        np.testing.assert_allclose(kinematics.J_dot, reference, atol=1e-7)
+        _, plant_context, _ = arm.contexts(q, qdot)
         bias = plant.CalcBiasTranslationalAcceleration(
-            plant_context, JacobianWrtVariable.kV, drake_frame(arm, k), p_B, plant.world_frame(),
+            plant_context, JacobianWrtVariable.kV, tool, np.zeros(3), plant.world_frame(),
             plant.world_frame()).ravel()
-        np.testing.assert_allclose(J_dot @ qdot, bias, atol=1e-10)
+        np.testing.assert_allclose(kinematics.J_dot @ qdot, bias, atol=1e-10)
 
 
-def test_tool_kinematics_gives_the_tool_point_and_its_jacobian(arm, rng):
+def test_screw_rates_and_twists_match_finite_differences_and_drake(arm, rng):
+    plant = arm.plant
+    h = 1e-6
+    for _ in range(10):
+        q, qdot = random_configuration(rng, arm), rng.normal(size=7)
+        kinematics = arm.chain(q, qdot)
+        reference = (arm.chain(q + h * qdot, qdot).screws
+                     - arm.chain(q - h * qdot, qdot).screws) / (2 * h)
+        np.testing.assert_allclose(kinematics.screw_rates, reference, atol=1e-7)
+        _, plant_context, _ = arm.contexts(q, qdot)
+        for k in range(1, 8):
+            body = plant.GetBodyByName(BODY_NAMES[k - 1], arm.model)
+            V = plant.EvalBodySpatialVelocityInWorld(plant_context, body)
+            origin = kinematics.origins[k - 1]
+            omega, v0 = kinematics.twists[k - 1, :3], kinematics.twists[k - 1, 3:]
+            np.testing.assert_allclose(omega, V.rotational(), atol=1e-10)
+            np.testing.assert_allclose(np.cross(omega, origin) + v0, V.translational(),
+                                       atol=1e-10)
+
+
+def test_tool_point_and_jacobian(arm, rng):
     from lwa4_drake.dh import tool_position
 
+    plant = arm.plant
+    tool = plant.GetFrameByName("lwa4_tool")
     for _ in range(10):
         q = random_configuration(rng, arm)
         _, plant_context, _ = arm.contexts(q)
-        screws, tip, J = arm.chain.tool_kinematics(plant_context)
-        np.testing.assert_allclose(tip, tool_position(q), atol=1e-9)
-        np.testing.assert_allclose(screws.jacobians(tip[None], moving_mask([7], 7))[0], J,
-                                   atol=1e-12)
-        np.testing.assert_allclose(np.linalg.norm(screws.axes, axis=1), 1.0)
+        kinematics = arm.chain(q, np.zeros(7))
+        np.testing.assert_allclose(kinematics.tip, tool_position(q), atol=1e-9)
+        J_drake = plant.CalcJacobianTranslationalVelocity(
+            plant_context, JacobianWrtVariable.kV, tool, np.zeros(3), plant.world_frame(),
+            plant.world_frame())
+        np.testing.assert_allclose(kinematics.J, J_drake, atol=1e-12)
+        np.testing.assert_allclose(np.linalg.norm(kinematics.screws[:, :3], axis=1), 1.0)

@@ -4,28 +4,23 @@ from __future__ import annotations
 
 import numpy as np
 
-from lwa4_drake.pseudo_inverse import (
-    Damping,
-    null_space_projector,
-    pseudo_inverse,
-    pseudo_inverse_rate,
-)
+from lwa4_drake.compiled.law import pseudo_inverse, pseudo_inverse_rate
+from lwa4_drake.pseudo_inverse import Damping
 from tests.conftest import random_configuration
-from tests.test_kinematics import point_jacobian
 
-UNDAMPED = Damping(threshold=1e-12, max_damping=0.0)
+UNDAMPED = (1e-12, 0.0)
 
 
 def tip_jacobian(arm, q, qdot=None):
-    J, J_dot, _, _ = point_jacobian(arm, q, 7, arm.tool_point, qdot)
-    return J if qdot is None else (J, J_dot)
+    kinematics = arm.chain(q, np.zeros(7) if qdot is None else qdot)
+    return kinematics.J if qdot is None else (kinematics.J, kinematics.J_dot)
 
 
 def test_identities_19_to_25(arm, rng):
     for _ in range(50):
         J = tip_jacobian(arm, random_configuration(rng, arm))
-        Jp = pseudo_inverse(J, UNDAMPED).J_pinv
-        P = null_space_projector(J, Jp)
+        Jp = pseudo_inverse(J, *UNDAMPED)[0]
+        P = np.eye(7) - Jp @ J
         np.testing.assert_allclose(J @ Jp, np.eye(3), atol=1e-9)
         np.testing.assert_allclose(J @ Jp @ J, J, atol=1e-9)  # (19)
         np.testing.assert_allclose(Jp @ J @ Jp, Jp, atol=1e-8)  # (20)
@@ -43,10 +38,11 @@ def test_pseudo_inverse_rate_matches_central_difference(arm, rng):
     for _ in range(20):
         q, qdot = random_configuration(rng, arm), rng.normal(size=7)
         J, J_dot = tip_jacobian(arm, q, qdot)
-        rate = pseudo_inverse_rate(J, J_dot, pseudo_inverse(J, UNDAMPED))
+        J_pinv, A_inv, _, _ = pseudo_inverse(J, *UNDAMPED)
+        rate = pseudo_inverse_rate(J, J_dot, J_pinv, A_inv)
 
         def pinv(qq):
-            return pseudo_inverse(tip_jacobian(arm, qq), UNDAMPED).J_pinv
+            return pseudo_inverse(tip_jacobian(arm, qq), *UNDAMPED)[0]
 
         reference = (pinv(q + h * qdot) - pinv(q - h * qdot)) / (2 * h)
         np.testing.assert_allclose(rate, reference, atol=1e-5 * max(1, np.abs(reference).max()))
@@ -54,10 +50,12 @@ def test_pseudo_inverse_rate_matches_central_difference(arm, rng):
 
 def test_damping_takes_over_at_the_stretched_singularity(arm):
     J = tip_jacobian(arm, np.zeros(7))  # arm straight up: the tip cannot move along z
-    result = pseudo_inverse(J, Damping())
-    assert result.sigma_min < 1e-9
-    assert result.damped and result.damping > 0
-    assert np.isfinite(result.J_pinv).all()
-    assert np.abs(result.J_pinv).max() < 1.0 / Damping().max_damping
-    healthy = pseudo_inverse(tip_jacobian(arm, np.radians([0, -25, 0, -35, 0, -10, 0])), Damping())
-    assert not healthy.damped
+    d = Damping()
+    J_pinv, _, sigma_min, mu_sq = pseudo_inverse(J, d.threshold, d.max_damping)
+    assert sigma_min < 1e-9
+    assert mu_sq > 0
+    assert np.isfinite(J_pinv).all()
+    assert np.abs(J_pinv).max() < 1.0 / d.max_damping
+    healthy = pseudo_inverse(tip_jacobian(arm, np.radians([0, -25, 0, -35, 0, -10, 0])),
+                             d.threshold, d.max_damping)
+    assert healthy[3] == 0.0

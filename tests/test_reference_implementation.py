@@ -12,14 +12,14 @@ from tests.reference_controller import reference_objective, reference_torque
 
 
 @pytest.mark.parametrize("law", ["paper", "strict"])
-@pytest.mark.parametrize("model", ["capsule", "line"])
-def test_fast_controller_matches_the_reference(law, model, rng):
+@pytest.mark.parametrize("distance_model", ["capsule", "line"])
+def test_fast_controller_matches_the_reference(law, distance_model, rng):
     scenario = scenario_from_document({
         "obstacles": [{"name": "a", "position": [0.05, -0.06, 0.6], "radius": 0.0},
                       {"name": "b", "position": [0.3, 0.2, 0.4], "radius": 0.05}],
         "trajectory": {"displacement": [-0.3, 0.1, 0.0]},
         "control": {"nonlinear_terms": "full", "null_space": law},
-        "avoidance": {"distance_model": model, "escape_velocity": 7.0},
+        "avoidance": {"distance_model": distance_model, "escape_velocity": 7.0},
     }, "test")
     diagram, h = build_diagram(scenario)
     root = diagram.CreateDefaultContext()
@@ -40,15 +40,16 @@ def test_fast_controller_matches_the_reference(law, model, rng):
         result = h.objective.result(objective_context)
         if np.any(result.points.distance < 5e-3):
             continue  # keep away from the floors and the fallback direction
-        g, g_dot = reference_objective(plant, plant_context, model, result.points,
-                                       distance_weight(scenario), 7.0)
+        query_object = h.objective.query_port.Eval(objective_context)
+        g, g_dot = reference_objective(plant, plant_context, model, query_object, h.pair_table,
+                                       distance_model == "line", distance_weight(scenario), 7.0)
         np.testing.assert_allclose(result.g, g, rtol=1e-10, atol=1e-10)
         np.testing.assert_allclose(result.g_dot, g_dot, rtol=1e-10, atol=1e-10)
         terms = h.controller.terms(controller_context)
         if terms.damping > 0:
             continue
-        x = [h.trajectory.GetOutputPort(p).Eval(trajectory_context)
-             for p in ("x_desired", "xdot_desired", "xddot_desired")]
+        motion = h.trajectory.GetOutputPort("desired_motion").Eval(trajectory_context)
+        x = (motion[:3], motion[3:6], motion[6:])
         tau = reference_torque(plant, plant_context, model, tool, *x, g, g_dot,
                                h.controller.settings, strict=law == "strict")
         np.testing.assert_allclose(terms.torque, tau, rtol=1e-10, atol=1e-10)

@@ -9,9 +9,8 @@ results once per tick in one cache entry, and its output ports read from it.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 
-import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import CacheEntry, InputPort, LeafSystem, ValueProducer
@@ -44,16 +43,3 @@ def declare_result_cache(system: LeafSystem, name: str, compute: Callable) -> Ca
         {system.all_sources_ticket()},
     )
 
-
-def declare_vector_outputs(
-    system: LeafSystem,
-    result: CacheEntry,
-    outputs: Iterable[tuple[str, int, Callable[[object], np.ndarray]]],
-) -> None:
-    """Declare one vector output port per (name, size, pick) reading pick(result)."""
-    for name, size, pick in outputs:
-
-        def calc(context, output, pick=pick) -> None:
-            output.SetFromVector(pick(result.Eval(context)))
-
-        system.DeclareVectorOutputPort(name, size, calc)

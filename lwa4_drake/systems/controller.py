@@ -13,10 +13,14 @@ Active joints and task rows select a sub-problem: the paper's Section 6.1 holds
 joints 1, 3, 5, 7 and the tip's x–z position. Held joints follow
 q̈ = K_p (q_hold − q) − K_v q̇, and the task uses the active joints only.
 
-Inputs: plant_state (for M and N), chain_kinematics (J, J̇ of the tip, from
-ChainKinematicsSystem), x_desired, xdot_desired, xddot_desired, g, g_dot.
-Outputs: torque, and for logging tip_position, task_error, null_space_error
-(zero at held joints), pseudo_inverse_damping (μ², 0 when undamped).
+Inputs: plant_state [q; q̇], desired_motion [x_d, ẋ_d, ẍ_d], objective (g, ġ
+first; systems/objective.py). Outputs: torque (τ of eq. 11), acceleration (the
+commanded q̈), controller_log [tip (3), e (3), ė_N (n, zero at held joints),
+μ² of the damped pseudo-inverse (1, 0 when undamped), x_d (3)].
+
+A periodic check at the control period stops the simulation (ReachedTermination)
+when the state or the torque stops being finite or a joint spins faster than
+`divergence_speed`.
 """
 
 from __future__ import annotations
@@ -24,24 +28,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import Enum
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import EventStatus, LeafSystem
 
-from lwa4_drake.kinematics import ArmKinematics
-from lwa4_drake.pseudo_inverse import (
-    Damping,
-    null_space_projector,
-    pseudo_inverse,
-    pseudo_inverse_rate,
-)
-from lwa4_drake.systems.caching import (
-    declare_plant_context_cache,
-    declare_result_cache,
-    declare_vector_outputs,
-)
+from lwa4_drake.compiled.law import task_space_law
+from lwa4_drake.kinematics import ChainKinematics
+from lwa4_drake.pseudo_inverse import Damping
+from lwa4_drake.systems.caching import declare_plant_context_cache, declare_result_cache
 
 
 class NonlinearTerms(str, Enum):
@@ -65,127 +61,114 @@ class ControllerSettings:
     active_joints: tuple[int, ...] = (0, 1, 2, 3, 4, 5, 6)  # 0-based
     task_rows: tuple[int, ...] = (0, 1, 2)
     num_joints: int = 7
+    divergence_speed: float = 100.0
 
     @cached_property
-    def selection(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """(active, held, rows) index arrays, or None when all joints and rows take part."""
-        act = np.array(sorted(self.active_joints))
-        held = np.setdiff1d(np.arange(self.num_joints), act)
-        rows = np.array(sorted(self.task_rows))
-        if held.size == 0 and rows.size == 3:
-            return None
-        return act, held, rows
+    def selection(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(active, held, rows) index arrays."""
+        active = np.array(sorted(self.active_joints), dtype=np.int64)
+        held = np.setdiff1d(np.arange(self.num_joints), active).astype(np.int64)
+        return active, held, np.array(sorted(self.task_rows), dtype=np.int64)
 
 
-@dataclass(frozen=True)
-class ControlTerms:
-    """Everything one evaluation of (11)-(13) computes, for outputs and tests."""
+class ControlTerms(NamedTuple):
+    """One evaluation of (11)-(13)."""
 
     torque: np.ndarray
-    tip: np.ndarray
+    qddot: np.ndarray
     task_error: np.ndarray
     null_space_error: np.ndarray
-    qddot: np.ndarray
     damping: float
+    J_pinv: np.ndarray  # (active, rows)
+    projector: np.ndarray  # (active, active)
+    M: np.ndarray
+    N: np.ndarray
+    tip: np.ndarray
+    J: np.ndarray
+    x_desired: np.ndarray
 
 
-def task_space_law(
-    q: np.ndarray,
-    qdot: np.ndarray,
-    M: np.ndarray,
-    N: np.ndarray,
-    tip: np.ndarray,
-    J_full: np.ndarray,
-    J_dot_full: np.ndarray,
-    x_d: np.ndarray,
-    xdot_d: np.ndarray,
-    xddot_d: np.ndarray,
-    g: np.ndarray,
-    g_dot: np.ndarray,
-    q_hold: np.ndarray,
-    settings: ControllerSettings,
-) -> ControlTerms:
-    """Eqs. (11)-(13) on plain arrays (J, J̇ of the tip over all joints)."""
-    kp, kv, kn = settings.kp, settings.kv, settings.kn
-    e = x_d - tip
-    e_rate = xdot_d - J_full @ qdot
-    task_acc = xddot_d + kv * e_rate + kp * e - J_dot_full @ qdot
-    selection = settings.selection
-    if selection is None:  # every joint and every task axis: no sub-problem
-        J, J_dot, g_a, g_dot_a, qdot_a = J_full, J_dot_full, g, g_dot, qdot
-    else:
-        act, held, rows = selection
-        qddot_held = kp * (q_hold[held] - q[held]) - kv * qdot[held]
-        task_acc = task_acc[rows] - J_full[np.ix_(rows, held)] @ qddot_held
-        J, J_dot = J_full[np.ix_(rows, act)], J_dot_full[np.ix_(rows, act)]
-        g_a, g_dot_a, qdot_a = g[act], g_dot[act], qdot[act]
-    pinv = pseudo_inverse(J, settings.damping)
-    P = null_space_projector(J, pinv.J_pinv)
-    P_dot = -(pseudo_inverse_rate(J, J_dot, pinv) @ J + pinv.J_pinv @ J_dot)
-    e_null = P @ (g_a - qdot_a)
-    theta_ddot = P @ g_dot_a + P_dot @ g_a + kn * e_null
-    if settings.null_space is NullSpaceLaw.STRICT:
-        theta_ddot = theta_ddot + pinv.J_pinv @ (J_dot @ (P @ g_a))
-    qddot_a = pinv.J_pinv @ task_acc + theta_ddot
-    if selection is None:
-        qddot, null_space_error = qddot_a, e_null
-    else:
-        qddot, null_space_error = np.zeros(q.size), np.zeros(q.size)
-        qddot[held], qddot[act], null_space_error[act] = qddot_held, qddot_a, e_null
-    return ControlTerms(
-        torque=M @ qddot + N,
-        tip=tip,
-        task_error=e,
-        null_space_error=null_space_error,
-        qddot=qddot,
-        damping=pinv.damping,
-    )
+def control_terms(settings: ControllerSettings, q, qdot, M, N, kinematics, motion, g, g_dot,
+                  q_hold) -> ControlTerms:
+    """Eqs. (11)-(13) at one state (compiled/law.py), with the model terms they used."""
+    s = settings
+    active, held, rows = s.selection
+    torque, qddot, e, e_null, mu_sq, J_pinv, P = task_space_law(
+        q, qdot, M, N, kinematics.tip, kinematics.J, kinematics.J_dot, motion[:3], motion[3:6],
+        motion[6:], g, g_dot, q_hold, s.kp, s.kv, s.kn, s.null_space is NullSpaceLaw.STRICT,
+        s.damping.threshold, s.damping.max_damping, active, held, rows)
+    return ControlTerms(torque, qddot, e, e_null, mu_sq, J_pinv, P, M, N, kinematics.tip,
+                        kinematics.J, motion[:3])
 
 
 class TaskSpaceController(LeafSystem):
     """Eq. (11) as a Drake block; the tip is the chain's tool point."""
 
+    LOG_SIZE_EXTRA = 10  # tip, e, μ², x_d beside ė_N
+
     def __init__(
         self,
         plant: MultibodyPlant,
+        chain: ChainKinematics,
         q_hold: np.ndarray,
         settings: ControllerSettings,
+        period: float,
+        objective_size: int,
     ) -> None:
         super().__init__()
         self.settings = settings
-        nq, n = plant.num_positions(), plant.num_velocities()
-        self.state_port = self.DeclareVectorInputPort("plant_state", nq + n)
-        self.kinematics_port = self.DeclareAbstractInputPort(
-            "chain_kinematics", AbstractValue.Make(object()))
-        self.x_port = self.DeclareVectorInputPort("x_desired", 3)
-        self.xdot_port = self.DeclareVectorInputPort("xdot_desired", 3)
-        self.xddot_port = self.DeclareVectorInputPort("xddot_desired", 3)
-        self.g_port = self.DeclareVectorInputPort("g", n)
-        self.g_dot_port = self.DeclareVectorInputPort("g_dot", n)
+        n = chain.num_joints
+        self.state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
+        self.motion_port = self.DeclareVectorInputPort("desired_motion", 9)
+        self.objective_port = self.DeclareVectorInputPort("objective", objective_size)
         plant_context = declare_plant_context_cache(self, plant, self.state_port)
         q_hold = np.asarray(q_hold, dtype=float)
+        full = settings.nonlinear_terms is NonlinearTerms.FULL
 
         def compute(context) -> ControlTerms:
             pc = plant_context.Eval(context)
-            k: ArmKinematics = self.kinematics_port.Eval(context)
+            state = self.state_port.Eval(context)
+            q, qdot = state[:n], state[n:]
             N = -plant.CalcGravityGeneralizedForces(pc)
-            if settings.nonlinear_terms is NonlinearTerms.FULL:
+            if full:
                 N = N + plant.CalcBiasTerm(pc)
-            return task_space_law(
-                k.q, k.qdot, plant.CalcMassMatrix(pc), N, k.tip, k.J, k.J_dot,
-                self.x_port.Eval(context), self.xdot_port.Eval(context),
-                self.xddot_port.Eval(context), self.g_port.Eval(context),
-                self.g_dot_port.Eval(context), q_hold, settings,
-            )
+            objective = self.objective_port.Eval(context)
+            return control_terms(settings, q, qdot, plant.CalcMassMatrix(pc), N,
+                                 chain(q, qdot), self.motion_port.Eval(context), objective[:n],
+                                 objective[n:2 * n], q_hold)
 
         self._terms = declare_result_cache(self, "control_terms", compute)
-        declare_vector_outputs(self, self._terms, (
-            ("torque", n, lambda t: t.torque),
-            ("tip_position", 3, lambda t: t.tip),
-            ("task_error", 3, lambda t: t.task_error),
-            ("null_space_error", n, lambda t: t.null_space_error),
-            ("pseudo_inverse_damping", 1, lambda t: [t.damping]),
-        ))
+        self.DeclareVectorOutputPort(
+            "torque", n, lambda c, out: out.SetFromVector(self._terms.Eval(c).torque))
+        self.DeclareVectorOutputPort(
+            "acceleration", n, lambda c, out: out.SetFromVector(self._terms.Eval(c).qddot))
+        self.DeclareVectorOutputPort("controller_log", n + self.LOG_SIZE_EXTRA, self._log)
+        self.DeclarePeriodicPublishEvent(period, 0.0, self._check_divergence)
+
+    def _log(self, context, out) -> None:
+        t = self._terms.Eval(context)
+        out.SetFromVector(np.concatenate((t.tip, t.task_error, t.null_space_error,
+                                          [t.damping], t.x_desired)))
+
+    def _check_divergence(self, context) -> EventStatus:
+        state = self.state_port.Eval(context)
+        n = state.size // 2
+        torque = self._terms.Eval(context).torque
+        if not (np.isfinite(state).all() and np.isfinite(torque).all()):
+            return EventStatus.ReachedTermination(
+                self, f"non-finite state or torque at t = {context.get_time():.4f} s")
+        if np.abs(state[n:]).max() > self.settings.divergence_speed:
+            return EventStatus.ReachedTermination(
+                self, f"joint speed above {self.settings.divergence_speed} rad/s "
+                      f"at t = {context.get_time():.4f} s")
+        return EventStatus.DidNothing()
 
     def terms(self, context) -> ControlTerms:
         return self._terms.Eval(context)
+
+    @staticmethod
+    def unpack_log(values: np.ndarray, n: int) -> dict[str, np.ndarray]:
+        """Named arrays of a controller_log vector or log (T, n + 10)."""
+        tip, e, e_null, damping, x_d = np.split(values, np.cumsum([3, 3, n, 1]), axis=-1)
+        return {"tip_position": tip, "task_error": e, "null_space_error": e_null,
+                "damping": damping[..., 0], "x_desired": x_d}

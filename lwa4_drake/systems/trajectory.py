@@ -2,8 +2,7 @@
 
 The paper's benchmark (Section 6.2, Fig. 11) moves the tip along a straight
 line with a trapezoidal velocity; a zero-length line is a constant hold
-(Section 6.1). Outputs x_d, ẋ_d, ẍ_d (ports "x_desired", "xdot_desired",
-"xddot_desired").
+(Section 6.1). One output, "desired_motion" = [x_d, ẋ_d, ẍ_d] (9).
 """
 
 from __future__ import annotations
@@ -13,8 +12,6 @@ from functools import cached_property
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
-
-from lwa4_drake.systems.caching import declare_result_cache, declare_vector_outputs
 
 
 @dataclass(frozen=True)
@@ -75,15 +72,14 @@ class LineTrajectory(LeafSystem):
         length = float(np.linalg.norm(displacement))
         self.direction = displacement / length if length > 0 else np.zeros(3)
         self.profile = TrapezoidalProfile(length, peak_speed, acceleration, start_time)
-        motion = declare_result_cache(self, "motion", self._motion)
-        declare_vector_outputs(self, motion, (
-            ("x_desired", 3, lambda m: m[0]),
-            ("xdot_desired", 3, lambda m: m[1]),
-            ("xddot_desired", 3, lambda m: m[2]),
-        ))
+        self.DeclareVectorOutputPort("desired_motion", 9, self._motion,
+                                     prerequisites_of_calc={self.time_ticket()})
 
-    def _motion(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(x_d, ẋ_d, ẍ_d) at the context's time, computed once per time."""
-        s, s_dot, s_ddot = self.profile(context.get_time())
+    def motion(self, t: float) -> np.ndarray:
+        """[x_d, ẋ_d, ẍ_d] at time t."""
+        s, s_dot, s_ddot = self.profile(t)
         d = self.direction
-        return self.start + s * d, s_dot * d, s_ddot * d
+        return np.concatenate((self.start + s * d, s_dot * d, s_ddot * d))
+
+    def _motion(self, context, output) -> None:
+        output.SetFromVector(self.motion(context.get_time()))
