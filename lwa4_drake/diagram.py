@@ -5,10 +5,15 @@
     NullSpaceObjective ──objective (g, ġ, …)──► TaskSpaceController
     plant ──state──► TaskSpaceController (M, N, J, J̇)
 
-Vector ports only. The controller's torque is sampled and held every control
+With `safety.enabled`, the SafetyFilter sits between the controller and the
+hold (nominal torque and acceleration in, filtered torque out), fed by the
+objective's "clearance" port.
+
+Vector ports only. The controller's (or the filter's) torque is sampled and held every control
 period, as a digital controller would (the paper: 10 ms; our default: 1 ms);
 the plant is continuous (time_step = 0) and exact. Four loggers record the
-plant state, the held torque, the controller's log and the objective's vector.
+plant state, the held torque, the controller's log and the objective's vector
+(and a fifth the filter's log).
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ from lwa4_drake.critical_points import DistanceModel, PairTable
 from lwa4_drake.kinematics import ChainKinematics
 from lwa4_drake.objectives import DistanceWeight, Objective
 from lwa4_drake.pseudo_inverse import Damping
-from lwa4_drake.robot import TOOL_FRAME
+from lwa4_drake.robot import TOOL_FRAME, joint_limits
 from lwa4_drake.scenario import AXES, Scenario
 from lwa4_drake.scene import add_scene
 from lwa4_drake.systems.controller import (
@@ -35,6 +40,7 @@ from lwa4_drake.systems.controller import (
     TaskSpaceController,
 )
 from lwa4_drake.systems.objective import NullSpaceObjective
+from lwa4_drake.systems.safety_filter import SafetyFilter, SafetySettings
 from lwa4_drake.systems.trajectory import LineTrajectory
 
 
@@ -48,6 +54,7 @@ class Handles:
     objective: NullSpaceObjective
     trajectory: LineTrajectory
     hold: ZeroOrderHold
+    safety: SafetyFilter | None
     pair_table: PairTable
     chain: ChainKinematics
     loggers: dict[str, VectorLogSink]
@@ -68,6 +75,16 @@ def controller_settings(scenario: Scenario) -> ControllerSettings:
         task_rows=tuple(sorted(AXES.index(a) for a in c.task_axes)),
         divergence_speed=scenario.divergence_speed,
     )
+
+
+def safety_settings(scenario: Scenario, plant: MultibodyPlant) -> SafetySettings:
+    f, limits = scenario.safety, joint_limits(plant)
+    return SafetySettings(
+        clearance=f.clearance, activation_distance=f.activation_distance, k0=f.k0,
+        k1=f.k1 if f.k1 is not None else 2.0 * float(np.sqrt(f.k0)),
+        task_may_yield=f.task_may_yield, yield_weight=f.yield_weight, effort=limits.effort,
+        speed_limits=limits.velocity, speed_gain=f.speed_gain,
+        joint_speed_limits=f.joint_speed_limits)
 
 
 def distance_weight(scenario: Scenario) -> DistanceWeight:
@@ -114,12 +131,23 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     builder.Connect(scene_graph.get_query_output_port(), objective.query_port)
     builder.Connect(trajectory.GetOutputPort("desired_motion"), controller.motion_port)
     builder.Connect(objective.GetOutputPort("objective"), controller.objective_port)
-    builder.Connect(controller.GetOutputPort("torque"), hold.get_input_port())
-    builder.Connect(hold.get_output_port(), plant.get_actuation_input_port(model))
-
     logged = {"state": state, "torque": hold.get_output_port(),
               "controller": controller.GetOutputPort("controller_log"),
               "objective": objective.GetOutputPort("objective")}
+    torque = controller.GetOutputPort("torque")
+    safety = None
+    if scenario.safety.enabled:
+        safety = builder.AddNamedSystem("safety_filter (CBF)", SafetyFilter(
+            plant, chain, table.num_pairs, controller.settings, safety_settings(scenario, plant)))
+        builder.Connect(state, safety.state_port)
+        builder.Connect(torque, safety.torque_port)
+        builder.Connect(controller.GetOutputPort("acceleration"), safety.acceleration_port)
+        builder.Connect(objective.GetOutputPort("clearance"), safety.clearance_port)
+        torque = safety.GetOutputPort("torque")
+        logged["safety"] = safety.GetOutputPort("safety_log")
+    builder.Connect(torque, hold.get_input_port())
+    builder.Connect(hold.get_output_port(), plant.get_actuation_input_port(model))
+
     loggers = {}
     for key, port in logged.items():
         loggers[key] = LogVectorOutput(port, builder, scenario.log_period)
@@ -128,5 +156,5 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
     diagram = builder.Build()
     diagram.set_name(scenario.name)
-    return diagram, Handles(plant, scene_graph, controller, objective, trajectory, hold, table,
-                            chain, loggers, q0, tip0)
+    return diagram, Handles(plant, scene_graph, controller, objective, trajectory, hold, safety,
+                            table, chain, loggers, q0, tip0)

@@ -96,4 +96,24 @@ def compute_metrics(series: TimeSeries, scenario: Scenario, limits: JointLimits)
         },
         "drake_version": drake_version(),
     }
+    if scenario.safety.enabled:
+        metrics |= safety_metrics(series, error, dt)
     return metrics
+
+
+def safety_metrics(series: TimeSeries, error: np.ndarray, dt: float) -> dict:
+    """The safety filter's activity (systems/safety_filter.py log: stage, rows, |JΔq̈|, min h).
+
+    max_task_deviation_from_nominal_m is the largest task error |x_d − x| from the
+    first sample where the task yielded on (0 when it never yielded).
+    """
+    stage = series.safety[:, 0] if series.safety.size else np.zeros(0)
+    yielded = np.flatnonzero((stage == 2) | (stage == 3))
+    return {
+        "safety_active_s": float((stage > 0).sum() * dt),
+        "safety_rows_max": int(series.safety[:, 1].max()) if stage.size else 0,
+        "safety_task_yield_s": float(yielded.size * dt),
+        "max_task_deviation_from_nominal_m": float(error[yielded[0]:].max())
+        if yielded.size else 0.0,
+        "safety_infeasible_steps": int((stage == 4).sum()),
+    }

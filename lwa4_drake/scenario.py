@@ -94,6 +94,34 @@ class ControlSpec:
 
 
 @dataclass
+class SafetySpec:
+    """The safety filter (systems/safety_filter.py), off by default: the paper has none.
+
+    Exponential CBF on h = d − clearance per (link, obstacle) pair within
+    activation_distance (m): ḧ + k1 ḣ + k0 h >= 0, with k0 (1/s²) and k1 (1/s);
+    k1 empty means 2√k0 (critically damped: h returns to the boundary without
+    oscillating). The defaults k0 = 2500, k1 = 100 (SPEC §7: stiff gains keep
+    the clearance to 0.02 mm with the task untouched where self-motion
+    suffices; soft ones brake early and drive the self-motion to the
+    singularity). task_may_yield lets the task give way, with yield_weight on
+    |J Δq̈|², when the null space alone cannot keep the clearance.
+    joint_speed_limits adds the URDF's speed limits as first-order barriers
+    with gain speed_gain (1/s); the joint torque limits (the URDF efforts)
+    always take part.
+    """
+
+    enabled: bool = False
+    clearance: float = 0.01
+    activation_distance: float = 0.15
+    k0: float = 2500.0
+    k1: float | None = None
+    task_may_yield: bool = True
+    yield_weight: float = 1e3
+    joint_speed_limits: bool = False
+    speed_gain: float = 20.0
+
+
+@dataclass
 class Scenario:
     name: str = "custom"
     description: str = ""
@@ -103,6 +131,7 @@ class Scenario:
     trajectory: TrajectorySpec = field(default_factory=TrajectorySpec)
     control: ControlSpec = field(default_factory=ControlSpec)
     avoidance: AvoidanceSpec = field(default_factory=AvoidanceSpec)
+    safety: SafetySpec = field(default_factory=SafetySpec)
     log_period: float = 0.001
     #: A run whose joint speed exceeds this (rad/s) is stopped as diverged.
     divergence_speed: float = 100.0
@@ -214,6 +243,8 @@ def _check_value(value, hint, source: str, path: str) -> None:
     elif hint is int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise ScenarioError(f"{source}: {path}: expected an integer, got {value!r}")
+    elif hint is bool and not isinstance(value, bool):
+        raise ScenarioError(f"{source}: {path}: expected true or false, got {value!r}")
     elif hint is str and not isinstance(value, str):
         raise ScenarioError(f"{source}: {path}: expected a string, got {value!r}")
 
@@ -290,5 +321,15 @@ def check_scenario(s: Scenario, source: str) -> None:
         non_negative("avoidance.gain", a.gain)
     if any(link not in PAPER_LINK_BODY for link in a.links) or len(set(a.links)) != len(a.links):
         fail("avoidance.links", f"must be distinct paper links among {sorted(PAPER_LINK_BODY)}")
+    f = s.safety
+    non_negative("safety.clearance", f.clearance)
+    positive("safety.activation_distance", f.activation_distance)
+    if f.activation_distance <= f.clearance:
+        fail("safety.activation_distance", f"must be > safety.clearance ({f.clearance})")
+    positive("safety.k0", f.k0)
+    if f.k1 is not None:
+        positive("safety.k1", f.k1)
+    positive("safety.yield_weight", f.yield_weight)
+    positive("safety.speed_gain", f.speed_gain)
     if s.log_period < c.period:
         fail("log_period", f"must be >= control.period ({c.period})")

@@ -56,6 +56,8 @@ class TimeSeries:
     critical_points: np.ndarray  # (T, p, 3)
     directions: np.ndarray  # (T, p, 3)
     obstacle_centres: np.ndarray  # (p, 3)
+    #: (T, 4) the safety filter's log (systems/safety_filter.py); (T, 0) without the filter.
+    safety: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     pair_keys: list[str] = field(default_factory=list)
     objective_gain: float = 0.0
     status: str = "ok"
@@ -166,6 +168,7 @@ def _collect(handles: Handles, root, gain: float) -> TimeSeries:
         **TaskSpaceController.unpack_log(data["controller"], n),
         **{key: value for key, value in handles.objective.layout.unpack(data["objective"]).items()
            if key != "g_dot"},
+        safety=data.get("safety", np.zeros((count, 0))),
         obstacle_centres=np.array([table.obstacles[j].centre for j in table.obstacle_of_pair]
                                   ).reshape(p, 3),
         pair_keys=table.keys,

@@ -1,0 +1,92 @@
+"""An exact dense QP solver for the safety filter (compiled): Goldfarb–Idnani's dual method.
+
+    minimise ½ yᵀ H y   subject to   C y >= d        (H symmetric positive definite)
+
+The dual active-set method (Goldfarb & Idnani 1983, the algorithm of
+quadprog) starts from the unconstrained minimum y = 0, adds the most violated
+constraint, and moves primal and dual variables along exact step directions,
+dropping a constraint whose multiplier would turn negative; every iterate is
+optimal for the constraints in its active set, so it ends, after finitely many
+steps, at the exact optimum or with a proof of infeasibility (a violated
+constraint that no step can reach). With at most a few dozen rows in 7
+variables the step directions are recomputed densely each step:
+
+    z = H⁻¹(I − N (NᵀH⁻¹N)⁻¹ NᵀH⁻¹) n_p,   r = (NᵀH⁻¹N)⁻¹ NᵀH⁻¹ n_p
+
+(N the active normals). Tests hold it to the KKT conditions and to Drake's
+MathematicalProgram solvers on random problems.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lwa4_drake.compiled import jit
+
+OPTIMAL, INFEASIBLE = 0, 1
+#: A constraint counts as violated below this (relative to its normal's size).
+VIOLATION_TOLERANCE = 1e-12
+
+
+@jit
+def solve_qp(H: np.ndarray, C: np.ndarray, d: np.ndarray):
+    """(y, status, active count): status OPTIMAL or INFEASIBLE (y is then the last iterate)."""
+    n, rows = H.shape[0], C.shape[0]
+    H_inv = np.linalg.inv(H)
+    y = np.zeros(n)
+    active = np.empty(n, dtype=np.int64)
+    u = np.zeros(n)
+    na = 0
+    scale = np.empty(rows)
+    for i in range(rows):
+        scale[i] = max(np.sqrt(C[i] @ C[i]), 1e-300)
+    for _ in range(10 * (rows + n) + 10):
+        slack = C @ y - d
+        p, worst = -1, 0.0
+        for i in range(rows):
+            is_active = False
+            for j in range(na):
+                if active[j] == i:
+                    is_active = True
+            if not is_active and slack[i] < -VIOLATION_TOLERANCE * scale[i] and \
+                    slack[i] / scale[i] < worst:
+                p, worst = i, slack[i] / scale[i]
+        if p < 0:
+            return y, OPTIMAL, na
+        n_p = C[p]
+        u_p = 0.0
+        while True:
+            Hn = H_inv @ n_p
+            r = np.zeros(na)
+            z = Hn.copy()
+            if na > 0:
+                N = np.empty((n, na))
+                for j in range(na):
+                    N[:, j] = C[active[j]]
+                HN = H_inv @ N
+                r = np.linalg.solve(N.T @ HN, N.T @ Hn)
+                z = Hn - HN @ r
+            t1, k = np.inf, -1
+            for j in range(na):
+                if r[j] > 1e-14 and u[j] / r[j] < t1:
+                    t1, k = u[j] / r[j], j
+            zn = z @ n_p
+            t2 = np.inf
+            if zn > 1e-12 * (n_p @ Hn):
+                t2 = -(n_p @ y - d[p]) / zn
+            t = min(t1, t2)
+            if t == np.inf:
+                return y, INFEASIBLE, na
+            if t2 < np.inf:
+                y = y + t * z
+            for j in range(na):
+                u[j] -= t * r[j]
+            u_p += t
+            if t2 <= t1:
+                active[na], u[na] = p, u_p
+                na += 1
+                break
+            for j in range(k, na - 1):  # drop the constraint whose multiplier reached zero
+                active[j], u[j] = active[j + 1], u[j + 1]
+            na -= 1
+    return y, INFEASIBLE, na

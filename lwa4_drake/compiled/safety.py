@@ -1,0 +1,142 @@
+"""The safety filter's barrier rows and its prioritised QP (compiled).
+
+Decision variable: Δ = q̈ − q̈_nom on the active joints, q̈_nom the acceleration
+eq. (11) commands. The plant really accelerates by q̈ + δ, δ = M⁻¹(N_law − N)
+(zero when the law compensates the full N), so every row is written on that.
+
+* Clearance, per (link, obstacle) pair with d < activation distance, on the
+  exact capsules: h = d − d_s, ḣ = (J_cᵀn̂)·q̇,
+  ḧ = (J_cᵀn̂)·q̈ + d/dt(J_cᵀn̂)·q̇ (the normal's and the sliding point's rates
+  included), and the exponential CBF ḧ + k₁ḣ + k₀h >= 0. A row no joint can
+  change (|J_cᵀn̂| ~ 0, e.g. the vertical link 1 against joint 1) is dropped.
+* Torque: |τ_nom + M Δ| <= τ_max (the URDF efforts; Drake's plant clips there).
+* Joint speed (optional): d/dt(v_max ∓ q̇) + k_v (v_max ∓ q̇) >= 0.
+
+Priority: clearance, then the task, then the null-space objective.
+Stage 1 holds the task exactly (J Δ = 0: Δ = Z y, Z a basis of null(J)) and
+changes the null-space motion as little as possible in the metric of M;
+stage 2 (if the task may yield) lets it go, min ΔᵀMΔ + w |JΔ|²; stage 3 keeps
+the clearance rows alone (no other hard row outranks them). If the clearance
+rows are not violated at Δ = 0 the filter is inactive and passes τ_nom on,
+bit for bit. If no stage is feasible, τ_nom passes and the step is reported.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lwa4_drake.compiled import jit
+from lwa4_drake.compiled.qp import OPTIMAL, solve_qp
+
+INACTIVE, NULL_SPACE, TASK_YIELDS, CLEARANCE_ONLY, INFEASIBLE = 0, 1, 2, 3, 4
+#: A barrier row shorter than this (relative to the largest) has no grip: dropped or infeasible.
+GRIP_TOLERANCE = 1e-9
+
+
+@jit
+def _grip_stage(C, d, keep):
+    """Rows of C, d (at `keep`) with a grip; (C, d, feasible): a violated grip-less row
+    makes the stage infeasible, a satisfied one is left out."""
+    norms = np.sqrt((C * C).sum(axis=1))
+    reference = max(norms.max(), 1e-300) if norms.size else 1.0
+    chosen = np.zeros(C.shape[0], dtype=np.bool_)
+    for i in range(C.shape[0]):
+        if not keep[i]:
+            continue
+        if norms[i] > GRIP_TOLERANCE * reference:
+            chosen[i] = True
+        elif d[i] > 0.0:
+            return C[:0], d[:0], False
+    return C[chosen], d[chosen], True
+
+
+@jit
+def _attempt(H, C, d, keep):
+    """(solved, y) of min ½yᵀHy s.t. the kept rows of C y >= d, grip-less rows handled."""
+    C_kept, d_kept, feasible = _grip_stage(C, d, keep)
+    if not feasible:
+        return False, np.zeros(H.shape[0])
+    y, status, _ = solve_qp(H, C_kept, d_kept)
+    return status == OPTIMAL, y
+
+
+@jit
+def safety_filter(qdot, M, qddot_nom, tau_nom, delta, capsule_distance, distance_rate, JTu,
+                  drift, J_task, active, clearance, activation, k0, k1, task_may_yield,
+                  yield_weight, effort, speed_limits, speed_gain, use_speed_limits):
+    """(τ, q̈, stage, clearance rows, |J Δ|, min h over the rows): see the module docstring."""
+    n, na, p = qdot.size, active.size, capsule_distance.size
+    acc = qddot_nom + delta  # what the plant does at Δ = 0
+    rows = p + 2 * n + (2 * na if use_speed_limits else 0)
+    C = np.zeros((rows, na))
+    d = np.zeros(rows)
+    is_clearance = np.zeros(rows, dtype=np.bool_)
+    triggered = False
+    count = 0
+    min_h = np.inf
+    reference = 0.0
+    for k in range(p):
+        reference = max(reference, np.sqrt(JTu[k] @ JTu[k]))
+    r = 0
+    for k in range(p):
+        if capsule_distance[k] >= activation or \
+                np.sqrt(JTu[k] @ JTu[k]) <= GRIP_TOLERANCE * max(reference, 1e-300):
+            continue
+        h = capsule_distance[k] - clearance
+        for c in range(na):
+            C[r, c] = JTu[k, active[c]]
+        d[r] = -(JTu[k] @ acc + drift[k] + k1 * distance_rate[k] + k0 * h)
+        is_clearance[r] = True
+        triggered = triggered or d[r] > 0.0
+        min_h = min(min_h, h)
+        count += 1
+        r += 1
+    for i in range(n):  # |τ_nom + M Δ| <= τ_max
+        for c in range(na):
+            C[r, c], C[r + 1, c] = M[i, active[c]], -M[i, active[c]]
+        d[r], d[r + 1] = -effort[i] - tau_nom[i], tau_nom[i] - effort[i]
+        r += 2
+    if use_speed_limits:
+        for c in range(na):
+            j = active[c]
+            C[r, c], C[r + 1, c] = -1.0, 1.0
+            d[r] = acc[j] - speed_gain * (speed_limits[j] - qdot[j])
+            d[r + 1] = -acc[j] - speed_gain * (speed_limits[j] + qdot[j])
+            triggered = triggered or d[r] > 0.0 or d[r + 1] > 0.0
+            r += 2
+    C, d, is_clearance = C[:r], d[:r], is_clearance[:r]
+    if not triggered:
+        return tau_nom, qddot_nom, INACTIVE, count, 0.0, min_h
+
+    M_a = np.empty((na, na))  # the metric: kinetic energy of the change
+    for a in range(na):
+        for b in range(na):
+            M_a[a, b] = M[active[a], active[b]]
+    everything = np.ones(r, dtype=np.bool_)
+    _, _, Vt = np.linalg.svd(J_task)
+    Z = Vt[J_task.shape[0]:].T.copy()  # null(J): J Z = 0
+    stage, delta_a = INFEASIBLE, np.zeros(na)
+    ok, y = _attempt(Z.T @ M_a @ Z, C @ Z, d, everything)
+    if ok:
+        stage, delta_a = NULL_SPACE, Z @ y
+    elif task_may_yield:
+        H = M_a + yield_weight * (J_task.T @ J_task)
+        ok, y = _attempt(H, C, d, everything)
+        if ok:
+            stage, delta_a = TASK_YIELDS, y
+        else:
+            ok, y = _attempt(H, C, d, is_clearance)
+            if ok:
+                stage, delta_a = CLEARANCE_ONLY, y
+    else:
+        ok, y = _attempt(Z.T @ M_a @ Z, C @ Z, d, is_clearance)
+        if ok:
+            stage, delta_a = CLEARANCE_ONLY, Z @ y
+    if stage == INFEASIBLE:
+        return tau_nom, qddot_nom, INFEASIBLE, count, 0.0, min_h
+    step = np.zeros(n)
+    for c in range(na):
+        step[active[c]] = delta_a[c]
+    task_change = J_task @ delta_a
+    return (tau_nom + M @ step, qddot_nom + step, stage, count,
+            np.sqrt(task_change @ task_change), min_h)
