@@ -1,0 +1,112 @@
+"""The safety filter: its QP against Drake's solvers, ḣ and ḧ against finite differences,
+and the clearance it keeps where the paper's method alone collides (issue: safety filter)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pydrake.solvers import ClarabelSolver, MathematicalProgram
+
+from lwa4_drake.compiled.qp import INFEASIBLE, OPTIMAL, solve_qp
+from lwa4_drake.metrics import compute_metrics
+from lwa4_drake.robot import default_joint_limits, q0
+from lwa4_drake.scenario import load_scenario
+from lwa4_drake.simulate import simulate
+from tests.conftest import make_objective_rig
+
+CLEARANCE_M = 0.01
+MARGIN_M = 1e-3  # the acceptance: no link closer than d_s − 1 mm
+
+
+def test_qp_matches_drake_on_random_problems():
+    rng = np.random.default_rng(3)
+    feasible = infeasible = 0
+    for _ in range(120):
+        n, rows = int(rng.integers(2, 8)), int(rng.integers(1, 20))
+        A = rng.normal(size=(n, n))
+        H, C, d = A @ A.T + 0.1 * np.eye(n), rng.normal(size=(rows, n)), rng.normal(size=rows)
+        y, status, _ = solve_qp(H, C, d)
+        prog = MathematicalProgram()
+        x = prog.NewContinuousVariables(n)
+        prog.AddQuadraticCost(H, np.zeros(n), x)
+        prog.AddLinearConstraint(C, d, np.full(rows, np.inf), x)
+        result = ClarabelSolver().Solve(prog)
+        if result.is_success():
+            feasible += 1
+            assert status == OPTIMAL
+            np.testing.assert_allclose(y, result.GetSolution(x), atol=1e-6)
+            assert (C @ y - d).min() > -1e-9
+        else:
+            infeasible += 1
+            assert status == INFEASIBLE
+    assert feasible > 20 and infeasible > 20
+
+
+def test_inactive_constraints_give_exactly_zero():
+    y, status, active = solve_qp(np.eye(3), np.eye(3), -np.ones(3))
+    assert status == OPTIMAL and active == 0 and not y.any()
+
+
+def test_barrier_rates_match_finite_differences_of_the_distance():
+    """ḣ = (J_cᵀn̂)·q̇ and ḧ = (J_cᵀn̂)·q̈ + d/dt(J_cᵀn̂)·q̇ along q(t) = q0 + v t + ½ a t²."""
+    rig = make_objective_rig(obstacles=(("a", (0.12, 0.05, 0.5), 0.0),
+                                        ("b", (0.3, -0.2, 0.7), 0.03)))
+    rng = np.random.default_rng(5)
+    p, n, h = rig.arm.table.num_pairs, 7, 1e-4
+    for _ in range(10):
+        q, v, a = q0() + rng.uniform(-0.4, 0.4, n), rng.normal(size=n), rng.normal(size=n)
+
+        def clearance(t):
+            root, _, _ = rig.arm.contexts(q + v * t + 0.5 * a * t * t, v + a * t)
+            return rig.block.GetOutputPort("clearance").Eval(rig.block.GetMyContextFromRoot(root))
+
+        c = clearance(0.0)
+        d, d_rate = c[:p], c[p:2 * p]
+        JTu, drift = c[2 * p:2 * p + p * n].reshape(p, n), c[-p:]
+        d_plus, d_minus = clearance(h)[:p], clearance(-h)[:p]
+        np.testing.assert_allclose(d_rate, (d_plus - d_minus) / (2 * h), atol=1e-6)
+        np.testing.assert_allclose(JTu @ a + drift, (d_plus - 2 * d + d_minus) / h**2, atol=2e-3)
+
+
+def run(name: str, *overrides: str):
+    scenario = load_scenario(name, list(overrides))
+    series = simulate(scenario)
+    return series, compute_metrics(series, scenario, default_joint_limits())
+
+
+@pytest.mark.parametrize("model", ["capsule", "line"])
+def test_the_escape_sweep_keeps_the_clearance_with_the_filter(model):
+    for vm in (0.1, 0.5, 1.0, 2.0, 5.0, 7.0, 10.0, 12.0, 15.0, 20.0):
+        series, metrics = run("escape_sweep", f"avoidance.escape_velocity={vm}",
+                              f"avoidance.distance_model={model}", "safety.enabled=true")
+        assert series.status == "ok"
+        assert series.capsule_distances.min() > CLEARANCE_M - MARGIN_M, (model, vm)
+        assert metrics["safety_infeasible_steps"] == 0
+
+
+def test_in_plane_drawback_the_task_yields_and_the_link_keeps_clear():
+    unfiltered, _ = run("drawback_perpendicular")
+    assert unfiltered.capsule_distances.min() < 0  # the paper's method runs into it
+    series, metrics = run("drawback_perpendicular", "safety.enabled=true")
+    assert series.capsule_distances.min() > CLEARANCE_M - MARGIN_M
+    assert metrics["safety_task_yield_s"] > 0  # joint 1 cannot help: the task must give way
+    assert metrics["max_task_deviation_from_nominal_m"] > 1e-3
+
+
+def test_where_the_filter_never_acts_the_run_is_bit_identical():
+    plain, _ = run("benchmark", "duration=2.0")
+    filtered, metrics = run("benchmark", "duration=2.0", "safety.enabled=true")
+    assert metrics["safety_active_s"] == 0.0
+    assert np.array_equal(plain.q, filtered.q) and np.array_equal(plain.torque, filtered.torque)
+
+
+def test_self_motion_keeps_the_clearance_without_costing_the_task():
+    """Strict law, full N: where the null space suffices the task error stays put."""
+    common = ("avoidance.escape_velocity=12", "control.null_space=strict",
+              "control.nonlinear_terms=full")
+    plain, _ = run("escape_sweep", *common)
+    filtered, metrics = run("escape_sweep", *common, "safety.enabled=true")
+    assert metrics["safety_active_s"] > 0 and metrics["safety_task_yield_s"] == 0
+    assert filtered.capsule_distances.min() > CLEARANCE_M - MARGIN_M
+    error = [np.linalg.norm(s.task_error, axis=1) for s in (plain, filtered)]
+    assert np.abs(error[1] - error[0]).max() < 5e-5
