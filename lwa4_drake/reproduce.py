@@ -21,6 +21,8 @@ from lwa4_drake.atomic import write_text_atomically
 from lwa4_drake.experiments import SWEEPS, Batch, Job, run_jobs
 from lwa4_drake.metrics import SETTLING_TIME_S, TRACKING_TOLERANCE_M, format_mm
 from lwa4_drake.run_folder import load_metrics, load_series
+from lwa4_drake.safety_report import safety_jobs, safety_section
+from lwa4_drake.scenario import SafetySpec
 from lwa4_drake.simulate import TimeSeries
 
 #: Decay lengths λ (m) of the two-obstacle comparison, with v_m chosen so that every
@@ -78,7 +80,7 @@ def reproduction_jobs() -> list[Job]:
         Job("drawback_extension/capsule", "drawback_extension",
             ("avoidance.distance_model=capsule",)),
     ]
-    return jobs
+    return jobs + safety_jobs(jobs)
 
 
 @dataclass
@@ -404,6 +406,7 @@ def write_report(r: Results, claims: list[Claim], drawn: dict[str, Path], wall: 
     lines += ["", f"Runs: {len(r.status)}, failed: {len(failed)}"
               + (f" ({esc(', '.join(failed))}; see their error.txt)" if failed else "") + ".", ""]
     lines += ["## Where we differ from the paper, and why", "", *NOTES, ""]
+    lines += safety_section(reproduction_jobs(), r.metrics, SafetySpec().clearance)
     lines += ["## Figures", ""]
     for name, figure in drawn.items():
         lines += [f"### {esc(name)}", "", f"![{esc(name)}]({figure.relative_to(r.out)})", ""]
