@@ -36,13 +36,16 @@ from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, ZeroOr
 from pydrake.trajectories import PiecewisePolynomial
 
 from lwa4_drake.critical_points import DistanceModel, PairQuery, compute_critical_points
-from lwa4_drake.diagram import build_diagram, controller_settings, distance_weight
+from lwa4_drake.diagram import build_diagram, controller_settings, distance_weight, safety_settings
 from lwa4_drake.experiments import SWEEPS, run_sweep
 from lwa4_drake.info import drake_version
+from lwa4_drake.kinematics import ChainKinematics
+from lwa4_drake.robot import TOOL_FRAME
 from lwa4_drake.scenario import Scenario, load_scenario
 from lwa4_drake.scene import add_scene
 from lwa4_drake.simulate import TimeSeries, simulate, simulator_config
 from lwa4_drake.systems.controller import control_terms
+from lwa4_drake.systems.safety_filter import SafetyFilter
 
 OBSTACLE_COUNTS = (1, 2, 4, 8, 16, 32)
 
@@ -191,6 +194,35 @@ def compile_time() -> dict:
     return {"cold_s": cold, "warm_s": warm, "compile_s": cold - warm}
 
 
+def safety_filter_cost(states: np.ndarray, active_rows=(1, 4, 8, 16), samples: int = 300) -> dict:
+    """The SafetyFilter block's tick with k clearance rows all active (pairs just inside the
+    clearance and approaching), on benchmark states; median and p99 per k."""
+    scenario = load_scenario("benchmark", ["safety.enabled=true"])
+    builder = DiagramBuilder()
+    plant = add_scene(builder, scenario).plant
+    chain = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME))
+    rng = np.random.default_rng(11)
+    n, result = plant.num_velocities(), {}
+    for k in active_rows:
+        block = SafetyFilter(plant, chain, k, controller_settings(scenario),
+                             safety_settings(scenario, plant))
+        context = block.CreateDefaultContext()
+        rows = rng.normal(size=(k, n)) * (np.arange(n) < rng.integers(3, n + 1, (k, 1)))
+        clearance = np.concatenate((np.full(k, 0.008), np.full(k, -0.05), rows.ravel(),
+                                    np.zeros(k)))
+        block.clearance_port.FixValue(context, clearance)
+        block.torque_port.FixValue(context, np.zeros(n))
+        block.acceleration_port.FixValue(context, np.zeros(n))
+        times = []
+        for state in states[:samples]:
+            block.state_port.FixValue(context, state)
+            start = time.perf_counter()
+            block.GetOutputPort("torque").Eval(context)
+            times.append(time.perf_counter() - start)
+        result[str(k)] = _stats(times)
+    return result
+
+
 def obstacles_near_the_arm(count: int, rng: np.random.Generator) -> list[str]:
     """--set override placing `count` spheres of radius 0.02 m around the upper arm."""
     centres = rng.uniform([-0.3, -0.3, 0.3], [0.4, 0.3, 0.9], size=(count, 3))
@@ -242,6 +274,7 @@ def run_bench(repeats: int = 5, tick_samples: int = 2000,
         "benchmark": benchmark,
         "tick": tick_cost(scenario, states, times),
         "compile": compile_time(),
+        "safety_filter": safety_filter_cost(states),
         "scaling": scaling("benchmark", states[::4], times[::4]),
         "sweep": sweep_speedup(sweep_values),
     }
@@ -263,6 +296,10 @@ def format_bench(result: dict) -> str:
         c = result["compile"]
         lines.append(f"first-run compile of the kernels {c['compile_s']:.1f} s (fresh process: "
                      f"{c['cold_s']:.1f} s with an empty cache, {c['warm_s']:.1f} s warm)")
+    if "safety_filter" in result:
+        lines.append("safety filter block, k clearance rows active (µs):")
+        lines += [f"  {k:>3s} rows {v['median_us']:22.1f} {v['p99_us']:8.1f}"
+                  for k, v in result["safety_filter"].items()]
     lines.append("scaling with obstacles (tick µs):")
     lines += [f"  {r['obstacles']:3d} obstacles ({r['pairs']:3d} pairs) {r['median_us']:9.1f} "
               f"{r['p99_us']:8.1f}" for r in s["rows"]]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lwa4_drake.bench import format_bench, reference_run, scaling, tick_cost
+from lwa4_drake.bench import format_bench, reference_run, safety_filter_cost, scaling, tick_cost
 from lwa4_drake.scenario import load_scenario
 from lwa4_drake.simulate import simulate
 
@@ -37,3 +37,11 @@ def test_tick_parts_and_scaling_report_every_field():
         "tick": cost, "scaling": result,
         "sweep": {"wall_time_by_jobs_s": {"1": 20.0, "2": 10.0}, "speedup": 2.0}})
     assert "ratio 8.00" in report and "speed-up 2.00" in report
+
+
+def test_safety_filter_cost_reports_each_row_count():
+    series = simulate(load_scenario("benchmark", ["duration=0.05"]))
+    cost = safety_filter_cost(
+        np.hstack([series.q, series.qdot]), active_rows=(1, 4), samples=5)
+    assert set(cost) == {"1", "4"} and all(0 < v["median_us"] <= v["p99_us"]
+                                            for v in cost.values())
