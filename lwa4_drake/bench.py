@@ -35,8 +35,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, ZeroOrderHold
 from pydrake.trajectories import PiecewisePolynomial
 
-from lwa4_drake.critical_points import DistanceModel, PairQuery, compute_critical_points
-from lwa4_drake.diagram import build_diagram, controller_settings, distance_weight, safety_settings
+from lwa4_drake.critical_points import PairQuery
+from lwa4_drake.diagram import build_diagram, controller_settings, safety_settings
 from lwa4_drake.experiments import SWEEPS, run_sweep
 from lwa4_drake.info import drake_version
 from lwa4_drake.kinematics import ChainKinematics
@@ -44,7 +44,6 @@ from lwa4_drake.robot import TOOL_FRAME
 from lwa4_drake.scenario import Scenario, load_scenario
 from lwa4_drake.scene import add_scene
 from lwa4_drake.simulate import TimeSeries, simulate, simulator_config
-from lwa4_drake.systems.controller import control_terms
 from lwa4_drake.systems.safety_filter import SafetyFilter
 
 OBSTACLE_COUNTS = (1, 2, 4, 8, 16, 32)
@@ -138,10 +137,8 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
         return {"tick": _stats(ticks)}
 
     scratch = plant.CreateDefaultContext()
-    settings, weight = controller_settings(scenario), distance_weight(scenario)
-    model = DistanceModel(scenario.avoidance.distance_model)
-    query, chain, n = PairQuery(h.pair_table), h.chain, plant.num_velocities()
-    gain = scenario.avoidance.escape_velocity
+    objective, controller = h.objective, h.controller
+    query = PairQuery(h.pair_table)
     parts: dict[str, list[float]] = {k: [] for k in (
         "drake_dynamics", "drake_distance_query", "compiled_arithmetic")}
 
@@ -152,7 +149,6 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
         return result
 
     for t, state in zip(times, states, strict=True):
-        q, qdot = state[:n], state[n:]
         root.SetTime(t)
         plant.SetPositionsAndVelocities(plant_context, state)
 
@@ -162,15 +158,13 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
                 scratch) - plant.CalcGravityGeneralizedForces(scratch)
 
         M, N = timed("drake_dynamics", dynamics)
-        query_object = h.objective.query_port.Eval(objective_context)
-        measured = timed("drake_distance_query", lambda: query(query_object))
+        query_object = objective.query_port.Eval(objective_context)
+        distance = timed("drake_distance_query", lambda: query(query_object))
         motion = h.trajectory.motion(t)
 
         def arithmetic():
-            kinematics = chain(q, qdot)
-            points = compute_critical_points(h.pair_table, measured, kinematics, model)
-            g, g_dot = weight.objective_vector(points, gain)
-            return control_terms(settings, q, qdot, M, N, chain(q, qdot), motion, g, g_dot, q)
+            vector, _ = objective.arithmetic(state, distance, scenario.avoidance.escape_velocity)
+            return controller.arithmetic(state, M, N, motion, vector)
 
         timed("compiled_arithmetic", arithmetic)
     result = {"tick": _stats(ticks)} | {name: _stats(v) for name, v in parts.items()}

@@ -3,11 +3,12 @@
 One computation serves every objective and both distance models:
 
 * Drake's SceneGraph signed-distance query gives, for every (link capsule,
-  obstacle sphere) pair, the exact distance d and the witness point on the
-  capsule (PairQuery reads them in the table's order).
-* The witness point fixes the critical point on the link's axis segment
-  c = a + s·e, and û points from the obstacle centre to it: for a sphere
-  against a capsule this is Drake's normal n̂ (tests check it). The "line"
+  obstacle sphere) pair, the exact distance d (PairQuery reads them in the
+  table's order).
+* The critical point on the link's axis segment c = a + s·e is the point
+  nearest the sphere's centre (Drake's witness point lies on its normal), and
+  û points from the obstacle centre to it: for a sphere against a capsule
+  this is Drake's normal n̂ (tests check both). The "line"
   model is the paper's (Section 6.1 numbers, drawback 2): the foot of the
   perpendicular on the infinite line through the link axis. The arithmetic is
   compiled (compiled/critical_points.py, which states the model in full).
@@ -124,39 +125,36 @@ class PairQuery:
 
     def __init__(self, table: PairTable) -> None:
         self.table = table
-        self._slots: list[tuple[int, bool]] | None = None  # per result: (pair or -1, A is robot)
+        self._count = -1  # results per query when the order was learnt
+        self._order: list[int] = []  # result index of each table pair
 
-    def _learn(self, pairs) -> list[tuple[int, bool]]:
-        lookup = self.table.lookup
-        slots = [lookup.get((pair.id_A.get_value(), pair.id_B.get_value()), (-1, True))
-                 for pair in pairs]
-        if sorted(k for k, _ in slots if k >= 0) != list(range(self.table.num_pairs)):
+    def _learn(self, pairs) -> None:
+        lookup, found = self.table.lookup, {}
+        for i, pair in enumerate(pairs):
+            entry = lookup.get((pair.id_A.get_value(), pair.id_B.get_value()))
+            if entry is not None:
+                found[entry[0]] = (i, entry[1])
+        if sorted(found) != list(range(self.table.num_pairs)):
             raise RuntimeError("the signed-distance query missed a link-obstacle pair")
-        return slots
+        self._order = [found[k][0] for k in range(self.table.num_pairs)]
+        self._count = len(pairs)
 
-    def __call__(self, query_object: QueryObject) -> tuple[np.ndarray, np.ndarray]:
-        """(exact distance (p,), witness z on the capsule in its own frame (p,))."""
+    def __call__(self, query_object: QueryObject) -> np.ndarray:
+        """The exact signed distance of each pair (p,)."""
         pairs = query_object.ComputeSignedDistancePairwiseClosestPoints(np.inf)
-        if self._slots is None or len(pairs) != len(self._slots):
-            self._slots = self._learn(pairs)
-        p = self.table.num_pairs
-        distance, witness_z = np.empty(p), np.empty(p)
-        for pair, (k, robot_is_A) in zip(pairs, self._slots):
-            if k >= 0:
-                distance[k] = pair.distance
-                witness_z[k] = (pair.p_ACa if robot_is_A else pair.p_BCb)[2]
-        return distance, witness_z
+        if len(pairs) != self._count:
+            self._learn(pairs)
+        return np.array([pairs[i].distance for i in self._order])
 
 
 def compute_critical_points(
-    table: PairTable, measured: tuple[np.ndarray, np.ndarray], kinematics: ArmKinematics,
+    table: PairTable, capsule_distance: np.ndarray, kinematics: ArmKinematics,
     model: DistanceModel,
 ) -> CriticalPoints:
-    """The critical points (inputs of eqs. 17-18) from PairQuery's (distances, witness z)."""
+    """The critical points (inputs of eqs. 17-18) from PairQuery's exact distances."""
     geo = table.geometry
-    capsule_distance, witness_z = measured
     distance, direction, surface, JTu, JTu_rate, d_rate = critical_points(
-        capsule_distance, witness_z, geo["body"], geo["length"], geo["link_radius"],
+        capsule_distance, geo["body"], geo["length"], geo["link_radius"],
         geo["obstacle_radius"], geo["centre"], model is DistanceModel.LINE, kinematics.origins,
         kinematics.screws, kinematics.screw_rates, kinematics.twists)
     return CriticalPoints(distance, capsule_distance, direction, surface, JTu, JTu_rate, d_rate)

@@ -115,6 +115,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
         NullSpaceObjective(
             chain, table, distance_weight(scenario),
             DistanceModel(scenario.avoidance.distance_model), scenario.avoidance.escape_velocity,
+            with_clearance=scenario.safety.enabled,
         ),
     )
     controller = builder.AddNamedSystem(

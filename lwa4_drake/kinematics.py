@@ -56,7 +56,11 @@ class ChainKinematics:
         self.tool_point = tool_frame.CalcPose(context, last).translation()
         self.num_joints = len(joints)
 
+    @property
+    def constants(self) -> tuple[np.ndarray, ...]:
+        """The chain's constant arrays, in the order the compiled kernels take them."""
+        return (self.base_rotation, self.base_translation, self.joint_rotations,
+                self.joint_translations, self.tool_point)
+
     def __call__(self, q: np.ndarray, qdot: np.ndarray) -> ArmKinematics:
-        return ArmKinematics(*chain_kinematics(
-            q, qdot, self.base_rotation, self.base_translation, self.joint_rotations,
-            self.joint_translations, self.tool_point))
+        return ArmKinematics(*chain_kinematics(q, qdot, *self.constants))

@@ -31,7 +31,7 @@ from lwa4_drake.atomic import write_atomically
 from lwa4_drake.diagram import Handles, build_diagram, distance_weight
 from lwa4_drake.objectives import Objective
 from lwa4_drake.scenario import Scenario
-from lwa4_drake.systems.controller import TaskSpaceController
+from lwa4_drake.systems.controller import unpack_log
 
 #: Longest integration step (s); the control period is split into equal steps no longer.
 MAX_INTEGRATION_STEP_S = 1e-3
@@ -107,7 +107,7 @@ def resolve_gain(scenario: Scenario, handles: Handles, objective_context) -> flo
         return a.escape_velocity
     if a.gain is not None:
         return a.gain
-    distances = handles.objective.result(objective_context).points.distance
+    distances = handles.objective.result(objective_context).distance
     if distances.size == 0:
         return 0.0
     d0 = max(float(distances.min()), a.distance_floor)
@@ -165,7 +165,7 @@ def _collect(handles: Handles, root, gain: float) -> TimeSeries:
         q=data["state"][:, :n],
         qdot=data["state"][:, n:],
         torque=data["torque"],
-        **TaskSpaceController.unpack_log(data["controller"], n),
+        **unpack_log(data["controller"], n),
         **{key: value for key, value in handles.objective.layout.unpack(data["objective"]).items()
            if key != "g_dot"},
         safety=data.get("safety", np.zeros((count, 0))),

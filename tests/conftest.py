@@ -100,7 +100,7 @@ def make_objective_rig(objective="exponential", model="capsule", obstacles=TWO_O
     def add_objective(builder, scene, chain, table):
         block = builder.AddSystem(NullSpaceObjective(
             chain, table, DistanceWeight(Objective(objective), decay_length, floor),
-            DistanceModel(model), 1.0))
+            DistanceModel(model), 1.0, with_clearance=True))
         builder.Connect(scene.plant.get_state_output_port(scene.model), block.state_port)
         builder.Connect(scene.scene_graph.get_query_output_port(), block.query_port)
         blocks["objective"] = block

@@ -55,10 +55,11 @@ def task_residual(handles, root):
     plant, controller = handles.plant, handles.controller
     plant_context = plant.GetMyContextFromRoot(root)
     controller_context = controller.GetMyContextFromRoot(root)
-    terms = controller.terms(controller_context)
+    torque = controller.tick(controller_context).torque
+    log = controller.log(controller_context)
     M = plant.CalcMassMatrix(plant_context)
     forces = plant.CalcGravityGeneralizedForces(plant_context) - plant.CalcBiasTerm(plant_context)
-    qddot = np.linalg.solve(M, terms.torque + forces)
+    qddot = np.linalg.solve(M, torque + forces)
     q, qdot = plant.GetPositions(plant_context), plant.GetVelocities(plant_context)
     kinematics = handles.chain(q, qdot)
     J, J_dot = kinematics.J, kinematics.J_dot
@@ -68,7 +69,7 @@ def task_residual(handles, root):
     s = controller.settings
     e_ddot = xddot_d - (J @ qddot + J_dot @ qdot)
     e_dot = xdot_d - J @ qdot
-    return e_ddot + s.kv * e_dot + s.kp * terms.task_error, terms
+    return e_ddot + s.kv * e_dot + s.kp * log["task_error"], log
 
 
 @pytest.mark.parametrize("law", ["strict", "paper"])
@@ -84,7 +85,7 @@ def test_error_dynamics_along_a_run(law):
         simulator.AdvanceTo(t)
         residual, terms = task_residual(handles, root)
         residuals.append(np.linalg.norm(residual))
-        null_motion.append(np.linalg.norm(terms.null_space_error))
+        null_motion.append(np.linalg.norm(terms["null_space_error"]))
     assert max(null_motion) > 1e-3  # the null-space term is active
     if law == "strict":
         assert max(residuals) < 1e-8
@@ -102,11 +103,11 @@ def test_task_error_decays_at_the_rate_the_gains_imply():
     handles.plant.SetPositions(handles.plant.GetMyContextFromRoot(root), handles.q0 + offset)
     handles.objective.set_gain(handles.objective.GetMyContextFromRoot(root), 2.0)
     controller_context = handles.controller.GetMyContextFromRoot(root)
-    e0 = handles.controller.terms(controller_context).task_error.copy()
+    e0 = handles.controller.log(controller_context)["task_error"].copy()
     assert np.linalg.norm(e0) > 0.01
     for t in (0.1, 0.2, 0.4, 0.8, 1.2):
         simulator.AdvanceTo(t)
-        e = handles.controller.terms(controller_context).task_error
+        e = handles.controller.log(controller_context)["task_error"]
         expected = e0 * (1 + 10 * t) * np.exp(-10 * t)
         np.testing.assert_allclose(e, expected, atol=2e-3 * np.linalg.norm(e0))
 

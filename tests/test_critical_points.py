@@ -44,15 +44,15 @@ def test_distances_match_hand_geometry(model, rng):
             _, centre, radius = next(o for o in obstacles if o[0] == name)
             a, b = segments[int(link[4:])]
             expected = point_segment(np.array(centre), a, b, clamp=model == "capsule")
-            assert result.points.distance[k] == pytest.approx(expected - RADIUS - radius, abs=1e-9)
+            assert result.distance[k] == pytest.approx(expected - RADIUS - radius, abs=1e-9)
             exact = point_segment(np.array(centre), a, b) - RADIUS - radius
-            assert result.points.capsule_distance[k] == pytest.approx(exact, abs=1e-9)
+            assert result.capsule_distance[k] == pytest.approx(exact, abs=1e-9)
             # û points from the obstacle to the link, and the surface point is at distance d.
-            u = result.points.direction[k]
+            u = result.direction[k]
             towards = nearest_on_axis(np.array(centre), a, b, clamp=model == "capsule") - centre
             np.testing.assert_allclose(u, towards / np.linalg.norm(towards), atol=1e-9)
-            surface_gap = np.linalg.norm(result.points.surface_point[k] - np.array(centre))
-            assert surface_gap - radius == pytest.approx(result.points.distance[k], abs=1e-9)
+            surface_gap = np.linalg.norm(result.surface_point[k] - np.array(centre))
+            assert surface_gap - radius == pytest.approx(result.distance[k], abs=1e-9)
 
 
 def test_capsule_direction_is_drakes_normal(rng):
@@ -68,7 +68,7 @@ def test_capsule_direction_is_drakes_normal(rng):
         for pair in query.ComputeSignedDistancePairwiseClosestPoints(np.inf):
             k, robot_is_A = lookup[(pair.id_A.get_value(), pair.id_B.get_value())]
             normal = pair.nhat_BA_W if robot_is_A else -pair.nhat_BA_W  # n̂_BA: from B to A
-            np.testing.assert_allclose(result.points.direction[k], normal, atol=1e-9)
+            np.testing.assert_allclose(result.direction[k], normal, atol=1e-9)
             checked.add(k)
         assert checked == set(range(rig.arm.table.num_pairs))
 
@@ -78,7 +78,7 @@ def test_paper_initial_distances_of_link_two():
     expected = {"line": (71.66, 78.43), "capsule": (71.83, 78.43)}
     for model, (do1, do2) in expected.items():
         rig = make_objective_rig(model=model, links=(2,))
-        distances = dict(zip(rig.arm.table.keys, rig.evaluate(q0()).points.distance, strict=True))
+        distances = dict(zip(rig.arm.table.keys, rig.evaluate(q0()).distance, strict=True))
         assert distances["link2/ob1"] * 1e3 == pytest.approx(do1, abs=0.05)
         assert distances["link2/ob2"] * 1e3 == pytest.approx(do2, abs=0.05)
 
@@ -90,7 +90,7 @@ def test_obstacle_on_the_axis_has_a_defined_direction():
     rig = make_objective_rig(obstacles=(("inside", centre, 0.0),), links=(2,))
     for model_rig in (rig, make_objective_rig(model="line", obstacles=(("inside", centre, 0.0),),
                                               links=(2,))):
-        points = model_rig.evaluate(q).points
+        points = model_rig.evaluate(q)
         assert points.distance[0] == pytest.approx(-RADIUS, abs=1e-9)
         assert np.isfinite(points.direction).all()
         assert np.linalg.norm(points.direction[0]) == pytest.approx(1.0)

@@ -23,7 +23,7 @@ def test_g_dot_matches_central_difference_of_g(objective, model, rng):
         q = random_configuration(rng, rig.arm)
         qdot = rng.normal(size=7)
         result = rig.evaluate(q, qdot, gain=2.0)
-        if np.any(result.points.distance < 2e-3):  # floors make g non-smooth there
+        if np.any(result.distance < 2e-3):  # floors make g non-smooth there
             continue
         g_plus = rig.evaluate(q + h * qdot, gain=2.0).g
         g_minus = rig.evaluate(q - h * qdot, gain=2.0).g
@@ -57,7 +57,7 @@ def test_escape_velocity_pushes_the_link_away():
         before = rig.evaluate(q, gain=1.0)
         step = 1e-3 * before.g / np.linalg.norm(before.g)
         after = rig.evaluate(q + step, gain=1.0)
-        assert after.points.distance[0] > before.points.distance[0]
+        assert after.distance[0] > before.distance[0]
 
 
 def test_matched_gain_gives_the_same_escape_speed():

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from lwa4_drake.compiled.law import pseudo_inverse, pseudo_inverse_rate
+from lwa4_drake.compiled.linalg import inverse, symmetric_min_eigenvalue
 from lwa4_drake.pseudo_inverse import Damping
 from tests.conftest import random_configuration
 
@@ -59,3 +60,13 @@ def test_damping_takes_over_at_the_stretched_singularity(arm):
     healthy = pseudo_inverse(tip_jacobian(arm, np.radians([0, -25, 0, -35, 0, -10, 0])),
                              d.threshold, d.max_damping)
     assert healthy[3] == 0.0
+
+
+def test_closed_form_eigenvalue_and_inverse_match_lapack(rng):
+    for m in (1, 2, 3):
+        for _ in range(200):
+            B = rng.normal(size=(m, 7)) * rng.uniform(0.01, 1.0)
+            A = B @ B.T
+            assert abs(symmetric_min_eigenvalue(A) - np.linalg.eigvalsh(A)[0]) < 1e-13 * np.abs(
+                A).max()
+            np.testing.assert_allclose(inverse(A), np.linalg.inv(A), rtol=1e-9, atol=1e-12)

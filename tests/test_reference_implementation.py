@@ -38,19 +38,19 @@ def test_fast_controller_matches_the_reference(law, distance_model, rng):
         plant.SetPositions(plant_context, q)
         plant.SetVelocities(plant_context, rng.normal(size=7))
         result = h.objective.result(objective_context)
-        if np.any(result.points.distance < 5e-3):
+        if np.any(result.distance < 5e-3):
             continue  # keep away from the floors and the fallback direction
         query_object = h.objective.query_port.Eval(objective_context)
         g, g_dot = reference_objective(plant, plant_context, model, query_object, h.pair_table,
                                        distance_model == "line", distance_weight(scenario), 7.0)
         np.testing.assert_allclose(result.g, g, rtol=1e-10, atol=1e-10)
         np.testing.assert_allclose(result.g_dot, g_dot, rtol=1e-10, atol=1e-10)
-        terms = h.controller.terms(controller_context)
-        if terms.damping > 0:
+        if h.controller.log(controller_context)["damping"] > 0:
             continue
         motion = h.trajectory.GetOutputPort("desired_motion").Eval(trajectory_context)
         x = (motion[:3], motion[3:6], motion[6:])
         tau = reference_torque(plant, plant_context, model, tool, *x, g, g_dot,
                                h.controller.settings, strict=law == "strict")
-        np.testing.assert_allclose(terms.torque, tau, rtol=1e-10, atol=1e-10)
+        np.testing.assert_allclose(h.controller.tick(controller_context).torque, tau, rtol=1e-10,
+                                   atol=1e-10)
         checked += 1

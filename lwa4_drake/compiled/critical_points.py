@@ -1,10 +1,10 @@
 """Critical points and J_cᵀû with its rate, per (link, obstacle) pair (compiled).
 
-Input per pair: Drake's exact signed distance and the witness point's z on the
-link capsule (in the capsule frame, centred on its axis), the link's axis
-a + s·e (a the body origin o_b, e = length · z_b), the obstacle centre o.
+Input per pair: Drake's exact signed distance, the link's axis a + s·e (a the
+body origin o_b, e = length · z_b), the obstacle centre o.
 
-* "capsule" model: s = clamp(z_witness/length + ½, 0, 1), d Drake's distance.
+* "capsule" model: s = clamp((o − a)·e/|e|², 0, 1), the axis point nearest the
+  sphere's centre (where Drake's witness point lies), d Drake's distance.
 * "line" model (the paper's, drawback 2): s = (o − a)·e/|e|², unclamped, and
   d = |c − o| − r_link − r_obstacle.
 
@@ -44,7 +44,7 @@ def perpendicular_unit(e: np.ndarray) -> np.ndarray:
 
 
 @jit
-def critical_points(capsule_distance, witness_z, body, length, link_radius, obstacle_radius,
+def critical_points(capsule_distance, body, length, link_radius, obstacle_radius,
                     centre, line_model, origins, screws, rates, twists):
     """Per pair k: (d (p,), û (p,3), nearest link surface point (p,3), J_cᵀû (p,n),
     d/dt J_cᵀû (p,n), ḋ (p,)) in the chosen distance model."""
@@ -59,11 +59,10 @@ def critical_points(capsule_distance, witness_z, body, length, link_radius, obst
         b, o = body[k], centre[k]
         a = origins[b]
         e = length[k] * screws[b, :3]
-        if line_model:
-            s = dot3(o - a, e) / length[k] ** 2
-            sliding = True
-        else:
-            s = min(max(witness_z[k] / length[k] + 0.5, 0.0), 1.0)
+        s = dot3(o - a, e) / length[k] ** 2
+        sliding = True
+        if not line_model:
+            s = min(max(s, 0.0), 1.0)
             sliding = 0.0 < s < 1.0
         c = a + s * e
         offset = c - o

@@ -20,25 +20,27 @@ import math
 import numpy as np
 
 from lwa4_drake.compiled import jit
+from lwa4_drake.compiled.kinematics import chain_kinematics
+from lwa4_drake.compiled.linalg import inverse, mm, mv, symmetric_min_eigenvalue
 
 
 @jit
 def pseudo_inverse(J: np.ndarray, threshold: float, max_damping: float):
     """(J⁺, A⁻¹, σ_min, μ²) of eq. (8) with damped least squares below σ_min = threshold."""
-    A = J @ J.T
-    sigma_min = math.sqrt(max(np.linalg.eigvalsh(A)[0], 0.0))
+    A = mm(J, J.T)
+    sigma_min = math.sqrt(max(symmetric_min_eigenvalue(A), 0.0))
     mu_sq = 0.0
     if sigma_min < threshold:
         mu_sq = max_damping**2 * (1.0 - (sigma_min / threshold) ** 2)
         A = A + mu_sq * np.eye(A.shape[0])
-    A_inv = np.linalg.inv(A)
-    return J.T @ A_inv, A_inv, sigma_min, mu_sq
+    A_inv = inverse(A)
+    return mm(J.T, A_inv), A_inv, sigma_min, mu_sq
 
 
 @jit
 def pseudo_inverse_rate(J, J_dot, J_pinv, A_inv):
     """J̇⁺ = J̇ᵀA⁻¹ − J⁺(J̇Jᵀ + JJ̇ᵀ)A⁻¹ (μ held constant)."""
-    return J_dot.T @ A_inv - J_pinv @ (J_dot @ J.T + J @ J_dot.T) @ A_inv
+    return mm(J_dot.T, A_inv) - mm(mm(J_pinv, mm(J_dot, J.T) + mm(J, J_dot.T)), A_inv)
 
 
 @jit
@@ -47,7 +49,7 @@ def task_space_law(q, qdot, M, N, tip, J_full, J_dot_full, x_d, xdot_d, xddot_d,
     """(τ, q̈, e, ė_N (zero at held joints), μ², J⁺ (na×m), P (na×na)) of eqs. (11)-(13)."""
     n = q.size
     e = x_d - tip
-    task_acc_full = xddot_d + kv * (xdot_d - J_full @ qdot) + kp * e - J_dot_full @ qdot
+    task_acc_full = xddot_d + kv * (xdot_d - mv(J_full, qdot)) + kp * e - mv(J_dot_full, qdot)
     qddot = np.zeros(n)
     for i in held:
         qddot[i] = kp * (q_hold[i] - q[i]) - kv * qdot[i]
@@ -64,15 +66,37 @@ def task_space_law(q, qdot, M, N, tip, J_full, J_dot_full, x_d, xdot_d, xddot_d,
     g_a, g_dot_a, qdot_a = g[active], g_dot[active], qdot[active]
     J_pinv, A_inv, _, mu_sq = pseudo_inverse(J, threshold, max_damping)
     J_pinv_dot = pseudo_inverse_rate(J, J_dot, J_pinv, A_inv)
-    P = np.eye(na) - J_pinv @ J
-    P_dot = -(J_pinv_dot @ J + J_pinv @ J_dot)
-    e_null = P @ (g_a - qdot_a)
-    theta_ddot = P @ g_dot_a + P_dot @ g_a + kn * e_null
+    P = np.eye(na) - mm(J_pinv, J)
+    P_dot = -(mm(J_pinv_dot, J) + mm(J_pinv, J_dot))
+    e_null = mv(P, g_a - qdot_a)
+    theta_ddot = mv(P, g_dot_a) + mv(P_dot, g_a) + kn * e_null
     if strict:
-        theta_ddot = theta_ddot + J_pinv @ (J_dot @ (P @ g_a))
-    qddot_a = J_pinv @ task_acc + theta_ddot
+        theta_ddot = theta_ddot + mv(J_pinv, mv(J_dot, mv(P, g_a)))
+    qddot_a = mv(J_pinv, task_acc) + theta_ddot
     null_space_error = np.zeros(n)
     for c in range(na):
         qddot[active[c]] = qddot_a[c]
         null_space_error[active[c]] = e_null[c]
-    return M @ qddot + N, qddot, e, null_space_error, mu_sq, J_pinv, P
+    return mv(M, qddot) + N, qddot, e, null_space_error, mu_sq, J_pinv, P
+
+
+@jit
+def controller_tick(q, qdot, M, N, motion, objective, q_hold, base_rotation, base_translation,
+                    joint_rotations, joint_translations, tool_point, gains, strict, damping,
+                    active, held, rows):
+    """One tick of the controller block, fused: (τ, q̈, log) with gains = [K_p, K_v, K_N],
+    damping = [σ_0, μ_max], g and ġ the first 2n entries of `objective`, and
+    log = [tip (3), e (3), ė_N (n), μ² (1), x_d (3)]."""
+    n = q.size
+    _, _, _, _, tip, J, J_dot = chain_kinematics(
+        q, qdot, base_rotation, base_translation, joint_rotations, joint_translations,
+        tool_point)
+    torque, qddot, e, e_null, mu_sq, _, _ = task_space_law(
+        q, qdot, M, N, tip, J, J_dot, motion[:3], motion[3:6], motion[6:], objective[:n],
+        objective[n:2 * n], q_hold, gains[0], gains[1], gains[2], strict, damping[0],
+        damping[1], active, held, rows)
+    log = np.empty(n + 10)
+    log[:3], log[3:6], log[6:6 + n] = tip, e, e_null
+    log[6 + n] = mu_sq
+    log[7 + n:] = motion[:3]
+    return torque, qddot, log

@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from lwa4_drake.compiled import jit
+from lwa4_drake.compiled.linalg import dot, mm, mv
 
 OPTIMAL, INFEASIBLE = 0, 1
 #: A constraint counts as violated below this (relative to its normal's size).
@@ -39,9 +40,9 @@ def solve_qp(H: np.ndarray, C: np.ndarray, d: np.ndarray):
     na = 0
     scale = np.empty(rows)
     for i in range(rows):
-        scale[i] = max(np.sqrt(C[i] @ C[i]), 1e-300)
+        scale[i] = max(np.sqrt(dot(C[i], C[i])), 1e-300)
     for _ in range(10 * (rows + n) + 10):
-        slack = C @ y - d
+        slack = mv(C, y) - d
         p, worst = -1, 0.0
         for i in range(rows):
             is_active = False
@@ -56,24 +57,24 @@ def solve_qp(H: np.ndarray, C: np.ndarray, d: np.ndarray):
         n_p = C[p]
         u_p = 0.0
         while True:
-            Hn = H_inv @ n_p
+            Hn = mv(H_inv, n_p)
             r = np.zeros(na)
             z = Hn.copy()
             if na > 0:
                 N = np.empty((n, na))
                 for j in range(na):
                     N[:, j] = C[active[j]]
-                HN = H_inv @ N
-                r = np.linalg.solve(N.T @ HN, N.T @ Hn)
-                z = Hn - HN @ r
+                HN = mm(H_inv, N)
+                r = np.linalg.solve(mm(N.T, HN), mv(N.T, Hn))
+                z = Hn - mv(HN, r)
             t1, k = np.inf, -1
             for j in range(na):
                 if r[j] > 1e-14 and u[j] / r[j] < t1:
                     t1, k = u[j] / r[j], j
-            zn = z @ n_p
+            zn = dot(z, n_p)
             t2 = np.inf
-            if zn > 1e-12 * (n_p @ Hn):
-                t2 = -(n_p @ y - d[p]) / zn
+            if zn > 1e-12 * dot(n_p, Hn):
+                t2 = -(dot(n_p, y) - d[p]) / zn
             t = min(t1, t2)
             if t == np.inf:
                 return y, INFEASIBLE, na

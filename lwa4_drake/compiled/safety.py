@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from lwa4_drake.compiled import jit
+from lwa4_drake.compiled.linalg import dot, mm, mv
 from lwa4_drake.compiled.qp import OPTIMAL, solve_qp
 
 INACTIVE, NULL_SPACE, TASK_YIELDS, CLEARANCE_ONLY, INFEASIBLE = 0, 1, 2, 3, 4
@@ -76,16 +77,16 @@ def safety_filter(qdot, M, qddot_nom, tau_nom, delta, capsule_distance, distance
     min_h = np.inf
     reference = 0.0
     for k in range(p):
-        reference = max(reference, np.sqrt(JTu[k] @ JTu[k]))
+        reference = max(reference, np.sqrt(dot(JTu[k], JTu[k])))
     r = 0
     for k in range(p):
         if capsule_distance[k] >= activation or \
-                np.sqrt(JTu[k] @ JTu[k]) <= GRIP_TOLERANCE * max(reference, 1e-300):
+                np.sqrt(dot(JTu[k], JTu[k])) <= GRIP_TOLERANCE * max(reference, 1e-300):
             continue
         h = capsule_distance[k] - clearance
         for c in range(na):
             C[r, c] = JTu[k, active[c]]
-        d[r] = -(JTu[k] @ acc + drift[k] + k1 * distance_rate[k] + k0 * h)
+        d[r] = -(dot(JTu[k], acc) + drift[k] + k1 * distance_rate[k] + k0 * h)
         is_clearance[r] = True
         triggered = triggered or d[r] > 0.0
         min_h = min(min_h, h)
@@ -116,11 +117,11 @@ def safety_filter(qdot, M, qddot_nom, tau_nom, delta, capsule_distance, distance
     _, _, Vt = np.linalg.svd(J_task)
     Z = Vt[J_task.shape[0]:].T.copy()  # null(J): J Z = 0
     stage, delta_a = INFEASIBLE, np.zeros(na)
-    ok, y = _attempt(Z.T @ M_a @ Z, C @ Z, d, everything)
+    ok, y = _attempt(mm(mm(Z.T, M_a), Z), mm(C, Z), d, everything)
     if ok:
-        stage, delta_a = NULL_SPACE, Z @ y
+        stage, delta_a = NULL_SPACE, mv(Z, y)
     elif task_may_yield:
-        H = M_a + yield_weight * (J_task.T @ J_task)
+        H = M_a + yield_weight * mm(J_task.T, J_task)
         ok, y = _attempt(H, C, d, everything)
         if ok:
             stage, delta_a = TASK_YIELDS, y
@@ -129,14 +130,14 @@ def safety_filter(qdot, M, qddot_nom, tau_nom, delta, capsule_distance, distance
             if ok:
                 stage, delta_a = CLEARANCE_ONLY, y
     else:
-        ok, y = _attempt(Z.T @ M_a @ Z, C @ Z, d, is_clearance)
+        ok, y = _attempt(mm(mm(Z.T, M_a), Z), mm(C, Z), d, is_clearance)
         if ok:
-            stage, delta_a = CLEARANCE_ONLY, Z @ y
+            stage, delta_a = CLEARANCE_ONLY, mv(Z, y)
     if stage == INFEASIBLE:
         return tau_nom, qddot_nom, INFEASIBLE, count, 0.0, min_h
     step = np.zeros(n)
     for c in range(na):
         step[active[c]] = delta_a[c]
-    task_change = J_task @ delta_a
-    return (tau_nom + M @ step, qddot_nom + step, stage, count,
-            np.sqrt(task_change @ task_change), min_h)
+    task_change = mv(J_task, delta_a)
+    return (tau_nom + mv(M, step), qddot_nom + step, stage, count,
+            np.sqrt(dot(task_change, task_change)), min_h)

@@ -34,7 +34,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from lwa4_drake.compiled.law import task_space_law
+from lwa4_drake.compiled.law import controller_tick, task_space_law
 from lwa4_drake.kinematics import ChainKinematics
 from lwa4_drake.pseudo_inverse import Damping
 from lwa4_drake.systems.caching import declare_plant_context_cache, declare_result_cache
@@ -101,10 +101,18 @@ def control_terms(settings: ControllerSettings, q, qdot, M, N, kinematics, motio
                         kinematics.J, motion[:3])
 
 
+class ControllerTick(NamedTuple):
+    torque: np.ndarray
+    qddot: np.ndarray
+    log: np.ndarray  # controller_log
+
+
+#: controller_log holds tip (3), e (3), μ² (1), x_d (3) beside ė_N (n).
+LOG_SIZE_EXTRA = 10
+
+
 class TaskSpaceController(LeafSystem):
     """Eq. (11) as a Drake block; the tip is the chain's tool point."""
-
-    LOG_SIZE_EXTRA = 10  # tip, e, μ², x_d beside ė_N
 
     def __init__(
         self,
@@ -125,35 +133,41 @@ class TaskSpaceController(LeafSystem):
         q_hold = np.asarray(q_hold, dtype=float)
         full = settings.nonlinear_terms is NonlinearTerms.FULL
 
-        def compute(context) -> ControlTerms:
+        gains = np.array([settings.kp, settings.kv, settings.kn])
+        damping = np.array([settings.damping.threshold, settings.damping.max_damping])
+        strict = settings.null_space is NullSpaceLaw.STRICT
+        selection = settings.selection
+
+        def arithmetic(state, M, N, motion, objective) -> ControllerTick:
+            return ControllerTick(*controller_tick(
+                state[:n], state[n:], M, N, motion, objective, q_hold, *chain.constants, gains,
+                strict, damping, *selection))
+
+        def compute(context) -> ControllerTick:
             pc = plant_context.Eval(context)
-            state = self.state_port.Eval(context)
-            q, qdot = state[:n], state[n:]
             N = -plant.CalcGravityGeneralizedForces(pc)
             if full:
                 N = N + plant.CalcBiasTerm(pc)
-            objective = self.objective_port.Eval(context)
-            return control_terms(settings, q, qdot, plant.CalcMassMatrix(pc), N,
-                                 chain(q, qdot), self.motion_port.Eval(context), objective[:n],
-                                 objective[n:2 * n], q_hold)
+            return arithmetic(self.state_port.Eval(context), plant.CalcMassMatrix(pc), N,
+                              self.motion_port.Eval(context), self.objective_port.Eval(context))
 
-        self._terms = declare_result_cache(self, "control_terms", compute)
+        #: The compiled part of a tick: (state, M, N, [x_d, ẋ_d, ẍ_d], objective) -> the tick.
+        self.arithmetic = arithmetic
+
+        self._tick = declare_result_cache(self, "controller_tick", compute)
         self.DeclareVectorOutputPort(
-            "torque", n, lambda c, out: out.SetFromVector(self._terms.Eval(c).torque))
+            "torque", n, lambda c, out: out.SetFromVector(self._tick.Eval(c).torque))
         self.DeclareVectorOutputPort(
-            "acceleration", n, lambda c, out: out.SetFromVector(self._terms.Eval(c).qddot))
-        self.DeclareVectorOutputPort("controller_log", n + self.LOG_SIZE_EXTRA, self._log)
+            "acceleration", n, lambda c, out: out.SetFromVector(self._tick.Eval(c).qddot))
+        self.DeclareVectorOutputPort(
+            "controller_log", n + LOG_SIZE_EXTRA,
+            lambda c, out: out.SetFromVector(self._tick.Eval(c).log))
         self.DeclarePeriodicPublishEvent(period, 0.0, self._check_divergence)
-
-    def _log(self, context, out) -> None:
-        t = self._terms.Eval(context)
-        out.SetFromVector(np.concatenate((t.tip, t.task_error, t.null_space_error,
-                                          [t.damping], t.x_desired)))
 
     def _check_divergence(self, context) -> EventStatus:
         state = self.state_port.Eval(context)
         n = state.size // 2
-        torque = self._terms.Eval(context).torque
+        torque = self._tick.Eval(context).torque
         if not (np.isfinite(state).all() and np.isfinite(torque).all()):
             return EventStatus.ReachedTermination(
                 self, f"non-finite state or torque at t = {context.get_time():.4f} s")
@@ -163,12 +177,17 @@ class TaskSpaceController(LeafSystem):
                       f"at t = {context.get_time():.4f} s")
         return EventStatus.DidNothing()
 
-    def terms(self, context) -> ControlTerms:
-        return self._terms.Eval(context)
+    def tick(self, context) -> ControllerTick:
+        """The cached tick at `context`: τ, the commanded q̈, the log vector."""
+        return self._tick.Eval(context)
 
-    @staticmethod
-    def unpack_log(values: np.ndarray, n: int) -> dict[str, np.ndarray]:
-        """Named arrays of a controller_log vector or log (T, n + 10)."""
-        tip, e, e_null, damping, x_d = np.split(values, np.cumsum([3, 3, n, 1]), axis=-1)
-        return {"tip_position": tip, "task_error": e, "null_space_error": e_null,
-                "damping": damping[..., 0], "x_desired": x_d}
+    def log(self, context) -> dict[str, np.ndarray]:
+        """The controller_log vector at `context`, unpacked."""
+        return unpack_log(self._tick.Eval(context).log, self.settings.num_joints)
+
+
+def unpack_log(values: np.ndarray, n: int) -> dict[str, np.ndarray]:
+    """Named arrays of a controller_log vector or log (T, n + 10)."""
+    tip, e, e_null, damping, x_d = np.split(values, np.cumsum([3, 3, n, 1]), axis=-1)
+    return {"tip_position": tip, "task_error": e, "null_space_error": e_null,
+            "damping": damping[..., 0], "x_desired": x_d}

@@ -17,30 +17,29 @@ a numeric parameter of the block's Context.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import QueryObject
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from lwa4_drake.critical_points import (
-    CriticalPoints,
-    DistanceModel,
-    PairQuery,
-    PairTable,
-    compute_critical_points,
-)
+from lwa4_drake.compiled.objective import objective_tick
+from lwa4_drake.critical_points import DistanceModel, PairQuery, PairTable
 from lwa4_drake.kinematics import ChainKinematics
 from lwa4_drake.objectives import DistanceWeight
 from lwa4_drake.systems.caching import declare_result_cache
 
 
-@dataclass(frozen=True)
-class ObjectiveResult:
-    points: CriticalPoints  # in the scenario's distance model
-    clearance: np.ndarray  # the "clearance" port's vector (module docstring)
+class ObjectiveResult(NamedTuple):
+    """The "objective" vector, unpacked (pairs in the scenario's distance model)."""
+
     g: np.ndarray
     g_dot: np.ndarray
+    distance: np.ndarray
+    capsule_distance: np.ndarray
+    surface_point: np.ndarray  # (p, 3)
+    direction: np.ndarray  # (p, 3)
 
 
 @dataclass(frozen=True)
@@ -53,11 +52,6 @@ class ObjectiveLayout:
     @property
     def size(self) -> int:
         return 2 * self.n + 8 * self.p
-
-    def pack(self, r: ObjectiveResult) -> np.ndarray:
-        pts = r.points
-        return np.concatenate((r.g, r.g_dot, pts.distance, pts.capsule_distance,
-                               pts.surface_point.ravel(), pts.direction.ravel()))
 
     def unpack(self, values: np.ndarray) -> dict[str, np.ndarray]:
         """Named arrays; works on one vector (size,) or on a log (T, size)."""
@@ -78,7 +72,9 @@ class NullSpaceObjective(LeafSystem):
         weight: DistanceWeight,
         model: DistanceModel,
         gain: float,
+        with_clearance: bool = False,
     ) -> None:
+        """`with_clearance`: also compute the "clearance" port (for the safety filter)."""
         super().__init__()
         self.table, self.weight, self.model = table, weight, model
         n, p = chain.num_joints, table.num_pairs
@@ -87,38 +83,39 @@ class NullSpaceObjective(LeafSystem):
         self.query_port = self.DeclareAbstractInputPort(
             "geometry_query", AbstractValue.Make(QueryObject()))
         self._gain = self.DeclareNumericParameter(BasicVector([gain]))
-        query = PairQuery(table)
-        none = CriticalPoints(*(np.zeros(s) for s in ((0,), (0,), (0, 3), (0, 3), (0, n),
-                                                       (0, n), (0,))))
+        query, geo = PairQuery(table), table.geometry
+        pairs = (geo["body"], geo["length"], geo["link_radius"], geo["obstacle_radius"],
+                 geo["centre"], model is DistanceModel.LINE, weight.objective.code)
+        nothing = (np.zeros(self.layout.size), np.zeros(p * (n + 3)))
 
-        def compute(context) -> ObjectiveResult:
-            state = self.state_port.Eval(context)
+        def arithmetic(state, distance, gain) -> tuple[np.ndarray, np.ndarray]:
+            return objective_tick(state[:n], state[n:], *chain.constants, distance, *pairs, gain,
+                                  weight.decay_length, weight.floor, with_clearance)
+
+        def compute(context) -> tuple[np.ndarray, np.ndarray]:
             if p == 0:
-                return ObjectiveResult(none, np.zeros(0), np.zeros(n), np.zeros(n))
-            kinematics = chain(state[:n], state[n:])
-            measured = query(self.query_port.Eval(context))
-            points = compute_critical_points(table, measured, kinematics, model)
-            exact = points if model is DistanceModel.CAPSULE else compute_critical_points(
-                table, measured, kinematics, DistanceModel.CAPSULE)
-            clearance = np.concatenate((exact.capsule_distance, exact.distance_rate,
-                                        exact.JTu.ravel(), exact.JTu_rate @ state[n:]))
+                return nothing
             gain = context.get_numeric_parameter(self._gain).GetAtIndex(0)
-            g, g_dot = weight.objective_vector(points, gain)
-            return ObjectiveResult(points, clearance, g, g_dot)
+            return arithmetic(self.state_port.Eval(context), query(self.query_port.Eval(context)),
+                              gain)
+
+        #: The compiled part of a tick: (state, exact distances, gain) -> the two vectors.
+        self.arithmetic = arithmetic
 
         self._result = declare_result_cache(self, "objective", compute)
         self.DeclareVectorOutputPort(
             "objective", self.layout.size,
-            lambda context, out: out.SetFromVector(self.layout.pack(self._result.Eval(context))))
+            lambda context, out: out.SetFromVector(self._result.Eval(context)[0]))
         self.DeclareVectorOutputPort(
             "clearance", p * (n + 3),
-            lambda context, out: out.SetFromVector(self._result.Eval(context).clearance))
+            lambda context, out: out.SetFromVector(self._result.Eval(context)[1]))
 
     def set_gain(self, context, gain: float) -> None:
         """Set v_m (exponential) or k (gradient objectives) in this block's `context`."""
         context.get_mutable_numeric_parameter(self._gain).SetAtIndex(0, gain)
 
     def result(self, context) -> ObjectiveResult:
-        """The cached computation (critical points, g, ġ) at `context`."""
-        return self._result.Eval(context)
-
+        """The "objective" vector at `context`, unpacked."""
+        u = self.layout.unpack(self._result.Eval(context)[0])
+        return ObjectiveResult(u["g"], u["g_dot"], u["distances"], u["capsule_distances"],
+                               u["critical_points"], u["directions"])
