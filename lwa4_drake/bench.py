@@ -190,25 +190,30 @@ def compile_time() -> dict:
 
 def safety_filter_cost(states: np.ndarray, active_rows=(1, 4, 8, 16), samples: int = 300) -> dict:
     """The SafetyFilter block's tick with k clearance rows all active (pairs just inside the
-    clearance and approaching), on benchmark states; median and p99 per k."""
+    clearance and approaching), on benchmark states; median and p99 per k. Its inputs are
+    fixed, as the controller and the objective would give them."""
     scenario = load_scenario("benchmark", ["safety.enabled=true"])
     builder = DiagramBuilder()
     plant = add_scene(builder, scenario).plant
     chain = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME))
+    scratch = plant.CreateDefaultContext()
     rng = np.random.default_rng(11)
     n, result = plant.num_velocities(), {}
     for k in active_rows:
-        block = SafetyFilter(plant, chain, k, controller_settings(scenario),
+        block = SafetyFilter(n, k, controller_settings(scenario),
                              safety_settings(scenario, plant))
         context = block.CreateDefaultContext()
         rows = rng.normal(size=(k, n)) * (np.arange(n) < rng.integers(3, n + 1, (k, 1)))
-        clearance = np.concatenate((np.full(k, 0.008), np.full(k, -0.05), rows.ravel(),
-                                    np.zeros(k)))
-        block.clearance_port.FixValue(context, clearance)
+        block.clearance_port.FixValue(context, np.concatenate((
+            np.full(k, 0.008), np.full(k, -0.05), rows.ravel(), np.zeros(k))))
         block.torque_port.FixValue(context, np.zeros(n))
         block.acceleration_port.FixValue(context, np.zeros(n))
         times = []
         for state in states[:samples]:
+            plant.SetPositionsAndVelocities(scratch, state)
+            block.model_port.FixValue(context, np.concatenate((
+                plant.CalcMassMatrix(scratch).ravel(), plant.CalcBiasTerm(scratch),
+                chain(state[:n], state[n:]).J.ravel())))
             block.state_port.FixValue(context, state)
             start = time.perf_counter()
             block.GetOutputPort("torque").Eval(context)

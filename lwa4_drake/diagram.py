@@ -121,7 +121,8 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     controller = builder.AddNamedSystem(
         "task_space_controller (11)",
         TaskSpaceController(plant, chain, q0, controller_settings(scenario),
-                            scenario.control.period, objective.layout.size),
+                            scenario.control.period, objective.layout.size,
+                            with_model=scenario.safety.enabled),
     )
     hold = builder.AddNamedSystem(
         "zero_order_hold", ZeroOrderHold(scenario.control.period, plant.num_actuators())
@@ -139,10 +140,11 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     safety = None
     if scenario.safety.enabled:
         safety = builder.AddNamedSystem("safety_filter (CBF)", SafetyFilter(
-            plant, chain, table.num_pairs, controller.settings, safety_settings(scenario, plant)))
+            n, table.num_pairs, controller.settings, safety_settings(scenario, plant)))
         builder.Connect(state, safety.state_port)
         builder.Connect(torque, safety.torque_port)
         builder.Connect(controller.GetOutputPort("acceleration"), safety.acceleration_port)
+        builder.Connect(controller.GetOutputPort("model"), safety.model_port)
         builder.Connect(objective.GetOutputPort("clearance"), safety.clearance_port)
         torque = safety.GetOutputPort("torque")
         logged["safety"] = safety.GetOutputPort("safety_log")

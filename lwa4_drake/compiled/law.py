@@ -84,7 +84,7 @@ def task_space_law(q, qdot, M, N, tip, J_full, J_dot_full, x_d, xdot_d, xddot_d,
 def controller_tick(q, qdot, M, N, motion, objective, q_hold, base_rotation, base_translation,
                     joint_rotations, joint_translations, tool_point, gains, strict, damping,
                     active, held, rows):
-    """One tick of the controller block, fused: (τ, q̈, log) with gains = [K_p, K_v, K_N],
+    """One tick of the controller block, fused: (τ, q̈, log, J) with gains = [K_p, K_v, K_N],
     damping = [σ_0, μ_max], g and ġ the first 2n entries of `objective`, and
     log = [tip (3), e (3), ė_N (n), μ² (1), x_d (3)]."""
     n = q.size
@@ -99,4 +99,4 @@ def controller_tick(q, qdot, M, N, motion, objective, q_hold, base_rotation, bas
     log[:3], log[3:6], log[6:6 + n] = tip, e, e_null
     log[6 + n] = mu_sq
     log[7 + n:] = motion[:3]
-    return torque, qddot, log
+    return torque, qddot, log, J

@@ -62,10 +62,31 @@ def _attempt(H, C, d, keep):
 
 
 @jit
-def safety_filter(qdot, M, qddot_nom, tau_nom, delta, capsule_distance, distance_rate, JTu,
-                  drift, J_task, active, clearance, activation, k0, k1, task_may_yield,
-                  yield_weight, effort, speed_limits, speed_gain, use_speed_limits):
-    """(τ, q̈, stage, clearance rows, |J Δ|, min h over the rows): see the module docstring."""
+def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_only, active, rows,
+                  gains, task_may_yield, effort, speed_limits, use_speed_limits):
+    """(τ, q̈, stage, clearance rows, |J Δ|, min h over the rows).
+
+    state = [q; q̇]; model = [M (n²), C(q, q̇)q̇ (n), J (3n)] of the tool; clearance_terms
+    = [d (p), ḋ (p), J_cᵀn̂ (p·n), d/dt(J_cᵀn̂)·q̇ (p)] on the exact capsules;
+    gains = [d_s, activation distance, k₀, k₁, yield weight, k_v]. See the module docstring.
+    """
+    n = state.size // 2
+    qdot = state[n:]
+    M = model[:n * n].reshape(n, n)
+    bias = model[n * n:n * n + n]
+    J_full = model[n * n + n:].reshape(3, n)
+    p = clearance_terms.size // (n + 3)
+    capsule_distance, distance_rate = clearance_terms[:p], clearance_terms[p:2 * p]
+    JTu = clearance_terms[2 * p:2 * p + p * n].reshape(p, n)
+    drift = clearance_terms[2 * p + p * n:]
+    clearance, activation, k0, k1, yield_weight, speed_gain = (
+        gains[0], gains[1], gains[2], gains[3], gains[4], gains[5])
+    # The law compensates gravity only: the plant adds −M⁻¹Cq̇ to the commanded q̈.
+    delta = -np.linalg.solve(M, bias) if gravity_only else np.zeros(n)
+    J_task = np.empty((rows.size, active.size))
+    for r in range(rows.size):
+        for c in range(active.size):
+            J_task[r, c] = J_full[rows[r], active[c]]
     n, na, p = qdot.size, active.size, capsule_distance.size
     acc = qddot_nom + delta  # what the plant does at Δ = 0
     rows = p + 2 * n + (2 * na if use_speed_limits else 0)

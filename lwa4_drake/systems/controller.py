@@ -105,6 +105,7 @@ class ControllerTick(NamedTuple):
     torque: np.ndarray
     qddot: np.ndarray
     log: np.ndarray  # controller_log
+    model: np.ndarray | None  # the "model" port's vector, when declared
 
 
 #: controller_log holds tip (3), e (3), μ² (1), x_d (3) beside ė_N (n).
@@ -122,7 +123,10 @@ class TaskSpaceController(LeafSystem):
         settings: ControllerSettings,
         period: float,
         objective_size: int,
+        with_model: bool = False,
     ) -> None:
+        """`with_model`: also output "model" = [M (n²), C(q, q̇)q̇ (n), J (3n)] (for the
+        safety filter)."""
         super().__init__()
         self.settings = settings
         n = chain.num_joints
@@ -138,18 +142,21 @@ class TaskSpaceController(LeafSystem):
         strict = settings.null_space is NullSpaceLaw.STRICT
         selection = settings.selection
 
-        def arithmetic(state, M, N, motion, objective) -> ControllerTick:
-            return ControllerTick(*controller_tick(
-                state[:n], state[n:], M, N, motion, objective, q_hold, *chain.constants, gains,
-                strict, damping, *selection))
+        def arithmetic(state, M, N, motion, objective) -> tuple:
+            return controller_tick(state[:n], state[n:], M, N, motion, objective, q_hold,
+                                   *chain.constants, gains, strict, damping, *selection)
 
         def compute(context) -> ControllerTick:
             pc = plant_context.Eval(context)
-            N = -plant.CalcGravityGeneralizedForces(pc)
+            M, N = plant.CalcMassMatrix(pc), -plant.CalcGravityGeneralizedForces(pc)
+            bias = plant.CalcBiasTerm(pc) if full or with_model else None
             if full:
-                N = N + plant.CalcBiasTerm(pc)
-            return arithmetic(self.state_port.Eval(context), plant.CalcMassMatrix(pc), N,
-                              self.motion_port.Eval(context), self.objective_port.Eval(context))
+                N = N + bias
+            torque, qddot, log, J = arithmetic(self.state_port.Eval(context), M, N,
+                                               self.motion_port.Eval(context),
+                                               self.objective_port.Eval(context))
+            model = np.concatenate((M.ravel(), bias, J.ravel())) if with_model else None
+            return ControllerTick(torque, qddot, log, model)
 
         #: The compiled part of a tick: (state, M, N, [x_d, ẋ_d, ẍ_d], objective) -> the tick.
         self.arithmetic = arithmetic
@@ -162,6 +169,10 @@ class TaskSpaceController(LeafSystem):
         self.DeclareVectorOutputPort(
             "controller_log", n + LOG_SIZE_EXTRA,
             lambda c, out: out.SetFromVector(self._tick.Eval(c).log))
+        if with_model:
+            self.DeclareVectorOutputPort(
+                "model", n * n + 4 * n,
+                lambda c, out: out.SetFromVector(self._tick.Eval(c).model))
         self.DeclarePeriodicPublishEvent(period, 0.0, self._check_divergence)
 
     def _check_divergence(self, context) -> EventStatus:

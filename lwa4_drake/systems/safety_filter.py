@@ -6,9 +6,9 @@ acceleration (in the metric of M) that keeps every link outside the clearance
 d_s, changing the null-space motion first and the task only when it must
 (compiled/safety.py states the rows, the stages and the guarantees).
 
-Inputs: plant_state [q; q̇], nominal_torque, nominal_acceleration (from the
-controller), clearance (from the objective block: exact capsule distances, ḋ,
-J_cᵀn̂ and d/dt(J_cᵀn̂)·q̇ per pair). Outputs: torque, safety_log [stage (0
+Inputs: plant_state [q; q̇], nominal_torque, nominal_acceleration and model
+[M, C(q, q̇)q̇, J] (from the controller), clearance (from the objective block:
+exact capsule distances, ḋ, J_cᵀn̂ and d/dt(J_cᵀn̂)·q̇ per pair). Outputs: torque, safety_log [stage (0
 inactive, 1 null space, 2 task yields, 3 clearance rows only, 4 infeasible),
 clearance rows, |J Δq̈| (m/s²), min h over the rows (m)].
 """
@@ -18,12 +18,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem
 
 from lwa4_drake.compiled.safety import safety_filter
-from lwa4_drake.kinematics import ChainKinematics
-from lwa4_drake.systems.caching import declare_plant_context_cache, declare_result_cache
+from lwa4_drake.systems.caching import declare_result_cache
 from lwa4_drake.systems.controller import ControllerSettings, NonlinearTerms
 
 LOG_SIZE = 4
@@ -47,34 +45,26 @@ class SafetySettings:
 
 
 class SafetyFilter(LeafSystem):
-    def __init__(self, plant: MultibodyPlant, chain: ChainKinematics, num_pairs: int,
-                 control: ControllerSettings, safety: SafetySettings) -> None:
+    def __init__(self, num_joints: int, num_pairs: int, control: ControllerSettings,
+                 safety: SafetySettings) -> None:
         super().__init__()
-        n = chain.num_joints
+        n, p, s = num_joints, num_pairs, safety
         self.state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
         self.torque_port = self.DeclareVectorInputPort("nominal_torque", n)
         self.acceleration_port = self.DeclareVectorInputPort("nominal_acceleration", n)
-        self.clearance_port = self.DeclareVectorInputPort("clearance", num_pairs * (n + 3))
-        plant_context = declare_plant_context_cache(self, plant, self.state_port)
+        self.model_port = self.DeclareVectorInputPort("model", n * n + 4 * n)
+        self.clearance_port = self.DeclareVectorInputPort("clearance", p * (n + 3))
         active, _, rows = control.selection
         gravity_only = control.nonlinear_terms is NonlinearTerms.GRAVITY
-        p, s = num_pairs, safety
+        gains = np.array([s.clearance, s.activation_distance, s.k0, s.k1, s.yield_weight,
+                          s.speed_gain])
 
         def compute(context):
-            state = self.state_port.Eval(context)
-            q, qdot = state[:n], state[n:]
-            pc = plant_context.Eval(context)
-            M = plant.CalcMassMatrix(pc)
-            # The law compensates gravity only: the plant adds −M⁻¹Cq̇ to the commanded q̈.
-            delta = -np.linalg.solve(M, plant.CalcBiasTerm(pc)) if gravity_only else np.zeros(n)
-            J = chain(q, qdot).J[np.ix_(rows, active)]
-            c = self.clearance_port.Eval(context)
             tau, _, stage, count, task_change, min_h = safety_filter(
-                qdot, M, self.acceleration_port.Eval(context), self.torque_port.Eval(context),
-                delta, c[:p], c[p:2 * p], c[2 * p:2 * p + p * n].reshape(p, n), c[-p:] if p else
-                c[:0], J, active, s.clearance, s.activation_distance, s.k0, s.k1,
-                s.task_may_yield, s.yield_weight, s.effort, s.speed_limits, s.speed_gain,
-                s.joint_speed_limits)
+                self.state_port.Eval(context), self.model_port.Eval(context),
+                self.acceleration_port.Eval(context), self.torque_port.Eval(context),
+                self.clearance_port.Eval(context), gravity_only, active, rows, gains,
+                s.task_may_yield, s.effort, s.speed_limits, s.joint_speed_limits)
             return tau, np.array([stage, count, task_change, min_h])
 
         self._result = declare_result_cache(self, "filtered", compute)
