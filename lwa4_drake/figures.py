@@ -93,6 +93,20 @@ def tip_path(series: TimeSeries, path: Path) -> Path:
     return _save(fig, path)
 
 
+def safety_filter(series: TimeSeries, path: Path) -> Path:
+    """The safety filter's activity: its stage and the least exact distance over time."""
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 4.6), sharex=True)
+    top.step(series.t, series.safety[:, 0], where="post", lw=1)
+    top.set(ylabel="stage", yticks=range(5), title="Safety filter (systems/safety_filter.py)")
+    top.set_yticklabels(["inactive", "null space", "task yields", "clearance only",
+                         "infeasible"], fontsize=8)
+    bottom.plot(series.t, 1e3 * series.capsule_distances.min(axis=1), lw=1)
+    bottom.set(xlabel="t (s)", ylabel="least distance (mm)")
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
 RUN_FIGURES = {
     "tip_path.png": tip_path,
     "tracking_error.png": tracking_error,
@@ -103,8 +117,11 @@ RUN_FIGURES = {
 
 
 def run_figures(series: TimeSeries, folder: Path) -> list[Path]:
-    """All single-run figures into `folder`."""
-    return [draw(series, Path(folder) / name) for name, draw in RUN_FIGURES.items()]
+    """All single-run figures into `folder` (the filter's only for a run that had it)."""
+    drawn = [draw(series, Path(folder) / name) for name, draw in RUN_FIGURES.items()]
+    if series.safety.size and series.capsule_distances.size:
+        drawn.append(safety_filter(series, Path(folder) / "safety_filter.png"))
+    return drawn
 
 
 def link_two_distance(series: TimeSeries, exact: bool = False) -> np.ndarray:

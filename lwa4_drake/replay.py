@@ -5,7 +5,9 @@ saved TimeSeries, published frame by frame into a Meshcat recording. The
 desired path (blue, as in the paper's Fig. 14) and the tip's trace (red) are
 lines; each obstacle-to-critical-point segment is drawn in the colour of its
 distance band (red < 20 mm, orange < 50 mm, green beyond), animated with the
-arm. `Meshcat.StaticHtml()` then inlines everything into one file.
+arm. Where the run had the safety filter, a sphere at the tip shows the ticks
+where it acts: violet while it changes the null-space motion only, red while
+the task yields. `Meshcat.StaticHtml()` then inlines everything into one file.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.geometry import (
     Cylinder,
+    Sphere,
     Meshcat,
     MeshcatVisualizer,
     MeshcatVisualizerParams,
@@ -40,6 +43,10 @@ DISTANCE_BANDS = (
     (np.inf, Rgba(0.1, 0.7, 0.2, 1.0)),
 )
 SEGMENT_RADIUS_M = 0.003
+#: The safety-filter marker: stage of systems/safety_filter.py -> colour (absent: hidden).
+FILTER_MARKERS = {1: Rgba(0.55, 0.2, 0.85, 0.6), 2: Rgba(0.95, 0.1, 0.1, 0.6),
+                  3: Rgba(0.95, 0.1, 0.1, 0.6)}
+FILTER_MARKER_RADIUS_M = 0.03
 
 
 def _segment_pose(start: np.ndarray, end: np.ndarray) -> tuple[RigidTransform, float]:
@@ -77,6 +84,12 @@ def record_replay(series: TimeSeries, scenario: Scenario, meshcat: Meshcat) -> N
         for path, (_, rgba) in zip(paths, DISTANCE_BANDS, strict=True):
             meshcat.SetObject(path, Cylinder(SEGMENT_RADIUS_M, 1.0), rgba)
 
+    markers = {stage: f"/safety_filter/stage{stage}" for stage in FILTER_MARKERS}
+    filtered = series.safety.size > 0
+    if filtered:
+        for stage, path in markers.items():
+            meshcat.SetObject(path, Sphere(FILTER_MARKER_RADIUS_M), FILTER_MARKERS[stage])
+
     meshcat.StartRecording(FRAMES_PER_SECOND, set_visualizations_while_recording=False)
     end = series.t[-1] if series.t.size else 0.0
     for t in np.arange(0.0, end + 1e-9, 1.0 / FRAMES_PER_SECOND):
@@ -92,6 +105,11 @@ def record_replay(series: TimeSeries, scenario: Scenario, meshcat: Meshcat) -> N
                 meshcat.SetTransform(path, X, t)
                 meshcat.SetProperty(path, "scale", [1.0, 1.0, length], t)
                 meshcat.SetProperty(path, "visible", b == band, t)
+        if filtered:
+            stage = int(series.safety[i, 0])
+            for marker_stage, path in markers.items():
+                meshcat.SetTransform(path, RigidTransform(series.tip_position[i]), t)
+                meshcat.SetProperty(path, "visible", marker_stage == stage, t)
     meshcat.StopRecording()
     meshcat.PublishRecording()
     _frame_the_arm(meshcat, series)
