@@ -81,11 +81,17 @@ class AvoidanceSpec:
 
 @dataclass
 class ControlSpec:
-    """Controller options (Section 4, SPEC §2-§3)."""
+    """Controller options (Section 4, SPEC §2-§3).
+
+    Unset, the law is the corrected one with full N (strict, full): the paper's
+    law with gravity-only N lets the self-motion reach the task by millimetres,
+    so a comparison of objectives would measure that coupling. The shipped
+    paper scenarios name the paper's settings explicitly.
+    """
 
     gains: GainSpec = field(default_factory=GainSpec)
-    nonlinear_terms: str = NonlinearTerms.GRAVITY.value
-    null_space: str = NullSpaceLaw.PAPER.value
+    nonlinear_terms: str = NonlinearTerms.FULL.value
+    null_space: str = NullSpaceLaw.STRICT.value
     active_joints: list[int] = field(default_factory=lambda: list(range(1, NUM_JOINTS + 1)))
     task_axes: list[str] = field(default_factory=lambda: ["x", "y", "z"])
     period: float = 0.001
