@@ -13,6 +13,7 @@ import math
 import types
 import typing
 from dataclasses import dataclass, field
+from enum import Enum
 from importlib.resources import files
 from pathlib import Path
 
@@ -99,6 +100,36 @@ class ControlSpec:
     max_damping: float = 0.02
 
 
+class ControllerKind(str, Enum):
+    """Which controller drives the arm: ours (11)-(13), or Drake's differential IK peer."""
+
+    TASK_SPACE = "task_space"
+    DRAKE_DIFFIK = "drake_diffik"
+
+
+@dataclass
+class DiffIkSpec:
+    """Drake's DifferentialInverseKinematicsSystem peer (controller: drake_diffik; SPEC §8).
+
+    One QP a control period: min cartesian_weight·|J v − V_d|² (position axes only)
+    + centering_gain·|v − K(q0 − q)|² (JointCenteringCost in the task's null space),
+    subject to ϕ + ∂ϕ/∂q·v·Δt ≥ safety_distance for every link–obstacle pair nearer
+    than influence_distance (CollisionConstraint) and, with joint_velocity_limits,
+    |v| ≤ the URDF's joint speeds (JointVelocityLimitConstraint). V_d =
+    k_vx·(X_desired − X)/Δt. The command is integrated to positions and tracked by
+    Drake's InverseDynamicsController (control.gains kp, kv) on the same plant.
+    Weight 1e4: Drake's suggested ~100 lets the centering cost pull the tip 0.28 m
+    off the path (SPEC §8). safety_distance is the clearance the campaign judges.
+    """
+
+    cartesian_weight: float = 1e4
+    centering_gain: float = 1.0
+    safety_distance: float = 0.01
+    influence_distance: float = 0.05
+    joint_velocity_limits: bool = True
+    k_vx: float = 1.0
+
+
 @dataclass
 class SafetySpec:
     """The safety filter (systems/safety_filter.py), off by default: the paper has none.
@@ -141,6 +172,8 @@ class Scenario:
     log_period: float = 0.001
     #: A run whose joint speed exceeds this (rad/s) is stopped as diverged.
     divergence_speed: float = 100.0
+    controller: str = ControllerKind.TASK_SPACE.value
+    diffik: DiffIkSpec = field(default_factory=DiffIkSpec)
 
 
 AXES = ("x", "y", "z")
@@ -246,6 +279,9 @@ def _check_value(value, hint, source: str, path: str) -> None:
     elif hint is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ScenarioError(f"{source}: {path}: expected a number, got {value!r}")
+    elif hint is bool:
+        if not isinstance(value, bool):
+            raise ScenarioError(f"{source}: {path}: expected true or false, got {value!r}")
     elif hint is int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise ScenarioError(f"{source}: {path}: expected an integer, got {value!r}")
@@ -339,3 +375,11 @@ def check_scenario(s: Scenario, source: str) -> None:
     positive("safety.speed_gain", f.speed_gain)
     if s.log_period < c.period:
         fail("log_period", f"must be >= control.period ({c.period})")
+    choice("controller", s.controller, ControllerKind)
+    k = s.diffik
+    positive("diffik.cartesian_weight", k.cartesian_weight)
+    non_negative("diffik.centering_gain", k.centering_gain)
+    non_negative("diffik.safety_distance", k.safety_distance)
+    positive("diffik.k_vx", k.k_vx)
+    if not k.influence_distance > k.safety_distance:
+        fail("diffik.influence_distance", f"must be > diffik.safety_distance ({k.safety_distance})")

@@ -28,6 +28,11 @@ def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
     """A continuous (time_step = 0) plant with the arm and the scenario's obstacles."""
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     plant.set_name("lwa4_plant")
+    return populate_scene(plant, scene_graph, scenario)
+
+
+def populate_scene(plant: MultibodyPlant, scene_graph: SceneGraph, scenario: Scenario) -> Scene:
+    """Add the arm and the obstacles to an empty plant, finalize it, filter the pairs."""
     model = add_lwa4(plant)
     obstacles = add_obstacles(plant, [(o.name, o.position, o.radius) for o in scenario.obstacles])
     plant.Finalize()

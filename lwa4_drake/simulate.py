@@ -120,6 +120,10 @@ def simulate(
     progress: Callable[[float, float], None] | None = None,
 ) -> TimeSeries:
     """Simulate `scenario` for its duration; see the module docstring for stops."""
+    if scenario.controller == "drake_diffik":
+        from lwa4_drake.diffik_peer import simulate_diffik
+
+        return simulate_diffik(scenario, meshcat, progress)
     diagram, handles = build_diagram(scenario, meshcat)
     simulator = Simulator(diagram)
     ApplySimulatorConfig(simulator_config(scenario), simulator)
