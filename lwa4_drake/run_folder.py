@@ -46,6 +46,7 @@ def run_to_folder(
     out: Path,
     replay: bool = True,
     progress: Callable[[float, float], None] | None = None,
+    figures: bool = True,
 ) -> dict:
     """Simulate `scenario` and write its folder; returns the metrics."""
     out = Path(out)
@@ -57,7 +58,8 @@ def run_to_folder(
     write_json(out / METRICS_FILE, metrics)
     if series.status == "interrupted":
         return metrics
-    run_figures(series, out / FIGURES_FOLDER)
+    if figures:
+        run_figures(series, out / FIGURES_FOLDER)
     if replay:
         from lwa4_drake.replay import write_replay
 
