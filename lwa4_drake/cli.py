@@ -109,6 +109,41 @@ def _reproduce(args) -> int:
     return 0
 
 
+def _campaign(args) -> int:
+    from lwa4_drake.campaign.execute import CampaignConfig, run_campaign
+
+    methods = [m for m in (args.methods or "").split(",") if m]
+    config = CampaignConfig(Path(args.out), args.scenes, args.seed, methods, args.scheduler,
+                            args.workers, args.resume)
+    bar = RowProgress()
+    try:
+        rows = run_campaign(config, bar, lambda note: print(f"lwa4-sim: {note}", file=sys.stderr))
+    finally:
+        bar.close()
+    failed = sum(row["status"] == "error" for row in rows)
+    print(f"campaign: {len(rows)} rows ({failed} errors); wrote {args.out}/results.csv and "
+          f"{args.out}/campaign.md")
+    return 0
+
+
+class RowProgress:
+    """A one-line bar of finished campaign rows on stderr."""
+
+    def __init__(self, width: int = 30) -> None:
+        self.width, self.shown = width, False
+
+    def __call__(self, row: dict, done: int, total: int) -> None:
+        filled = int(self.width * done / total)
+        bar = "#" * filled + "." * (self.width - filled)
+        print(f"\rcampaign [{bar}] {done}/{total} {row['scene']} {row['method']}: "
+              f"{row['status']}\033[K", end="", file=sys.stderr, flush=True)
+        self.shown = True
+
+    def close(self) -> None:
+        if self.shown:
+            print(file=sys.stderr)
+
+
 def _diagram(args) -> int:
     import shutil
 
@@ -141,8 +176,16 @@ def _positive_int(text: str) -> int:
     return value
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse whose usage errors are one line on stderr, exit status 2."""
+
+    def error(self, message: str):
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_USAGE)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="lwa4-sim",
         description="Null-space obstacle avoidance for the Schunk LWA4 in Drake "
         "(Dede, Maaroof, Tatlicioglu).",
@@ -177,6 +220,19 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--jobs", type=_positive_int, help="parallel processes (default: cores)")
     reproduce.set_defaults(handler=_reproduce)
 
+    campaign = commands.add_parser(
+        "campaign", help="random scenes, every method on each, on Dask (results.csv, campaign.md)")
+    campaign.add_argument("--scenes", type=_positive_int, default=20, help="scenes (default 20)")
+    campaign.add_argument("--seed", type=int, default=0, help="scene seed (default 0)")
+    campaign.add_argument("--methods", help="comma-separated presets (default: all supported)")
+    campaign.add_argument("--scheduler", help="an existing Dask scheduler, tcp://host:port")
+    campaign.add_argument("--workers", type=_positive_int, default=2,
+                          help="LocalCluster worker processes (default 2)")
+    campaign.add_argument("--out", default="runs/campaign", help="output folder")
+    campaign.add_argument("--resume", action="store_true",
+                          help="keep the rows already in OUT/results.csv, run the rest")
+    campaign.set_defaults(handler=_campaign)
+
     diagram = commands.add_parser("diagram", help="each scenario's system diagram, .dot and .svg")
     diagram.add_argument("--out", default="diagrams", help="output folder (default diagrams/)")
     diagram.set_defaults(handler=_diagram)
@@ -189,7 +245,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as stop:  # --help (0) or a one-line usage error (2)
+        return stop.code
     try:
         return args.handler(args)
     except ScenarioError as error:

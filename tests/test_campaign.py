@@ -53,3 +53,172 @@ def test_drake_diffik_frozen_by_an_infeasible_qp_is_reported():
     assert series.status == "frozen"
     assert "QP infeasible" in series.message
     assert abs(series.q - series.q[0]).max() < 1e-3
+
+
+# --- campaigns -------------------------------------------------------------------------
+
+import contextlib  # noqa: E402
+import json  # noqa: E402
+import os  # noqa: E402
+import shutil  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from lwa4_drake.campaign.execute import CampaignConfig, run_campaign  # noqa: E402
+from lwa4_drake.campaign.methods import METHODS, default_methods  # noqa: E402
+from lwa4_drake.campaign.scenes import GAP_M, START_CLEARANCE, scene_document  # noqa: E402
+from lwa4_drake.campaign.table import (  # noqa: E402
+    COLUMNS,
+    TIMING_COLUMNS,
+    format_line,
+    read_rows,
+    row_from_folder,
+)
+from lwa4_drake.cli import main  # noqa: E402
+
+SEED = 3
+SCENES = 4
+QUICK_METHODS = ["none", "drake_diffik"]
+
+
+def _comparable(row: dict) -> dict:
+    return {key: row[key] for key in COLUMNS if key not in TIMING_COLUMNS}
+
+
+def _metrics(folder: Path) -> dict:
+    metrics = json.loads((folder / "metrics.json").read_text())
+    metrics.pop("wall_time_s")
+    return metrics
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """A 2-worker LocalCluster shared by the tests (each start costs seconds)."""
+    from distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=":0") as cluster, Client(cluster) as client:
+        yield cluster, client
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory, cluster) -> Path:
+    """A 4-scene campaign of two methods on the 2-worker LocalCluster."""
+    out = tmp_path_factory.mktemp("campaign")
+    run_campaign(CampaignConfig(out, SCENES, SEED, list(QUICK_METHODS),
+                                scheduler=cluster[0].scheduler_address))
+    return out
+
+
+def test_campaign_rows_equal_runs_made_one_at_a_time_with_lwa4_sim_run(campaign, tmp_path):
+    rows = read_rows(campaign / "results.csv")
+    assert sorted((r["scene"], r["method"]) for r in rows) == sorted(
+        (f"scene_{i:04d}", m) for i in range(SCENES) for m in QUICK_METHODS)
+    for row in rows:
+        scene = campaign / "scenes" / f"{row['scene']}.yaml"
+        alone = tmp_path / row["scene"] / row["method"]
+        sets = [arg for override in METHODS[row["method"]] for arg in ("--set", override)]
+        assert main(["run", str(scene), *sets, "--out", str(alone), "--no-replay"]) in (0, 1)
+        assert _metrics(alone) == _metrics(campaign / "runs" / row["scene"] / row["method"])
+        expected = row_from_folder(row["scene"], row["method"], alone)
+        assert format_line(_comparable(expected)) == format_line(_comparable(row))
+    assert (campaign / "results.parquet").exists()
+    report = (campaign / "campaign.md").read_text()
+    assert "| `none` | 4 |" in report and "| `drake_diffik` | 4 |" in report
+    assert all((campaign / "figures" / name).stat().st_size > 0 for name in (
+        "min_distance_cdf.png", "success_vs_obstacles.png", "error_vs_distance.png"))
+
+
+def test_scenes_are_reproducible_from_the_seed_and_validate(campaign):
+    from pydrake.common.yaml import yaml_load
+
+    path = campaign / "scenes" / "scene_0001.yaml"
+    assert yaml_load(filename=str(path)) == scene_document(SEED, 1)
+    assert main(["validate", str(path)]) == 0
+
+
+def test_obstacles_lie_within_15_mm_of_the_method_free_run_and_clear_at_the_start(campaign):
+    for i in range(SCENES):
+        metrics = json.loads((campaign / "runs" / f"scene_{i:04d}" / "none" /
+                              "metrics.json").read_text())
+        by_obstacle: dict[str, list[float]] = {}
+        for key, distance in metrics["min_distance_by_pair_m"].items():
+            by_obstacle.setdefault(key.split("/")[1], []).append(distance)
+        assert by_obstacle
+        for name, distances in by_obstacle.items():
+            assert min(distances) <= GAP_M[1] + 1e-9, (i, name)
+        assert min(metrics["initial_distance_by_pair_m"].values()) >= START_CLEARANCE
+
+
+def test_a_worker_killed_mid_campaign_has_its_runs_redone(campaign, cluster, tmp_path):
+    out = tmp_path / "killed"
+    shutil.copytree(campaign / "scenes", out / "scenes")
+    local, client = cluster
+    killed = []
+
+    def kill_a_busy_worker(row, done, total):
+        busy = [w for w, keys in client.processing().items() if keys]
+        if not killed and busy:
+            killed.append(busy[0])
+            with contextlib.suppress(Exception):  # the worker dies before it answers
+                client.run(os._exit, 1, workers=busy[:1])
+
+    run_campaign(CampaignConfig(out, SCENES, SEED, ["drake_diffik"],
+                                scheduler=local.scheduler_address), kill_a_busy_worker)
+    assert killed and killed[0] not in client.scheduler_info()["workers"]
+    rows = read_rows(out / "results.csv")
+    assert len(rows) == SCENES and all(row["status"] == "ok" for row in rows)
+
+
+class StopAfter:
+    def __init__(self, rows: int) -> None:
+        self.rows = rows
+
+    def __call__(self, row, done, total):
+        if done == self.rows:
+            raise KeyboardInterrupt
+
+
+def test_an_interrupted_campaign_resumes_without_rerunning_finished_rows(campaign, cluster,
+                                                                        tmp_path):
+    out = tmp_path / "interrupted"
+    shutil.copytree(campaign / "scenes", out / "scenes")
+    config = CampaignConfig(out, 2, SEED, ["drake_diffik", "drake_diffik_unlimited"],
+                            scheduler=cluster[0].scheduler_address)
+    with pytest.raises(KeyboardInterrupt):
+        run_campaign(config, StopAfter(2))
+    before = {(r["scene"], r["method"]): r["finished_utc"] for r in read_rows(out / "results.csv")}
+    assert len(before) == 2
+    assert main(["campaign", "--out", str(out)]) == 2  # results there: needs --resume
+    # The resume runs on the embedded default: a LocalCluster of --workers processes.
+    assert main(["campaign", "--scenes", "2", "--seed", str(SEED), "--methods",
+                 "drake_diffik,drake_diffik_unlimited", "--out", str(out), "--resume"]) == 0
+    after = {(r["scene"], r["method"]): r["finished_utc"] for r in read_rows(out / "results.csv")}
+    assert len(after) == 4
+    assert {key: after[key] for key in before} == before
+    assert len((out / "results.csv").read_text().splitlines()) == 5
+
+
+def test_a_cut_short_line_is_dropped_when_the_table_is_read(tmp_path):
+    from lwa4_drake.campaign.table import append_row
+
+    path = tmp_path / "results.csv"
+    append_row(path, {"scene": "scene_0000", "method": "none", "status": "ok"})
+    with open(path, "a") as stream:
+        stream.write("scene_0001,none,3,o")
+    assert [r["scene"] for r in read_rows(path)] == ["scene_0000"]
+    assert path.read_text().endswith("\n")
+
+
+def test_presets_the_scenario_rejects_are_skipped_and_bad_arguments_are_one_line(capsys):
+    supported, skipped = default_methods()
+    assert set(supported) | set(skipped) == set(METHODS)
+    assert {"none", "exp_vm5", "exp_vm20", "exp_lambda0.02", "reciprocal", "distance_sum",
+            "paper_settings", "drake_diffik"} <= set(supported)
+    for arguments in (["--methods", "magnetic"], ["--scenes", "0"], ["--workers", "0"],
+                      ["--seed", "x"]):
+        assert main(["campaign", *arguments]) == 2
+        assert len(capsys.readouterr().err.strip().splitlines()) == 1, arguments
+    assert main(["validate", "benchmark", "--set", "controller=magic"]) == 2
+    assert "controller: must be one of" in capsys.readouterr().err

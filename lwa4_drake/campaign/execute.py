@@ -1,0 +1,180 @@
+"""`lwa4-sim campaign`: every method on every scene, on Dask distributed.
+
+    OUT/campaign.json        seed, scenes, methods (a resume must match them)
+    OUT/scenes/scene_NNNN.yaml   each scene, a scenario file `lwa4-sim run` takes as it is
+    OUT/runs/scene_NNNN/METHOD/  scenario.yaml and metrics.json of that run
+    OUT/results.csv, results.parquet, campaign.md, figures/
+
+A `LocalCluster` (processes, one thread each, `workers` of them) runs the tasks
+unless `scheduler` names an existing one. Scene generation is a task too; each
+(scene, method) run depends on its scene's task. The client appends each row
+to results.csv the moment its run finishes, so an interrupted or crashed
+campaign keeps every finished row and `resume` runs only the missing ones.
+A run that raises, or whose worker is lost more often than the scheduler
+allows (distributed.scheduler.allowed-failures), is a row with status "error"
+and its text; a worker that dies once has its tasks rerun by the scheduler
+(the nanny restarts it).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import logging
+import time
+import traceback
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from lwa4_drake.atomic import write_text_atomically
+from lwa4_drake.campaign.methods import METHODS, check_methods, default_methods
+from lwa4_drake.campaign.scenes import scene_name, write_scene
+from lwa4_drake.campaign.table import (
+    append_row,
+    failed_row,
+    now_utc,
+    read_rows,
+    row_from_folder,
+    write_parquet,
+)
+from lwa4_drake.run_folder import SERIES_FILE, run_to_folder
+from lwa4_drake.scenario import ScenarioError, load_scenario
+
+CONFIG_FILE = "campaign.json"
+RESULTS_FILE = "results.csv"
+
+
+@dataclass
+class CampaignConfig:
+    """What to run and where. methods: preset names (empty: every supported preset)."""
+
+    out: Path
+    scenes: int = 20
+    seed: int = 0
+    methods: list[str] = field(default_factory=list)
+    scheduler: str | None = None
+    workers: int = 2
+    resume: bool = False
+
+
+def scene_task(seed: int, index: int, folder: str) -> str:
+    """The scene file's path; generated unless it is already there (a resumed campaign)."""
+    path = Path(folder) / f"{scene_name(index)}.yaml"
+    return str(path if path.exists() else write_scene(seed, index, Path(folder)))
+
+
+def method_task(scene_path: str, method: str, runs: str) -> dict:
+    """Run one preset on one scene into runs/scene/method; never raises."""
+    scene = Path(scene_path).stem
+    folder = Path(runs) / scene / method
+    start = time.perf_counter()
+    try:
+        scenario = load_scenario(scene_path, list(METHODS[method]))
+        run_to_folder(scenario, folder, replay=False, figures=False)
+        row = row_from_folder(scene, method, folder)
+        (folder / SERIES_FILE).unlink()
+    except Exception as error:  # noqa: BLE001 - a failed run is a row, never a stop
+        folder.mkdir(parents=True, exist_ok=True)
+        write_text_atomically(folder / "error.txt", traceback.format_exc())
+        row = failed_row(scene, method, f"{type(error).__name__}: {error}")
+    row["run_time_s"] = time.perf_counter() - start
+    return row
+
+
+@contextlib.contextmanager
+def dask_client(scheduler: str | None, workers: int) -> Iterator:
+    """A client of `scheduler`, or of a LocalCluster of `workers` single-thread processes."""
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        with Client(scheduler) as client:
+            yield client
+        return
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                      dashboard_address=":0", silence_logs=logging.ERROR) as cluster, \
+            Client(cluster) as client:
+        yield client
+
+
+def _check_config(config: CampaignConfig) -> dict:
+    """The campaign.json contents; a resume must find the same seed and methods."""
+    if config.scenes < 1:
+        raise ScenarioError(f"--scenes: must be >= 1, got {config.scenes}")
+    if config.workers < 1:
+        raise ScenarioError(f"--workers: must be >= 1, got {config.workers}")
+    check_methods(config.methods)
+    recorded = {"seed": config.seed, "methods": config.methods}
+    path = Path(config.out) / CONFIG_FILE
+    if config.resume and path.exists():
+        before = json.loads(path.read_text(encoding="utf-8"))
+        if before["seed"] != config.seed:
+            raise ScenarioError(f"--resume: {path} has seed {before['seed']}, not {config.seed}")
+    elif (Path(config.out) / RESULTS_FILE).exists() and not config.resume:
+        raise ScenarioError(f"{Path(config.out) / RESULTS_FILE} exists: pass --resume to "
+                            "complete it, or choose another --out")
+    return recorded | {"scenes": config.scenes}
+
+
+def run_campaign(
+    config: CampaignConfig,
+    on_row: Callable[[dict, int, int], None] | None = None,
+    on_note: Callable[[str], None] | None = None,
+) -> list[dict[str, str]]:
+    """Run the missing rows of the campaign, then write the table and the report.
+
+    Returns every row of results.csv. On KeyboardInterrupt the pending runs are
+    cancelled and the interrupt is raised again; the finished rows are kept.
+    """
+    if not config.methods:
+        config.methods, skipped = default_methods()
+        if skipped and on_note is not None:
+            why = next(iter(skipped.values())).split(": ", 1)[-1].split(" (known")[0]
+            on_note(f"skipped the methods this Scenario does not support: "
+                    f"{', '.join(skipped)} ({why})")
+    out = Path(config.out)
+    recorded = _check_config(config)
+    out.mkdir(parents=True, exist_ok=True)
+    write_text_atomically(out / CONFIG_FILE, json.dumps(recorded, indent=2) + "\n")
+    results = out / RESULTS_FILE
+    done = {(row["scene"], row["method"]) for row in read_rows(results)}
+    todo = [(scene_name(i), i, method) for i in range(config.scenes) for method in config.methods
+            if (scene_name(i), method) not in done]
+    if todo:
+        _run_rows(config, todo, results, on_row)
+    rows = read_rows(results)
+    write_parquet(results)
+    from lwa4_drake.campaign.report import write_report
+
+    write_report(rows, out)
+    return rows
+
+
+def _run_rows(config: CampaignConfig, todo: list[tuple[str, int, str]], results: Path,
+              on_row: Callable[[dict, int, int], None] | None) -> None:
+    from distributed import as_completed
+
+    out = Path(config.out)
+    with dask_client(config.scheduler, config.workers) as client:
+        scenes = {}
+        for _, index, _ in todo:
+            if index not in scenes:
+                scenes[index] = client.submit(scene_task, config.seed, index,
+                                              str(out / "scenes"), pure=False)
+        futures = {client.submit(method_task, scenes[index], method, str(out / "runs"),
+                                 pure=False): (scene, method)
+                   for scene, index, method in todo}
+        try:
+            for finished, future in enumerate(as_completed(futures), start=1):
+                scene, method = futures[future]
+                try:
+                    row = future.result()
+                except Exception as error:  # noqa: BLE001 - a lost worker, a failed scene
+                    row = failed_row(scene, method, f"{type(error).__name__}: {error}")
+                row["finished_utc"] = now_utc()
+                append_row(results, row)
+                if on_row is not None:
+                    on_row(row, finished, len(futures))
+        except BaseException:
+            client.cancel(list(futures) + list(scenes.values()))
+            raise

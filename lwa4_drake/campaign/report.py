@@ -1,0 +1,193 @@
+"""campaign.md and its figures, from the rows of results.csv only (redrawable).
+
+Per method: success (no penetration, status ok, max task error < 1 mm), the
+same within the LWA4's limits (also no joint speed or effort beyond the
+URDF's), collision, frozen and error rates, median and worst min capsule
+distance and task error, median tick cost. Figures: CDF of the min distance
+per method, success against the number of obstacles, task error against min
+distance.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from lwa4_drake.atomic import write_text_atomically
+from lwa4_drake.campaign.methods import METHODS
+from lwa4_drake.campaign.table import TASK_ERROR_SUCCESS_M
+
+FIGURES = ("min_distance_cdf.png", "success_vs_obstacles.png", "error_vs_distance.png")
+
+
+def number(text: str) -> float:
+    """A CSV cell as a float (NaN when empty)."""
+    return float(text) if text not in ("", None) else math.nan
+
+
+def _by_method(rows: Sequence[dict]) -> dict[str, list[dict]]:
+    methods = {}
+    for row in rows:
+        methods.setdefault(row["method"], []).append(row)
+    order = list(METHODS)
+    return dict(sorted(methods.items(), key=lambda kv: order.index(kv[0])
+                       if kv[0] in order else len(order)))
+
+
+def _column(rows: Sequence[dict], key: str) -> np.ndarray:
+    return np.array([number(row[key]) for row in rows])
+
+
+def _rate(rows: Sequence[dict], key: str) -> float:
+    return sum(row[key] == "true" for row in rows) / len(rows)
+
+
+def method_summary(rows: Sequence[dict]) -> dict[str, dict[str, float]]:
+    """Per method: rates (0..1), distances and errors (m), tick cost (µs)."""
+    summary = {}
+    for method, group in _by_method(rows).items():
+        distance, error = _column(group, "min_capsule_distance_m"), _column(group, "max_task_error_m")
+        tick = _column(group, "tick_cost_us")
+        summary[method] = {
+            "runs": len(group),
+            "success": _rate(group, "success"),
+            "success_within_limits": _rate(group, "success_within_limits"),
+            "collision": _rate(group, "collided"),
+            "frozen": _rate(group, "frozen"),
+            "error": sum(row["status"] in ("error", "failed", "diverged") for row in group)
+            / len(group),
+            "median_distance": _nan_stat(np.nanmedian, distance),
+            "worst_distance": _nan_stat(np.nanmin, distance),
+            "median_error": _nan_stat(np.nanmedian, error),
+            "worst_error": _nan_stat(np.nanmax, error),
+            "median_tick_us": _nan_stat(np.nanmedian, tick),
+        }
+    return summary
+
+
+def _nan_stat(stat, values: np.ndarray) -> float:
+    return float(stat(values)) if np.isfinite(values).any() else math.nan
+
+
+def _mm(value: float) -> str:
+    return "n/a" if math.isnan(value) else f"{1e3 * value:.2f}"
+
+
+def _pct(value: float) -> str:
+    return f"{100 * value:.0f} %"
+
+
+def summary_table(summary: dict[str, dict[str, float]]) -> str:
+    """The per-method Markdown table."""
+    lines = [
+        "| method | runs | success | success within limits | collision | frozen | error | "
+        "min distance median / worst (mm) | task error median / worst (mm) | tick (µs) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for method, s in summary.items():
+        tick = "n/a" if math.isnan(s["median_tick_us"]) else f"{s['median_tick_us']:.0f}"
+        lines.append(
+            f"| `{method}` | {s['runs']} | {_pct(s['success'])} | "
+            f"{_pct(s['success_within_limits'])} | {_pct(s['collision'])} | {_pct(s['frozen'])} | "
+            f"{_pct(s['error'])} | {_mm(s['median_distance'])} / {_mm(s['worst_distance'])} | "
+            f"{_mm(s['median_error'])} / {_mm(s['worst_error'])} | {tick} |")
+    return "\n".join(lines) + "\n"
+
+
+def _readings(summary: dict[str, dict[str, float]]) -> list[str]:
+    """Statements that follow from the table: the best method for each need, ours vs the peer."""
+    if not summary:
+        return []
+
+    def best(key: str) -> str:
+        top = max(s[key] for s in summary.values())
+        return ", ".join(f"`{m}`" for m, s in summary.items() if s[key] == top) + f" ({_pct(top)})"
+
+    lines = [f"- Highest success rate: {best('success')}.",
+             f"- Highest success within the LWA4's limits: {best('success_within_limits')}."]
+    ticks = {m: s["median_tick_us"] for m, s in summary.items() if not math.isnan(s["median_tick_us"])}
+    if ticks:
+        cheapest = min(ticks, key=ticks.get)
+        lines.append(f"- Cheapest tick: `{cheapest}` ({ticks[cheapest]:.0f} µs median).")
+    peer = summary.get("drake_diffik")
+    if peer is not None:
+        for key, label in (("success", "success"), ("success_within_limits",
+                                                     "success within limits")):
+            beat = [f"`{m}`" for m, s in summary.items()
+                    if not m.startswith("drake_diffik") and s[key] > peer[key]]
+            lines.append(f"- Beat `drake_diffik` ({_pct(peer[key])}) on {label}: "
+                         f"{', '.join(beat) or 'none'}.")
+    return lines
+
+
+def write_report(rows: Sequence[dict], out: Path) -> Path:
+    """out/campaign.md and out/figures/*.png from the table rows."""
+    out = Path(out)
+    summary = method_summary(rows)
+    _figures(rows, out / "figures")
+    scenes = len({row["scene"] for row in rows})
+    text = "\n".join([
+        "# Campaign",
+        "",
+        f"{scenes} scenes, {len(rows)} runs (`results.csv`, one row per scene and method). "
+        f"Success: status ok, no penetration of a capsule, max task error below "
+        f"{1e3 * TASK_ERROR_SUCCESS_M:g} mm; within limits: also no joint speed or effort beyond "
+        "the URDF's. Distances are exact capsule distances; tick = simulation wall time / "
+        "control steps (plant integration included).",
+        "",
+        summary_table(summary),
+        *_readings(summary),
+        "",
+        *[f"![{name}](figures/{name})" for name in FIGURES],
+        "",
+        "A row is rerun alone with `lwa4-sim run scenes/SCENE.yaml --set KEY=VALUE ...` and "
+        "the method's overrides (`lwa4_drake/campaign/methods.py`).",
+        "",
+    ])
+    path = out / "campaign.md"
+    write_text_atomically(path, text)
+    return path
+
+
+def _figures(rows: Sequence[dict], folder: Path) -> None:
+    from lwa4_drake.figures import plt
+
+    groups = _by_method(rows)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for method, group in groups.items():
+        d = np.sort(_column(group, "min_capsule_distance_m"))
+        d = d[np.isfinite(d)]
+        if d.size:
+            ax.step(1e3 * d, np.arange(1, d.size + 1) / len(group), where="post", label=method)
+    ax.axvline(0, color="k", lw=0.8)
+    _finish(fig, ax, folder / FIGURES[0], xlabel="min capsule distance (mm)",
+            ylabel="fraction of scenes", title="CDF of the min distance")
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for method, group in groups.items():
+        counts = np.nan_to_num(_column(group, "obstacles")).astype(int)
+        ok = np.array([row["success"] == "true" for row in group])
+        present = sorted(set(counts) - {0})
+        ax.plot(present, [ok[counts == k].mean() for k in present], "o-", label=method)
+    _finish(fig, ax, folder / FIGURES[1], xlabel="obstacles in the scene",
+            ylabel="success rate", ylim=(-0.05, 1.05),
+            title="Success against the number of obstacles")
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for method, group in groups.items():
+        ax.scatter(1e3 * _column(group, "min_capsule_distance_m"),
+                   1e3 * _column(group, "max_task_error_m"), s=10, label=method)
+    _finish(fig, ax, folder / FIGURES[2], xlabel="min capsule distance (mm)",
+            ylabel="max task error (mm)", yscale="log", title="Task error against min distance")
+
+
+def _finish(fig, ax, path: Path, **labels) -> None:
+    from lwa4_drake.figures import _save
+
+    ax.set(**labels)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    _save(fig, path)
