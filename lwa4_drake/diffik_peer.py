@@ -58,7 +58,13 @@ from pydrake.systems.primitives import (
     ZeroOrderHold,
 )
 
-from lwa4_drake.critical_points import DistanceModel, PairTable, compute_critical_points
+from lwa4_drake.critical_points import (
+    DistanceModel,
+    PairQuery,
+    PairTable,
+    compute_critical_points,
+)
+from lwa4_drake.kinematics import ChainKinematics
 from lwa4_drake.robot import BASE_FRAME, TOOL_FRAME
 from lwa4_drake.scenario import DiffIkSpec, Scenario
 from lwa4_drake.scene import Scene, add_scene, populate_scene
@@ -278,17 +284,21 @@ def _replay(diagram, scene: Scene, scenario: Scenario, times: np.ndarray, state:
     plant_context = plant.GetMyMutableContextFromRoot(context)
     query_port = scene.scene_graph.get_query_output_port()
     scene_graph_context = scene.scene_graph.GetMyContextFromRoot(context)
-    tool = plant.GetFrameByName(TOOL_FRAME, scene.model)
+    chain = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME, scene.model))
+    pair_query = PairQuery(table)
     count, p = len(times), table.num_pairs
     tip = np.zeros((count, 3))
     distances, capsule = np.zeros((count, p)), np.zeros((count, p))
     points, directions = np.zeros((count, p, 3)), np.zeros((count, p, 3))
-    for i, q in enumerate(state[:, :n]):
+    for i, (q, qdot) in enumerate(zip(state[:, :n], state[:, n:], strict=True)):
         plant.SetPositions(plant_context, q)
-        tip[i] = tool.CalcPoseInWorld(plant_context).translation()
-        cp = compute_critical_points(query_port.Eval(scene_graph_context), table, model)
-        distances[i], capsule[i] = cp.distance, cp.capsule_distance
-        points[i], directions[i] = cp.surface_point, cp.direction
+        kinematics = chain(q, qdot)
+        tip[i] = kinematics.tip
+        if p:
+            cp = compute_critical_points(
+                table, pair_query(query_port.Eval(scene_graph_context)), kinematics, model)
+            distances[i], capsule[i] = cp.distance, cp.capsule_distance
+            points[i], directions[i] = cp.surface_point, cp.direction
     desired = np.array([target.position(ti) for ti in times]).reshape(count, 3)
     return TimeSeries(
         t=times, q=state[:, :n], qdot=state[:, n:], torque=np.zeros((count, n)),
