@@ -35,6 +35,7 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 from pydrake.common.value import AbstractValue
+from pydrake.geometry import Meshcat, MeshcatVisualizer
 from pydrake.math import RigidTransform
 from pydrake.multibody.inverse_kinematics import (
     DifferentialInverseKinematicsController,
@@ -98,8 +99,8 @@ class ToolPoseTarget(LeafSystem):
 
     def _calc(self, context, output) -> None:
         bus = output.get_mutable_value()
-        pose = RigidTransform(self._start.rotation(), self.position(context.get_time() + self._lead))
-        bus.Set(self._key, AbstractValue.Make(pose))
+        position = self.position(context.get_time() + self._lead)
+        bus.Set(self._key, AbstractValue.Make(RigidTransform(self._start.rotation(), position)))
 
 
 def collision_checker(scenario: Scenario) -> tuple[SceneGraphCollisionChecker, Scene]:
@@ -113,8 +114,9 @@ def collision_checker(scenario: Scenario) -> tuple[SceneGraphCollisionChecker, S
     return checker, scene
 
 
-def recipe(spec: DiffIkSpec, checker_scene: Scene, q0: np.ndarray) -> DifferentialInverseKinematicsSystem.Recipe:
-    """LeastSquaresCost (position axes), JointCenteringCost, CollisionConstraint, speed limits."""
+def recipe(spec: DiffIkSpec, checker_scene: Scene) -> DifferentialInverseKinematicsSystem.Recipe:
+    """LeastSquaresCost (position axes), JointCenteringCost toward the nominal posture
+    input (q0), CollisionConstraint, and the URDF's joint speed limits if asked."""
     dik = DifferentialInverseKinematicsSystem
     masks = {f"lwa4::{TOOL_FRAME}": POSITION_AXES}
     ingredients = [
@@ -158,15 +160,17 @@ def quiet_solver() -> Iterator[None]:
 
 def simulate_diffik(
     scenario: Scenario,
-    meshcat=None,
+    meshcat: Meshcat | None = None,
     progress: Callable[[float, float], None] | None = None,
 ) -> TimeSeries:
-    """Run the scenario's task under Drake's differential IK (module docstring)."""
+    """Run the scenario's task under Drake's differential IK (module docstring);
+    `meshcat` adds a visualizer, as in `simulate`."""
     with quiet_solver():
-        return _simulate(scenario, progress)
+        return _simulate(scenario, meshcat, progress)
 
 
-def _simulate(scenario: Scenario, progress: Callable[[float, float], None] | None) -> TimeSeries:
+def _simulate(scenario: Scenario, meshcat: Meshcat | None,
+              progress: Callable[[float, float], None] | None) -> TimeSeries:
     period = scenario.control.period
     builder = DiagramBuilder()
     scene = add_scene(builder, scenario)
@@ -175,7 +179,7 @@ def _simulate(scenario: Scenario, progress: Callable[[float, float], None] | Non
     q0 = np.radians(scenario.q0_deg)
     checker, checker_scene = collision_checker(scenario)
     dik = DifferentialInverseKinematicsSystem(
-        recipe=recipe(scenario.diffik, checker_scene, q0), task_frame=f"lwa4::{BASE_FRAME}",
+        recipe=recipe(scenario.diffik, checker_scene), task_frame=f"lwa4::{BASE_FRAME}",
         collision_checker=checker, active_dof=DofMask(n, True), time_step=period,
         K_VX=scenario.diffik.k_vx,
         Vd_TG_limit=SpatialVelocity(np.full(6, DESIRED_VELOCITY_LIMIT)))
@@ -226,6 +230,8 @@ def _simulate(scenario: Scenario, progress: Callable[[float, float], None] | Non
         "torque": LogVectorOutput(torque_hold.get_output_port(), builder, scenario.log_period),
         "command": LogVectorOutput(held.get_output_port(), builder, scenario.log_period),
     }
+    if meshcat is not None:
+        MeshcatVisualizer.AddToBuilder(builder, scene.scene_graph, meshcat)
     diagram = builder.Build()
 
     simulator = Simulator(diagram)

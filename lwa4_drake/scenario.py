@@ -382,4 +382,5 @@ def check_scenario(s: Scenario, source: str) -> None:
     non_negative("diffik.safety_distance", k.safety_distance)
     positive("diffik.k_vx", k.k_vx)
     if not k.influence_distance > k.safety_distance:
-        fail("diffik.influence_distance", f"must be > diffik.safety_distance ({k.safety_distance})")
+        fail("diffik.influence_distance",
+             f"must be > diffik.safety_distance ({k.safety_distance})")

@@ -49,7 +49,8 @@ def method_summary(rows: Sequence[dict]) -> dict[str, dict[str, float]]:
     """Per method: rates (0..1), distances and errors (m), tick cost (µs)."""
     summary = {}
     for method, group in _by_method(rows).items():
-        distance, error = _column(group, "min_capsule_distance_m"), _column(group, "max_task_error_m")
+        distance = _column(group, "min_capsule_distance_m")
+        error = _column(group, "max_task_error_m")
         tick = _column(group, "tick_cost_us")
         summary[method] = {
             "runs": len(group),
@@ -108,7 +109,8 @@ def _readings(summary: dict[str, dict[str, float]]) -> list[str]:
 
     lines = [f"- Highest success rate: {best('success')}.",
              f"- Highest success within the LWA4's limits: {best('success_within_limits')}."]
-    ticks = {m: s["median_tick_us"] for m, s in summary.items() if not math.isnan(s["median_tick_us"])}
+    ticks = {m: s["median_tick_us"] for m, s in summary.items()
+             if not math.isnan(s["median_tick_us"])}
     if ticks:
         cheapest = min(ticks, key=ticks.get)
         lines.append(f"- Cheapest tick: `{cheapest}` ({ticks[cheapest]:.0f} µs median).")

@@ -170,7 +170,8 @@ def _tip_at_q0(scenario: Scenario) -> np.ndarray:
     scene = add_scene(builder, scenario)
     context = scene.plant.CreateDefaultContext()
     scene.plant.SetPositions(context, np.radians(scenario.q0_deg))
-    return scene.plant.GetFrameByName(TOOL_FRAME, scene.model).CalcPoseInWorld(context).translation()
+    tool = scene.plant.GetFrameByName(TOOL_FRAME, scene.model)
+    return tool.CalcPoseInWorld(context).translation()
 
 
 def write_scene(seed: int, index: int, folder: Path) -> Path:
