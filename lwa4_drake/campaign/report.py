@@ -105,6 +105,8 @@ def _readings(summary: dict[str, dict[str, float]]) -> list[str]:
 
     def best(key: str) -> str:
         top = max(s[key] for s in summary.values())
+        if top == 0:
+            return "no method succeeds"
         return ", ".join(f"`{m}`" for m, s in summary.items() if s[key] == top) + f" ({_pct(top)})"
 
     lines = [f"- Highest success rate: {best('success')}.",
