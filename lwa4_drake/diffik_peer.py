@@ -32,6 +32,7 @@ import os
 import sys
 import time
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -50,12 +51,13 @@ from pydrake.planning import (
 )
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.controllers import InverseDynamicsController
-from pydrake.systems.framework import BusValue, DiagramBuilder, EventStatus, LeafSystem
+from pydrake.systems.framework import BusValue, Diagram, DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import (
     ConstantVectorSource,
     LogVectorOutput,
     MatrixGain,
     Multiplexer,
+    VectorLogSink,
     ZeroOrderHold,
 )
 
@@ -90,12 +92,13 @@ class ToolPoseTarget(LeafSystem):
         super().__init__()
         length = float(np.linalg.norm(displacement))
         self._direction = np.asarray(displacement) / length if length > 0 else np.zeros(3)
-        self._key, self._start, self._profile, self._lead = key, start, profile, lead
+        self.profile = profile
+        self._key, self._start, self._lead = key, start, lead
         self.DeclareAbstractOutputPort("desired_poses", lambda: AbstractValue.Make(BusValue()),
                                        self._calc)
 
     def position(self, t: float) -> np.ndarray:
-        return self._start.translation() + self._profile(t)[0] * self._direction
+        return self._start.translation() + self.profile(t)[0] * self._direction
 
     def _calc(self, context, output) -> None:
         bus = output.get_mutable_value()
@@ -169,8 +172,21 @@ def simulate_diffik(
         return _simulate(scenario, meshcat, progress)
 
 
-def _simulate(scenario: Scenario, meshcat: Meshcat | None,
-              progress: Callable[[float, float], None] | None) -> TimeSeries:
+@dataclass
+class PeerDiagram:
+    """The built peer diagram and the parts a run sets up and reads."""
+
+    diagram: Diagram
+    scene: Scene
+    controller: DifferentialInverseKinematicsController
+    holds: tuple[ZeroOrderHold, ZeroOrderHold]  # [q_c; v_c] this tick and the previous one
+    loggers: dict[str, VectorLogSink]
+    target: ToolPoseTarget
+    q0: np.ndarray
+
+
+def build_peer_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> PeerDiagram:
+    """Wire the diagram of the module docstring for `scenario`."""
     period = scenario.control.period
     builder = DiagramBuilder()
     scene = add_scene(builder, scenario)
@@ -188,14 +204,12 @@ def _simulate(scenario: Scenario, meshcat: Meshcat | None,
 
     plant_context = plant.CreateDefaultContext()
     plant.SetPositions(plant_context, q0)
-    tool = plant.GetFrameByName(TOOL_FRAME, model)
-    X_W_tool0 = tool.CalcPoseInWorld(plant_context)
     t = scenario.trajectory
     profile = TrapezoidalProfile(float(np.linalg.norm(t.displacement)), t.peak_speed,
                                  t.acceleration, t.start_time)
     target = builder.AddNamedSystem("tool_pose_target", ToolPoseTarget(
-        f"lwa4::{TOOL_FRAME}", X_W_tool0, np.asarray(t.displacement, float), profile,
-        0.5 * period))
+        f"lwa4::{TOOL_FRAME}", plant.GetFrameByName(TOOL_FRAME, model).CalcPoseInWorld(
+            plant_context), np.asarray(t.displacement, float), profile, 0.5 * period))
     nominal = builder.AddSystem(ConstantVectorSource(q0))
     builder.Connect(plant.get_state_output_port(model), controller.GetInputPort("estimated_state"))
     builder.Connect(target.get_output_port(), controller.GetInputPort("desired_poses"))
@@ -232,15 +246,21 @@ def _simulate(scenario: Scenario, meshcat: Meshcat | None,
     }
     if meshcat is not None:
         MeshcatVisualizer.AddToBuilder(builder, scene.scene_graph, meshcat)
-    diagram = builder.Build()
+    return PeerDiagram(builder.Build(), scene, controller, (held, previous), loggers, target, q0)
 
-    simulator = Simulator(diagram)
+
+def _simulate(scenario: Scenario, meshcat: Meshcat | None,
+              progress: Callable[[float, float], None] | None) -> TimeSeries:
+    peer = build_peer_diagram(scenario, meshcat)
+    plant, n = peer.scene.plant, peer.scene.plant.num_positions()
+    simulator = Simulator(peer.diagram)
     ApplySimulatorConfig(simulator_config(scenario), simulator)
     root = simulator.get_mutable_context()
-    plant.SetPositions(plant.GetMyContextFromRoot(root), q0)
-    controller.set_initial_position(controller.GetMyMutableContextFromRoot(root), q0)
-    at_rest = np.concatenate([q0, np.zeros(n)])
-    for hold in (held, previous):  # a ZOH starts at zero: the IDC would pull towards q = 0
+    plant.SetPositions(plant.GetMyContextFromRoot(root), peer.q0)
+    peer.controller.set_initial_position(peer.controller.GetMyMutableContextFromRoot(root),
+                                         peer.q0)
+    at_rest = np.concatenate([peer.q0, np.zeros(n)])
+    for hold in peer.holds:  # a ZOH starts at zero: the IDC would pull towards q = 0
         hold.SetVectorState(hold.GetMyMutableContextFromRoot(root), at_rest)
     outcome = {"status": "ok", "message": ""}
     if progress is not None:
@@ -255,17 +275,20 @@ def _simulate(scenario: Scenario, meshcat: Meshcat | None,
         message = " ".join(f"{type(error).__name__}: {error}".split())[:300]
         outcome.update(status="failed", message=f"{message} at t = {root.get_time():.4f} s")
     wall = time.perf_counter() - start
-    logs = {key: logger.FindLog(root) for key, logger in loggers.items()}
+    logs = {key: logger.FindLog(root) for key, logger in peer.loggers.items()}
     count = min(log.num_samples() for log in logs.values())
     times = logs["state"].sample_times()[:count]
     state = logs["state"].data()[:, :count].T
-    frozen = _frozen(times, logs["command"].data()[n:, :count].T, profile)
+    frozen = _frozen(times, logs["command"].data()[n:, :count].T, peer.target.profile)
     if frozen and outcome["status"] == "ok":
         outcome.update(status="frozen", message=frozen)
-    series = _replay(diagram, scene, scenario, times, state, target)
-    series.torque = logs["torque"].data()[:, :count].T
-    series.status, series.message, series.wall_time_s = outcome["status"], outcome["message"], wall
-    return series
+    zeros = np.zeros((count, n))
+    return TimeSeries(
+        t=times, q=state[:, :n], qdot=state[:, n:], torque=logs["torque"].data()[:, :count].T,
+        null_space_error=zeros, damping=np.zeros(count), g=zeros,
+        **_replay(peer, scenario, times, state), objective_gain=0.0,
+        status=outcome["status"], message=outcome["message"], wall_time_s=wall,
+    )
 
 
 def _frozen(times: np.ndarray, velocity: np.ndarray, profile: TrapezoidalProfile) -> str:
@@ -279,14 +302,16 @@ def _frozen(times: np.ndarray, velocity: np.ndarray, profile: TrapezoidalProfile
             f"first at t = {times[stuck][0]:.4f} s")
 
 
-def _replay(diagram, scene: Scene, scenario: Scenario, times: np.ndarray, state: np.ndarray,
-            target: ToolPoseTarget) -> TimeSeries:
-    """The logged states through the package's critical points and tool kinematics."""
+def _replay(peer: PeerDiagram, scenario: Scenario, times: np.ndarray,
+            state: np.ndarray) -> dict[str, np.ndarray | list[str]]:
+    """The logged states through the package's critical points and tool kinematics: the
+    TimeSeries fields of the tip, the task and the (link, obstacle) pairs."""
+    scene = peer.scene
     plant, n = scene.plant, scene.plant.num_positions()
     table = PairTable.all_pairs([scene.capsules[link] for link in scenario.avoidance.links],
                                 scene.obstacles)
     model = DistanceModel(scenario.avoidance.distance_model)
-    context = diagram.CreateDefaultContext()
+    context = peer.diagram.CreateDefaultContext()
     plant_context = plant.GetMyMutableContextFromRoot(context)
     query_port = scene.scene_graph.get_query_output_port()
     scene_graph_context = scene.scene_graph.GetMyContextFromRoot(context)
@@ -305,14 +330,12 @@ def _replay(diagram, scene: Scene, scenario: Scenario, times: np.ndarray, state:
                 table, pair_query(query_port.Eval(scene_graph_context)), kinematics, model)
             distances[i], capsule[i] = cp.distance, cp.capsule_distance
             points[i], directions[i] = cp.surface_point, cp.direction
-    desired = np.array([target.position(ti) for ti in times]).reshape(count, 3)
-    return TimeSeries(
-        t=times, q=state[:, :n], qdot=state[:, n:], torque=np.zeros((count, n)),
-        tip_position=tip, x_desired=desired, task_error=desired - tip,
-        null_space_error=np.zeros((count, n)), damping=np.zeros(count), g=np.zeros((count, n)),
-        distances=distances, capsule_distances=capsule, critical_points=points,
-        directions=directions,
-        obstacle_centres=np.array([table.obstacles[j].centre for j in table.obstacle_of_pair]
-                                  ).reshape(p, 3),
-        pair_keys=table.keys, objective_gain=0.0,
-    )
+    desired = np.array([peer.target.position(ti) for ti in times]).reshape(count, 3)
+    return {
+        "tip_position": tip, "x_desired": desired, "task_error": desired - tip,
+        "distances": distances, "capsule_distances": capsule, "critical_points": points,
+        "directions": directions,
+        "obstacle_centres": np.array([table.obstacles[j].centre for j in table.obstacle_of_pair]
+                                     ).reshape(p, 3),
+        "pair_keys": table.keys,
+    }

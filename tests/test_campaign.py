@@ -2,10 +2,30 @@
 
 from __future__ import annotations
 
+import contextlib
+import json
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_load
 
+from lwa4_drake.campaign.execute import CampaignConfig, run_campaign
+from lwa4_drake.campaign.methods import METHODS, default_methods
+from lwa4_drake.campaign.scenes import GAP_M, START_CLEARANCE, scene_document
+from lwa4_drake.campaign.table import (
+    COLUMNS,
+    TIMING_COLUMNS,
+    append_row,
+    format_line,
+    read_rows,
+    row_from_folder,
+)
+from lwa4_drake.cli import main
 from lwa4_drake.scenario import load_scenario, scenario_from_document, shipped_scenarios
+from lwa4_drake.simulate import simulate
 
 
 @pytest.mark.parametrize("name", sorted(shipped_scenarios()))
@@ -27,15 +47,11 @@ SPHERE_ON_THE_PATH = "obstacles=[{name: ob, position: [0.0, -0.06, 0.6], radius:
 
 
 def peer_run(*overrides: str):
-    from lwa4_drake.simulate import simulate
-
     return simulate(load_scenario("benchmark", ["controller=drake_diffik", "duration=2.0",
                                                 SPHERE_ON_THE_PATH, *overrides]))
 
 
 def test_drake_diffik_tracks_the_task_and_keeps_its_safety_distance(capfd):
-    import numpy as np
-
     series = peer_run("diffik.joint_velocity_limits=false")
     assert capfd.readouterr().out == ""  # OSQP's prints kept off stdout
     assert series.status == "ok", series.message
@@ -54,28 +70,6 @@ def test_drake_diffik_frozen_by_an_infeasible_qp_is_reported():
     assert "QP infeasible" in series.message
     assert abs(series.q - series.q[0]).max() < 1e-3
 
-
-# --- campaigns -------------------------------------------------------------------------
-
-import contextlib  # noqa: E402
-import json  # noqa: E402
-import os  # noqa: E402
-import shutil  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import numpy as np  # noqa: E402
-
-from lwa4_drake.campaign.execute import CampaignConfig, run_campaign  # noqa: E402
-from lwa4_drake.campaign.methods import METHODS, default_methods  # noqa: E402
-from lwa4_drake.campaign.scenes import GAP_M, START_CLEARANCE, scene_document  # noqa: E402
-from lwa4_drake.campaign.table import (  # noqa: E402
-    COLUMNS,
-    TIMING_COLUMNS,
-    format_line,
-    read_rows,
-    row_from_folder,
-)
-from lwa4_drake.cli import main  # noqa: E402
 
 SEED = 3
 SCENES = 4
@@ -131,8 +125,6 @@ def test_campaign_rows_equal_runs_made_one_at_a_time_with_lwa4_sim_run(campaign,
 
 
 def test_scenes_are_reproducible_from_the_seed_and_validate(campaign):
-    from pydrake.common.yaml import yaml_load
-
     path = campaign / "scenes" / "scene_0001.yaml"
     assert yaml_load(filename=str(path)) == scene_document(SEED, 1)
     assert main(["validate", str(path)]) == 0
@@ -201,8 +193,6 @@ def test_an_interrupted_campaign_resumes_without_rerunning_finished_rows(campaig
 
 
 def test_a_cut_short_line_is_dropped_when_the_table_is_read(tmp_path):
-    from lwa4_drake.campaign.table import append_row
-
     path = tmp_path / "results.csv"
     append_row(path, {"scene": "scene_0000", "method": "none", "status": "ok"})
     with open(path, "a") as stream:
