@@ -98,32 +98,52 @@ def summary_table(summary: dict[str, dict[str, float]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: The needs a user chooses for: (summary key, higher is better, wording, unit formatter).
+NEEDS = (
+    ("success", True, "succeed (clear of every obstacle and on the path to 1 mm)", "pct"),
+    ("success_within_limits", True, "succeed within the LWA4's joint speed and torque limits",
+     "pct"),
+    ("collision", False, "never touch an obstacle, whatever the path", "pct"),
+    ("median_error", False, "follow the path most closely", "mm"),
+    ("median_tick_us", False, "spend the least compute a tick", "us"),
+)
+PEER = "drake_diffik"
+BASELINE = "none"
+
+
+def _value(value: float, unit: str) -> str:
+    if unit == "pct":
+        return _pct(value)
+    return f"{_mm(value)} mm" if unit == "mm" else f"{value:.0f} µs"
+
+
 def _readings(summary: dict[str, dict[str, float]]) -> list[str]:
-    """Statements that follow from the table: the best method for each need, ours vs the peer."""
-    if not summary:
-        return []
-
-    def best(key: str) -> str:
-        top = max(s[key] for s in summary.values())
-        if top == 0:
-            return "no method succeeds"
-        return ", ".join(f"`{m}`" for m, s in summary.items() if s[key] == top) + f" ({_pct(top)})"
-
-    lines = [f"- Highest success rate: {best('success')}.",
-             f"- Highest success within the LWA4's limits: {best('success_within_limits')}."]
-    ticks = {m: s["median_tick_us"] for m, s in summary.items()
-             if not math.isnan(s["median_tick_us"])}
-    if ticks:
-        cheapest = min(ticks, key=ticks.get)
-        lines.append(f"- Cheapest tick: `{cheapest}` ({ticks[cheapest]:.0f} µs median).")
-    peer = summary.get("drake_diffik")
-    if peer is not None:
-        for key, label in (("success", "success"), ("success_within_limits",
-                                                     "success within limits")):
-            beat = [f"`{m}`" for m, s in summary.items()
-                    if not m.startswith("drake_diffik") and s[key] > peer[key]]
-            lines.append(f"- Beat `drake_diffik` ({_pct(peer[key])}) on {label}: "
-                         f"{', '.join(beat) or 'none'}.")
+    """What follows from the table: the method for each need, ours against the peer."""
+    lines = []
+    for key, higher, need, unit in NEEDS:
+        values = {m: s[key] for m, s in summary.items() if not math.isnan(s[key])}
+        if not values:
+            continue
+        top = (max if higher else min)(values.values())
+        if higher and top == 0:
+            lines.append(f"- To {need}: no method does, in any scene.")
+            continue
+        chosen = ", ".join(f"`{m}`" for m, v in values.items() if v == top)
+        lines.append(f"- To {need}: {chosen} ({_value(top, unit)}).")
+    peer = summary.get(PEER)
+    ours = {m: s for m, s in summary.items() if not m.startswith(PEER) and m != BASELINE}
+    if peer is None or not ours:
+        return lines
+    for key, higher, need, unit in NEEDS:
+        if math.isnan(peer[key]):
+            continue
+        better = [f"`{m}`" for m, s in ours.items()
+                  if (s[key] > peer[key] if higher else s[key] < peer[key])]
+        worse = [f"`{m}`" for m, s in ours.items()
+                 if (s[key] < peer[key] if higher else s[key] > peer[key])]
+        lines.append(f"- Against `{PEER}` ({_value(peer[key], unit)}) on \"{need}\": ours beat it "
+                     f"with {', '.join(better) or 'none'}; it wins over "
+                     f"{', '.join(worse) or 'none'}.")
     return lines
 
 
