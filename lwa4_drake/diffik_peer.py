@@ -285,7 +285,7 @@ def _simulate(scenario: Scenario, meshcat: Meshcat | None,
     zeros = np.zeros((count, n))
     return TimeSeries(
         t=times, q=state[:, :n], qdot=state[:, n:], torque=logs["torque"].data()[:, :count].T,
-        null_space_error=zeros, damping=np.zeros(count), g=zeros,
+        null_space_error=zeros, damping=np.zeros(count), g=zeros, safety=np.zeros((count, 0)),
         **_replay(peer, scenario, times, state), objective_gain=0.0,
         status=outcome["status"], message=outcome["message"], wall_time_s=wall,
     )
