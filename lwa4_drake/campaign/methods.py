@@ -9,8 +9,8 @@ gain k is matched to v_m = 20 on the initially nearest pair (AvoidanceSpec).
 (DiffIkSpec defaults); `drake_diffik_unlimited` is the same QP without them.
 
 SAFETY_VARIANTS adds "+safety" (the safety filter on) to each avoidance preset.
-A preset whose overrides the current Scenario rejects (the safety section
-before it exists) is left out of the default method list with a note.
+A preset whose overrides the current Scenario rejects (a section this version
+of the schema does not have) is left out of the default method list with a note.
 """
 
 from __future__ import annotations

@@ -2,7 +2,8 @@
 
 Per method: success (no penetration, status ok, max task error < 1 mm), the
 same within the LWA4's limits (also no joint speed or effort beyond the
-URDF's), collision, frozen and error rates, median and worst min capsule
+URDF's), collision, frozen and failed (error, failed or diverged) rates,
+median and worst min capsule
 distance and task error, median tick cost. Figures: CDF of the min distance
 per method, success against the number of obstacles, task error against min
 distance.
@@ -58,7 +59,7 @@ def method_summary(rows: Sequence[dict]) -> dict[str, dict[str, float]]:
             "success_within_limits": _rate(group, "success_within_limits"),
             "collision": _rate(group, "collided"),
             "frozen": _rate(group, "frozen"),
-            "error": sum(row["status"] in ("error", "failed", "diverged") for row in group)
+            "failed": sum(row["status"] in ("error", "failed", "diverged") for row in group)
             / len(group),
             "median_distance": _nan_stat(np.nanmedian, distance),
             "worst_distance": _nan_stat(np.nanmin, distance),
@@ -84,7 +85,7 @@ def _pct(value: float) -> str:
 def summary_table(summary: dict[str, dict[str, float]]) -> str:
     """The per-method Markdown table."""
     lines = [
-        "| method | runs | success | success within limits | collision | frozen | error | "
+        "| method | runs | success | success within limits | collision | frozen | failed | "
         "min distance median / worst (mm) | task error median / worst (mm) | tick (µs) |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
@@ -93,7 +94,7 @@ def summary_table(summary: dict[str, dict[str, float]]) -> str:
         lines.append(
             f"| `{method}` | {s['runs']} | {_pct(s['success'])} | "
             f"{_pct(s['success_within_limits'])} | {_pct(s['collision'])} | {_pct(s['frozen'])} | "
-            f"{_pct(s['error'])} | {_mm(s['median_distance'])} / {_mm(s['worst_distance'])} | "
+            f"{_pct(s['failed'])} | {_mm(s['median_distance'])} / {_mm(s['worst_distance'])} | "
             f"{_mm(s['median_error'])} / {_mm(s['worst_error'])} | {tick} |")
     return "\n".join(lines) + "\n"
 
