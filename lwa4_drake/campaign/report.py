@@ -3,10 +3,9 @@
 Per method: success (no penetration, status ok, max task error < 1 mm), the
 same within the LWA4's limits (also no joint speed or effort beyond the
 URDF's), collision, frozen and failed (error, failed or diverged) rates,
-median and worst min capsule
-distance and task error, median tick cost. Figures: CDF of the min distance
-per method, success against the number of obstacles, task error against min
-distance.
+median and worst min capsule distance and task error, median tick cost.
+Figures: CDF of the min distance per method, success against the number of
+obstacles, task error against min distance.
 """
 
 from __future__ import annotations
