@@ -183,7 +183,8 @@ def test_an_interrupted_campaign_resumes_without_rerunning_finished_rows(campaig
         run_campaign(config, StopAfter(2))
     before = {(r["scene"], r["method"]): r["finished_utc"] for r in read_rows(out / "results.csv")}
     assert len(before) == 2
-    assert main(["campaign", "--out", str(out)]) == 2  # results there: needs --resume
+    assert main(["campaign", "--out", str(out), "--seed", str(SEED)]) == 2  # needs --resume
+    assert main(["campaign", "--out", str(out), "--resume"]) == 2  # seed 0: not this folder's
     # The resume runs on the embedded default: a LocalCluster of --workers processes.
     assert main(["campaign", "--scenes", "2", "--seed", str(SEED), "--methods",
                  "drake_diffik,drake_diffik_unlimited", "--out", str(out), "--resume"]) == 0

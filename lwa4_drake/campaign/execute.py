@@ -115,22 +115,23 @@ def _workers_ignore_ctrl_c() -> Iterator[None]:
 
 
 def _check_config(config: CampaignConfig) -> dict:
-    """The campaign.json contents; a resume must find the same seed and methods."""
+    """The campaign.json contents; a folder of another seed, or finished rows without
+    `resume`, are refused (one-line ScenarioError)."""
     if config.scenes < 1:
         raise ScenarioError(f"--scenes: must be >= 1, got {config.scenes}")
     if config.workers < 1:
         raise ScenarioError(f"--workers: must be >= 1, got {config.workers}")
     check_methods(config.methods)
-    recorded = {"seed": config.seed, "methods": config.methods}
     path = Path(config.out) / CONFIG_FILE
-    if config.resume and path.exists():
+    if path.exists():  # its scene files are reused: they must be of this seed
         before = json.loads(path.read_text(encoding="utf-8"))
         if before["seed"] != config.seed:
-            raise ScenarioError(f"--resume: {path} has seed {before['seed']}, not {config.seed}")
-    elif (Path(config.out) / RESULTS_FILE).exists() and not config.resume:
+            raise ScenarioError(f"{path}: a campaign of seed {before['seed']}, not "
+                                f"{config.seed}: choose another --out")
+    if (Path(config.out) / RESULTS_FILE).exists() and not config.resume:
         raise ScenarioError(f"{Path(config.out) / RESULTS_FILE} exists: pass --resume to "
                             "complete it, or choose another --out")
-    return recorded | {"scenes": config.scenes}
+    return {"seed": config.seed, "scenes": config.scenes, "methods": config.methods}
 
 
 def run_campaign(
