@@ -111,6 +111,7 @@ def _reproduce(args) -> int:
 
 def _campaign(args) -> int:
     from lwa4_drake.campaign.execute import CampaignConfig, run_campaign
+    from lwa4_drake.campaign.table import FAILED_STATUSES
 
     methods = [m for m in (args.methods or "").split(",") if m]
     config = CampaignConfig(Path(args.out), args.scenes, args.seed, methods, args.scheduler,
@@ -120,9 +121,9 @@ def _campaign(args) -> int:
         rows = run_campaign(config, bar, lambda note: print(f"lwa4-sim: {note}", file=sys.stderr))
     finally:
         bar.close()
-    failed = sum(row["status"] == "error" for row in rows)
-    print(f"campaign: {len(rows)} rows ({failed} errors); wrote {args.out}/results.csv and "
-          f"{args.out}/campaign.md")
+    failed = sum(row["status"] in FAILED_STATUSES for row in rows)
+    print(f"campaign: {len(rows)} rows ({failed} failed, diverged or raised); wrote "
+          f"{args.out}/results.csv and {args.out}/campaign.md")
     return 0
 
 

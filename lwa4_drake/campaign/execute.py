@@ -19,6 +19,7 @@ and its text; a worker that dies once has its tasks rerun by the scheduler
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import json
 import logging
 import signal
@@ -145,7 +146,8 @@ def run_campaign(
     cancelled and the interrupt is raised again; the finished rows are kept.
     """
     if not config.methods:
-        config.methods, skipped = default_methods()
+        methods, skipped = default_methods()
+        config = dataclasses.replace(config, methods=methods)
         if skipped and on_note is not None:
             why = next(iter(skipped.values())).split(": ", 1)[-1].split(" (known")[0]
             on_note(f"skipped the methods this Scenario does not support: "

@@ -18,7 +18,7 @@ import numpy as np
 
 from lwa4_drake.atomic import write_text_atomically
 from lwa4_drake.campaign.methods import METHODS
-from lwa4_drake.campaign.table import TASK_ERROR_SUCCESS_M
+from lwa4_drake.campaign.table import FAILED_STATUSES, TASK_ERROR_SUCCESS_M
 
 FIGURES = ("min_distance_cdf.png", "success_vs_obstacles.png", "error_vs_distance.png")
 
@@ -58,8 +58,7 @@ def method_summary(rows: Sequence[dict]) -> dict[str, dict[str, float]]:
             "success_within_limits": _rate(group, "success_within_limits"),
             "collision": _rate(group, "collided"),
             "frozen": _rate(group, "frozen"),
-            "failed": sum(row["status"] in ("error", "failed", "diverged") for row in group)
-            / len(group),
+            "failed": sum(row["status"] in FAILED_STATUSES for row in group) / len(group),
             "median_distance": _nan_stat(np.nanmedian, distance),
             "worst_distance": _nan_stat(np.nanmin, distance),
             "median_error": _nan_stat(np.nanmedian, error),

@@ -24,6 +24,8 @@ from lwa4_drake.systems.trajectory import TrapezoidalProfile
 
 #: Success: no penetration and the task error below this (m).
 TASK_ERROR_SUCCESS_M = 1e-3
+#: Statuses of a run that did not finish its duration, or raised.
+FAILED_STATUSES = ("error", "failed", "diverged")
 #: Columns that measure the machine, not the method: left out when runs are compared.
 TIMING_COLUMNS = ("tick_cost_us", "wall_time_s", "run_time_s", "finished_utc")
 COLUMNS = (
