@@ -143,6 +143,14 @@ def read_rows(path: Path) -> list[dict[str, str]]:
     return list(rows.values())
 
 
+#: Parquet column types other than float64 (typed, so an all-empty column keeps its type).
+_ARROW_TYPES = {
+    **{key: "string" for key in ("scene", "method", "status", "error", "finished_utc")},
+    **{key: "bool" for key in ("success", "success_within_limits", "collided", "frozen")},
+    "obstacles": "int64",
+}
+
+
 def write_parquet(csv_path: Path) -> Path | None:
     """results.parquet beside results.csv, if pyarrow is installed (None otherwise)."""
     try:
@@ -152,9 +160,9 @@ def write_parquet(csv_path: Path) -> Path | None:
         return None
     from lwa4_drake.atomic import write_atomically
 
-    types = {key: "string" for key in ("scene", "method", "status", "error", "finished_utc")}
     table = pyarrow.csv.read_csv(csv_path, convert_options=pyarrow.csv.ConvertOptions(
-        column_types=types, strings_can_be_null=False))
+        column_types={key: _ARROW_TYPES.get(key, "float64") for key in COLUMNS},
+        strings_can_be_null=False))
     path = Path(csv_path).with_suffix(".parquet")
     write_atomically(path, lambda tmp: pyarrow.parquet.write_table(table, tmp))
     return path
