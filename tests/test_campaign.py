@@ -203,14 +203,15 @@ def test_a_cut_short_line_is_dropped_when_the_table_is_read(tmp_path):
     assert path.read_text().endswith("\n")
 
 
-def test_presets_the_scenario_rejects_are_skipped_and_bad_arguments_are_one_line(capsys):
+def test_presets_the_scenario_rejects_are_skipped_and_bad_arguments_are_one_line(capsys,
+                                                                                  tmp_path):
     supported, skipped = default_methods()
     assert set(supported) | set(skipped) == set(METHODS)
     assert {"none", "exp_vm5", "exp_vm20", "exp_lambda0.02", "reciprocal", "distance_sum",
             "paper_settings", "drake_diffik"} <= set(supported)
     for arguments in (["--methods", "magnetic"], ["--scenes", "0"], ["--workers", "0"],
-                      ["--seed", "x"]):
-        assert main(["campaign", *arguments]) == 2
+                      ["--seed", "x"], ["--methods", "none", "--scheduler", "nonsense://x"]):
+        assert main(["campaign", *arguments, "--out", str(tmp_path / "c")]) == 2
         assert len(capsys.readouterr().err.strip().splitlines()) == 1, arguments
     assert main(["validate", "benchmark", "--set", "controller=magic"]) == 2
     assert "controller: must be one of" in capsys.readouterr().err

@@ -45,6 +45,8 @@ from lwa4_drake.run_folder import SERIES_FILE, run_to_folder
 from lwa4_drake.scenario import ScenarioError, load_scenario
 
 CONFIG_FILE = "campaign.json"
+#: Seconds to wait for an existing scheduler before the campaign gives up (one line, exit 2).
+SCHEDULER_TIMEOUT_S = 10
 RESULTS_FILE = "results.csv"
 
 
@@ -91,7 +93,12 @@ def dask_client(scheduler: str | None, workers: int) -> Iterator:
     from distributed import Client, LocalCluster
 
     if scheduler:
-        with Client(scheduler) as client:
+        try:
+            client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
+        except (OSError, ValueError, TypeError) as error:
+            raise ScenarioError(f"--scheduler {scheduler}: cannot connect: "
+                                f"{' '.join(str(error).split())}") from None
+        with client:
             yield client
         return
     with _workers_ignore_ctrl_c():
