@@ -83,8 +83,9 @@ def safety_settings(scenario: Scenario, plant: MultibodyPlant) -> SafetySettings
         clearance=f.clearance, activation_distance=f.activation_distance, k0=f.k0,
         k1=f.k1 if f.k1 is not None else 2.0 * float(np.sqrt(f.k0)),
         task_may_yield=f.task_may_yield, yield_weight=f.yield_weight, effort=limits.effort,
-        speed_limits=limits.velocity, speed_gain=f.speed_gain,
-        joint_speed_limits=f.joint_speed_limits)
+        speed_limits=limits.velocity if f.joint_speed_limits else np.full(
+            plant.num_velocities(), f.speed_bound), speed_gain=f.speed_gain,
+        joint_speed_limits=f.joint_speed_limits, inertia_floor=f.inertia_floor)
 
 
 def distance_weight(scenario: Scenario) -> DistanceWeight:

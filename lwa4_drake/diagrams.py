@@ -40,18 +40,27 @@ def normalized_dot(dot: str) -> str:
     return "\n".join(out + sorted(edges))
 
 
-def scenario_dot(name: str) -> str:
-    diagram, _ = build_diagram(load_scenario(name))
+#: Diagrams beside the shipped scenarios': file name -> (scenario, --set overrides).
+VARIANTS = {"benchmark_with_safety_filter": ("benchmark", ("safety.enabled=true",))}
+
+
+def diagram_sources() -> dict[str, tuple[str, tuple[str, ...]]]:
+    """Every diagram `lwa4-sim diagram` draws: each shipped scenario, then the VARIANTS."""
+    return {name: (name, ()) for name in sorted(shipped_scenarios())} | VARIANTS
+
+
+def scenario_dot(name: str, overrides: tuple[str, ...] = ()) -> str:
+    diagram, _ = build_diagram(load_scenario(name, list(overrides)))
     return normalized_dot(diagram.GetGraphvizString(max_depth=1))
 
 
 def write_diagrams(out: Path) -> list[Path]:
-    """Write NAME.dot (and NAME.svg, where Graphviz's dot is installed) per scenario."""
+    """Write NAME.dot (and NAME.svg, where Graphviz's dot is installed) per diagram."""
     out = Path(out)
     dot_program = shutil.which("dot")
     written = []
-    for name in sorted(shipped_scenarios()):
-        dot = scenario_dot(name)
+    for name, (scenario, overrides) in diagram_sources().items():
+        dot = scenario_dot(scenario, overrides)
         write_text_atomically(out / f"{name}.dot", dot)
         written.append(out / f"{name}.dot")
         if dot_program:

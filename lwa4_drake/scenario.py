@@ -143,8 +143,13 @@ class SafetySpec:
     singularity). task_may_yield lets the task give way, with yield_weight on
     |J Δq̈|², when the null space alone cannot keep the clearance.
     joint_speed_limits adds the URDF's speed limits as first-order barriers
-    with gain speed_gain (1/s); the joint torque limits (the URDF efforts)
-    always take part.
+    with gain speed_gain (1/s); without them, speed_bound (rad/s) bounds the
+    joint speeds of the filter's own motion in the same form (so that a pinch
+    the self-motion could only escape by spinning a light wrist joint makes the
+    task yield instead). The joint torque limits (the URDF efforts) always take
+    part. The filter changes q̈ as little as possible in the metric
+    M + inertia_floor·I (kg·m²): without the floor the LWA4's wrist roll
+    (9e-5 kg·m²) is the cheapest joint to move and is spun up.
     """
 
     enabled: bool = False
@@ -156,6 +161,8 @@ class SafetySpec:
     yield_weight: float = 1e3
     joint_speed_limits: bool = False
     speed_gain: float = 20.0
+    speed_bound: float = 10.0
+    inertia_floor: float = 0.01
 
 
 @dataclass
@@ -373,6 +380,8 @@ def check_scenario(s: Scenario, source: str) -> None:
         positive("safety.k1", f.k1)
     positive("safety.yield_weight", f.yield_weight)
     positive("safety.speed_gain", f.speed_gain)
+    non_negative("safety.inertia_floor", f.inertia_floor)
+    positive("safety.speed_bound", f.speed_bound)
     if s.log_period < c.period:
         fail("log_period", f"must be >= control.period ({c.period})")
     choice("controller", s.controller, ControllerKind)

@@ -149,12 +149,28 @@ def simulate(
         outcome.update(status="interrupted",
                        message=f"interrupted at t = {root.get_time():.4f} s")
     except Exception as error:  # noqa: BLE001 - any failure inside a block ends the run
-        message = " ".join(f"{type(error).__name__}: {error}".split())[:300]
-        outcome.update(status="failed", message=f"{message} at t = {root.get_time():.4f} s")
+        if _caused_by_interrupt(error):  # Ctrl-C landed inside a compiled kernel
+            outcome.update(status="interrupted",
+                           message=f"interrupted at t = {root.get_time():.4f} s")
+        else:
+            message = " ".join(f"{type(error).__name__}: {error}".split())[:300]
+            outcome.update(status="failed", message=f"{message} at t = {root.get_time():.4f} s")
     series = _collect(handles, root, gain)
     series.status, series.message = outcome["status"], outcome["message"]
     series.wall_time_s = time.perf_counter() - start
     return series
+
+
+def _caused_by_interrupt(error: BaseException) -> bool:
+    """Whether a KeyboardInterrupt stands behind `error` (a SIGINT that arrived inside
+    compiled code surfaces as SystemError "returned a result with an exception set")."""
+    seen = set()
+    while error is not None and id(error) not in seen:
+        if isinstance(error, KeyboardInterrupt):
+            return True
+        seen.add(id(error))
+        error = error.__cause__ or error.__context__
+    return False
 
 
 def _collect(handles: Handles, root, gain: float) -> TimeSeries:

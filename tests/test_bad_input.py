@@ -219,3 +219,16 @@ def test_report_cells_escape_scenario_text():
 
     assert markdown_cell("<img src=x onerror=alert(1)> | next") == \
         "&lt;img src=x onerror=alert(1)&gt; \\| next"
+
+
+def test_an_interrupt_inside_compiled_code_reads_as_interrupted():
+    from lwa4_drake.simulate import _caused_by_interrupt
+
+    try:
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as interrupt:
+            raise SystemError("returned a result with an exception set") from interrupt
+    except SystemError as error:
+        assert _caused_by_interrupt(error)
+    assert not _caused_by_interrupt(ValueError("a real failure"))

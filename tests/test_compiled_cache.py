@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numba
 
-from lwa4_drake.compiled import ensure_cache_dir, writable
+from lwa4_drake.compiled import ensure_cache_dir, purge_stale_cache, writable
 
 
 def test_no_writable_candidate_falls_back_to_a_temporary_folder(tmp_path, monkeypatch):
@@ -26,3 +26,14 @@ def test_a_writable_candidate_is_left_to_numba(tmp_path, monkeypatch):
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
     assert ensure_cache_dir([tmp_path / "cache"]) is None
     assert "NUMBA_CACHE_DIR" not in os.environ
+
+
+def test_a_changed_kernel_source_empties_the_cache(tmp_path):
+    (tmp_path / "qp.solve_qp-35.py311.nbi").write_text("index")
+    (tmp_path / "qp.solve_qp-35.py311.1.nbc").write_text("code")
+    assert purge_stale_cache(tmp_path, "stamp-a")
+    assert not list(tmp_path.glob("*.nb?"))
+    (tmp_path / "law.tick-1.py311.nbi").write_text("index")
+    assert not purge_stale_cache(tmp_path, "stamp-a")  # same sources: kept
+    assert list(tmp_path.glob("*.nbi"))
+    assert purge_stale_cache(tmp_path, "stamp-b") and not list(tmp_path.glob("*.nbi"))

@@ -7,8 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from lwa4_drake.diagrams import normalized_dot, write_diagrams
-from lwa4_drake.scenario import shipped_scenarios
+from lwa4_drake.diagrams import diagram_sources, normalized_dot, write_diagrams
 
 COMMITTED = Path(__file__).resolve().parents[1] / "diagrams"
 PAPER_BLOCKS = ("trapezoidal_trajectory", "task_space_controller (11)", "_objective (17)",
@@ -28,7 +27,7 @@ def generated(tmp_path_factory):
 
 
 def test_committed_dot_files_match_the_code(generated):
-    for name in shipped_scenarios():
+    for name in diagram_sources():
         fresh = (generated / f"{name}.dot").read_text()
         committed = COMMITTED / f"{name}.dot"
         assert committed.is_file(), f"run `lwa4-sim diagram`: {committed} is missing"
@@ -39,8 +38,24 @@ def test_committed_dot_files_match_the_code(generated):
 
 @pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz 'dot' is not installed")
 def test_committed_svgs_match_and_name_the_paper_blocks(generated):
-    for name in shipped_scenarios():
+    for name in diagram_sources():
         fresh = (generated / f"{name}.svg").read_text()
         assert (COMMITTED / f"{name}.svg").read_text() == fresh, f"{name}.svg is stale"
         for block in PAPER_BLOCKS:
             assert block in fresh
+
+
+def test_the_safety_filter_sits_between_the_controller_and_the_hold():
+    from lwa4_drake.diagram import build_diagram
+    from lwa4_drake.scenario import load_scenario
+
+    diagram, h = build_diagram(load_scenario("benchmark", ["safety.enabled=true"]))
+    feeds = {(sink.get_name(), int(port)): (source.get_name(), int(out))
+             for (sink, port), (source, out) in diagram.connection_map().items()}
+    assert feeds[("zero_order_hold", 0)][0] == "safety_filter (CBF)"
+    filter_inputs = {h.safety.get_input_port(i).get_name(): feeds[("safety_filter (CBF)", i)]
+                     for i in range(h.safety.num_input_ports())}
+    controller = h.controller.get_name()
+    assert filter_inputs["nominal_torque"] == (controller, 0)
+    assert filter_inputs["nominal_acceleration"][0] == controller
+    assert filter_inputs["clearance"][0] == h.objective.get_name()

@@ -110,3 +110,13 @@ def test_self_motion_keeps_the_clearance_without_costing_the_task():
     assert filtered.capsule_distances.min() > CLEARANCE_M - MARGIN_M
     error = [np.linalg.norm(s.task_error, axis=1) for s in (plain, filtered)]
     assert np.abs(error[1] - error[0]).max() < 5e-5
+
+
+def test_qp_at_a_degenerate_vertex_keeps_at_most_n_constraints_active():
+    """Five constraints through the optimum (1, 1) of a 2-variable problem."""
+    C = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0], [2.0, 1.0], [1.0, 2.0]])
+    d = np.array([1.0, 1.0, 2.0, 3.0, 3.0])
+    for order in ([0, 1, 2, 3, 4], [2, 3, 4, 0, 1], [4, 3, 2, 1, 0]):
+        y, status, active = solve_qp(np.diag([1.0, 3.0]), C[order] * 1.000001, d[order])
+        assert status == OPTIMAL and active <= 2
+        np.testing.assert_allclose(y, [1.0, 1.0], atol=1e-5)

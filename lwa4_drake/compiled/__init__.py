@@ -6,10 +6,16 @@ the user's cache) and raises at import if it finds none, as on a read-only
 install with an unwritable HOME. `ensure_cache_dir` then points numba at a
 fresh temporary folder instead: the kernels still work, they compile once per
 process.
+
+numba checks a cached kernel against its own source file only, not against
+the kernels it calls from other files: after an edit or an upgrade, a caller
+could keep running the old code of its callee. `purge_stale_cache` stamps the
+cache folder with a hash of all kernel sources and empties it when they change.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 import tempfile
 from pathlib import Path
@@ -46,7 +52,34 @@ def ensure_cache_dir(candidates: list[Path] | None = None) -> str | None:
     return folder
 
 
+def kernel_sources_hash() -> str:
+    """A hash of every kernel source file of this package."""
+    digest = hashlib.sha256()
+    for source in sorted(Path(__file__).parent.glob("*.py")):
+        digest.update(source.name.encode() + source.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def purge_stale_cache(folder: Path, stamp: str) -> bool:
+    """Delete numba's cached kernels in `folder` unless it holds `stamp`; True if purged."""
+    marker = folder / "lwa4_drake_kernels.stamp"
+    try:
+        if marker.read_text() == stamp:
+            return False
+    except OSError:
+        pass
+    try:
+        for cached in list(folder.glob("*.nbi")) + list(folder.glob("*.nbc")):
+            cached.unlink(missing_ok=True)
+        marker.write_text(stamp)
+    except OSError:
+        return False  # not ours to clean (read-only): numba will not use it either
+    return True
+
+
 #: The temporary folder used when no other was writable (None: numba chose its own).
 FALLBACK_CACHE_DIR = ensure_cache_dir()
+if writable(Path(__file__).parent / "__pycache__"):
+    purge_stale_cache(Path(__file__).parent / "__pycache__", kernel_sources_hash())
 
 jit = numba.njit(cache=True, nogil=True)

@@ -73,7 +73,8 @@ def solve_qp(H: np.ndarray, C: np.ndarray, d: np.ndarray):
                     t1, k = u[j] / r[j], j
             zn = dot(z, n_p)
             t2 = np.inf
-            if zn > 1e-12 * dot(n_p, Hn):
+            # With n constraints active every normal lies in their span: no primal step.
+            if na < n and zn > 1e-10 * dot(n_p, Hn):
                 t2 = -(dot(n_p, y) - d[p]) / zn
             t = min(t1, t2)
             if t == np.inf:

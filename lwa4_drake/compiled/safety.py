@@ -10,11 +10,18 @@ eq. (11) commands. The plant really accelerates by q̈ + δ, δ = M⁻¹(N_law �
   included), and the exponential CBF ḧ + k₁ḣ + k₀h >= 0. A row no joint can
   change (|J_cᵀn̂| ~ 0, e.g. the vertical link 1 against joint 1) is dropped.
 * Torque: |τ_nom + M Δ| <= τ_max (the URDF efforts; Drake's plant clips there).
-* Joint speed (optional): d/dt(v_max ∓ q̇) + k_v (v_max ∓ q̇) >= 0.
+* Joint speed: d/dt(v_max ∓ q̇) + k_v (v_max ∓ q̇) >= 0, with v_max the URDF's
+  limits (`use_speed_limits`: a violated row makes the filter act) or else a
+  bound on the speed the filter's own motion may reach (the rows take part
+  only once a clearance row makes it act). Without that bound, a pinch between
+  two obstacles that the self-motion can only escape by spinning a light
+  wrist joint is "feasible" at 30 rad/s and more; with it, the task yields.
 
 Priority: clearance, then the task, then the null-space objective.
 Stage 1 holds the task exactly (J Δ = 0: Δ = Z y, Z a basis of null(J)) and
-changes the null-space motion as little as possible in the metric of M;
+changes the null-space motion as little as possible in the metric M + ρI (the
+kinetic energy of the change, with an inertia floor ρ so that a light distal
+joint, 9e-5 kg·m² for the LWA4's wrist roll, is not spun up because it is cheap);
 stage 2 (if the task may yield) lets it go, min ΔᵀMΔ + w |JΔ|²; stage 3 keeps
 the clearance rows alone (no other hard row outranks them). If the clearance
 rows are not violated at Δ = 0 the filter is inactive and passes τ_nom on,
@@ -68,7 +75,8 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_onl
 
     state = [q; q̇]; model = [M (n²), C(q, q̇)q̇ (n), J (3n)] of the tool; clearance_terms
     = [d (p), ḋ (p), J_cᵀn̂ (p·n), d/dt(J_cᵀn̂)·q̇ (p)] on the exact capsules;
-    gains = [d_s, activation distance, k₀, k₁, yield weight, k_v]. See the module docstring.
+    gains = [d_s, activation distance, k₀, k₁, yield weight, k_v, inertia floor]. See the
+    module docstring.
     """
     n = state.size // 2
     qdot = state[n:]
@@ -79,8 +87,8 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_onl
     capsule_distance, distance_rate = clearance_terms[:p], clearance_terms[p:2 * p]
     JTu = clearance_terms[2 * p:2 * p + p * n].reshape(p, n)
     drift = clearance_terms[2 * p + p * n:]
-    clearance, activation, k0, k1, yield_weight, speed_gain = (
-        gains[0], gains[1], gains[2], gains[3], gains[4], gains[5])
+    clearance, activation, k0, k1, yield_weight, speed_gain, inertia_floor = (
+        gains[0], gains[1], gains[2], gains[3], gains[4], gains[5], gains[6])
     # The law compensates gravity only: the plant adds −M⁻¹Cq̇ to the commanded q̈.
     delta = -np.linalg.solve(M, bias) if gravity_only else np.zeros(n)
     J_task = np.empty((rows.size, active.size))
@@ -89,7 +97,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_onl
             J_task[r, c] = J_full[rows[r], active[c]]
     n, na, p = qdot.size, active.size, capsule_distance.size
     acc = qddot_nom + delta  # what the plant does at Δ = 0
-    rows = p + 2 * n + (2 * na if use_speed_limits else 0)
+    rows = p + 2 * n + 2 * na
     C = np.zeros((rows, na))
     d = np.zeros(rows)
     is_clearance = np.zeros(rows, dtype=np.bool_)
@@ -118,14 +126,14 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_onl
             C[r, c], C[r + 1, c] = M[i, active[c]], -M[i, active[c]]
         d[r], d[r + 1] = -effort[i] - tau_nom[i], tau_nom[i] - effort[i]
         r += 2
-    if use_speed_limits:
-        for c in range(na):
-            j = active[c]
-            C[r, c], C[r + 1, c] = -1.0, 1.0
-            d[r] = acc[j] - speed_gain * (speed_limits[j] - qdot[j])
-            d[r + 1] = -acc[j] - speed_gain * (speed_limits[j] + qdot[j])
+    for c in range(na):  # |q̇| <= v_max as first-order barriers
+        j = active[c]
+        C[r, c], C[r + 1, c] = -1.0, 1.0
+        d[r] = acc[j] - speed_gain * (speed_limits[j] - qdot[j])
+        d[r + 1] = -acc[j] - speed_gain * (speed_limits[j] + qdot[j])
+        if use_speed_limits:  # the URDF's limits are a reason to act; the bound is not
             triggered = triggered or d[r] > 0.0 or d[r + 1] > 0.0
-            r += 2
+        r += 2
     C, d, is_clearance = C[:r], d[:r], is_clearance[:r]
     if not triggered:
         return tau_nom, qddot_nom, INACTIVE, count, 0.0, min_h
@@ -134,6 +142,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_onl
     for a in range(na):
         for b in range(na):
             M_a[a, b] = M[active[a], active[b]]
+        M_a[a, a] += inertia_floor
     everything = np.ones(r, dtype=np.bool_)
     _, _, Vt = np.linalg.svd(J_task)
     Z = Vt[J_task.shape[0]:].T.copy()  # null(J): J Z = 0

@@ -30,7 +30,8 @@ LOG_SIZE = 4
 @dataclass(frozen=True)
 class SafetySettings:
     """d_s (m), activation distance (m), CBF gains k₀ (1/s²) and k₁ (1/s), the yield weight,
-    and the joint-speed barrier (gain k_v, 1/s) with its limits (rad/s)."""
+    the joint-speed barrier (gain k_v, 1/s) with its limits (rad/s), and the metric's
+    inertia floor ρ (kg·m²)."""
 
     clearance: float
     activation_distance: float
@@ -42,6 +43,7 @@ class SafetySettings:
     speed_limits: np.ndarray
     speed_gain: float
     joint_speed_limits: bool
+    inertia_floor: float
 
 
 class SafetyFilter(LeafSystem):
@@ -57,7 +59,7 @@ class SafetyFilter(LeafSystem):
         active, _, rows = control.selection
         gravity_only = control.nonlinear_terms is NonlinearTerms.GRAVITY
         gains = np.array([s.clearance, s.activation_distance, s.k0, s.k1, s.yield_weight,
-                          s.speed_gain])
+                          s.speed_gain, s.inertia_floor])
 
         def compute(context):
             tau, _, stage, count, task_change, min_h = safety_filter(
