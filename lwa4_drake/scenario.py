@@ -10,6 +10,8 @@ the key and what is wrong.
 
 import dataclasses
 import math
+import re
+import sys
 import types
 import typing
 from dataclasses import dataclass, field
@@ -20,13 +22,11 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_dump, yaml_dump_typed, yaml_load, yaml_load_typed
 
 from lwa4_drake.critical_points import DistanceModel
+from lwa4_drake.errors import ScenarioError, one_line, shown
+from lwa4_drake.names import checked_name
 from lwa4_drake.objectives import Objective
 from lwa4_drake.robot import NUM_JOINTS, PAPER_LINK_BODY, Q0_DEG
 from lwa4_drake.systems.controller import NonlinearTerms, NullSpaceLaw
-
-
-class ScenarioError(ValueError):
-    """A scenario file or override that cannot be used; the message is one line."""
 
 
 @dataclass
@@ -177,6 +177,12 @@ class Scenario:
 
 
 AXES = ("x", "y", "z")
+#: Bounds that keep a run finite in time and memory, whatever a file asks for.
+MAX_DURATION_S = 3600.0
+MIN_CONTROL_PERIOD_S = 1e-5
+MAX_LOG_SAMPLES = 1_000_000
+#: A number YAML 1.2 reads but PyYAML (YAML 1.1) leaves as text: 1e3, 1.0e3, 1e-3.
+_YAML12_FLOAT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 
 
 def shipped_scenarios() -> dict[str, Path]:
@@ -207,7 +213,7 @@ def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
     try:
         document = yaml_load(filename=str(path), private=True) or {}
     except Exception as error:  # noqa: BLE001 - any parser error becomes one line
-        raise ScenarioError(f"{path}: malformed YAML: {_one_line(error)}") from None
+        raise ScenarioError(f"{path}: malformed YAML: {one_line(error)}") from None
     return scenario_from_document(document, str(path), overrides)
 
 
@@ -221,13 +227,13 @@ def scenario_from_document(document, source: str, overrides: list[str] = ()) -> 
         try:
             value = yaml_load(data=f"value: {text}", private=True)["value"]
         except Exception as error:  # noqa: BLE001
-            raise ScenarioError(f"--set {key}: malformed value: {_one_line(error)}") from None
+            raise ScenarioError(f"--set {key}: malformed value: {one_line(error)}") from None
         _assign(document, key.split("."), value, f"--set {key}")
     _check_keys(document, Scenario, source, "")
     try:
         scenario = yaml_load_typed(schema=Scenario, data=yaml_dump(document))
     except Exception as error:  # noqa: BLE001
-        raise ScenarioError(f"{source}: {_one_line(error)}") from None
+        raise ScenarioError(f"{source}: {one_line(error)}") from None
     check_scenario(scenario, source)
     return scenario
 
@@ -235,10 +241,6 @@ def scenario_from_document(document, source: str, overrides: list[str] = ()) -> 
 def scenario_yaml(scenario: Scenario) -> str:
     """The resolved scenario as YAML (every key, defaults included)."""
     return yaml_dump_typed(scenario)
-
-
-def _one_line(error: Exception) -> str:
-    return " ".join(str(error).split())
 
 
 def _assign(document: dict, keys: list[str], value, where: str) -> None:
@@ -270,25 +272,30 @@ def _check_value(value, hint, source: str, path: str) -> None:
         _check_keys(value, hint, source, f"{path}.")
     elif origin is list:
         if not isinstance(value, list):
-            raise ScenarioError(f"{source}: {path}: expected a list, got {value!r}")
+            raise ScenarioError(f"{source}: {path}: expected a list, got {shown(value)}")
         for i, item in enumerate(value):
             _check_value(item, args[0], source, f"{path}[{i}]")
     elif origin in (typing.Union, types.UnionType):
         if value is not None:
             _check_value(value, next(a for a in args if a is not type(None)), source, path)
     elif hint is float:
+        if isinstance(value, str) and _YAML12_FLOAT.fullmatch(value):
+            raise ScenarioError(f"{source}: {path}: expected a number, got {shown(value)} "
+                                "(YAML reads an exponent without '.' and sign as text: "
+                                "write 1.0e+3, 1.0e-3)")
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ScenarioError(f"{source}: {path}: expected a number, got {value!r}")
+            raise ScenarioError(f"{source}: {path}: expected a number, got {shown(value)}")
+        if isinstance(value, int) and abs(value) > sys.float_info.max:
+            raise ScenarioError(f"{source}: {path}: must be finite, got an integer too large "
+                                "for a number")
     elif hint is bool:
         if not isinstance(value, bool):
-            raise ScenarioError(f"{source}: {path}: expected true or false, got {value!r}")
+            raise ScenarioError(f"{source}: {path}: expected true or false, got {shown(value)}")
     elif hint is int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ScenarioError(f"{source}: {path}: expected an integer, got {value!r}")
-    elif hint is bool and not isinstance(value, bool):
-        raise ScenarioError(f"{source}: {path}: expected true or false, got {value!r}")
+            raise ScenarioError(f"{source}: {path}: expected an integer, got {shown(value)}")
     elif hint is str and not isinstance(value, str):
-        raise ScenarioError(f"{source}: {path}: expected a string, got {value!r}")
+        raise ScenarioError(f"{source}: {path}: expected a string, got {shown(value)}")
 
 
 def check_scenario(s: Scenario, source: str) -> None:
@@ -322,16 +329,23 @@ def check_scenario(s: Scenario, source: str) -> None:
         for i, v in enumerate(values):
             finite(f"{key}[{i}]", v)
 
+    checked_name(s.name, f"{source}: name")
     positive("duration", s.duration)
+    if s.duration > MAX_DURATION_S:
+        fail("duration", f"must be <= {MAX_DURATION_S:g} s, got {s.duration}")
     positive("log_period", s.log_period)
+    if s.duration / s.log_period > MAX_LOG_SAMPLES:
+        fail("log_period", f"gives more than {MAX_LOG_SAMPLES} samples over the duration: "
+                           f"{s.duration / MAX_LOG_SAMPLES:.3g} s at least")
     positive("divergence_speed", s.divergence_speed)
     vector("q0_deg", s.q0_deg, NUM_JOINTS)
     names = [ob.name for ob in s.obstacles]
     for i, ob in enumerate(s.obstacles):
         vector(f"obstacles[{i}].position", ob.position, 3)
         non_negative(f"obstacles[{i}].radius", ob.radius)
-        if not ob.name or "/" in ob.name or names.count(ob.name) > 1:
-            fail(f"obstacles[{i}].name", f"must be unique, non-empty, without '/': {ob.name!r}")
+        checked_name(ob.name, f"{source}: obstacles[{i}].name")
+        if names.count(ob.name) > 1:
+            fail(f"obstacles[{i}].name", f"must be unique, got {ob.name!r} twice")
     t = s.trajectory
     vector("trajectory.displacement", t.displacement, 3)
     positive("trajectory.peak_speed", t.peak_speed)
@@ -343,6 +357,8 @@ def check_scenario(s: Scenario, source: str) -> None:
     choice("control.nonlinear_terms", c.nonlinear_terms, NonlinearTerms)
     choice("control.null_space", c.null_space, NullSpaceLaw)
     positive("control.period", c.period)
+    if c.period < MIN_CONTROL_PERIOD_S:
+        fail("control.period", f"must be >= {MIN_CONTROL_PERIOD_S:g} s, got {c.period}")
     positive("control.damping_threshold", c.damping_threshold)
     non_negative("control.max_damping", c.max_damping)
     if not c.active_joints or any(j not in range(1, NUM_JOINTS + 1) for j in c.active_joints) \
