@@ -12,15 +12,20 @@ from collections.abc import Callable
 from pathlib import Path
 
 
+def set_ordinary_mode(path: Path, mode: int) -> None:
+    """Give `path` the permissions `mode` less the umask, as open() or mkdir() would."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, mode & ~umask)
+
+
 def write_atomically(path: Path, write: Callable[[Path], None]) -> None:
     """Call `write(tmp)` on a temporary path beside `path`, then rename it to `path`."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a result file is an ordinary file
+    set_ordinary_mode(Path(tmp), 0o666)  # mkstemp makes 0600; a result file is an ordinary file
     try:
         write(Path(tmp))
         os.replace(tmp, path)

@@ -12,7 +12,7 @@ import sys
 import time
 from pathlib import Path
 
-from lwa4_drake.scenario import ScenarioError
+from lwa4_drake.errors import ScenarioError, one_line
 
 EXIT_USAGE = 2
 EXIT_RUN_FAILED = 1
@@ -57,12 +57,13 @@ def _run(args) -> int:
     out = Path(args.out or f"runs/{scenario.name}")
     progress = ProgressBar(scenario.name)
     try:
-        metrics = run_to_folder(scenario, out, replay=not args.no_replay, progress=progress)
+        metrics = run_to_folder(scenario, out, replay=not args.no_replay, progress=progress,
+                                force=args.force)
     finally:
         progress.close()
     summary = (f"{scenario.name}: {metrics['status']}; max tracking error "
-               f"{format_mm(metrics['max_tracking_error_m'], 3)}, min distance "
-               f"{format_mm(metrics['min_distance_m'], 3)}; wrote {out}/")
+               f"{format_mm(metrics.get('max_tracking_error_m'), 3)}, min distance "
+               f"{format_mm(metrics.get('min_distance_m'), 3)}; wrote {out}/")
     print(summary)
     if metrics["status"] == "interrupted":
         print(f"lwa4-sim: {metrics['message']}; wrote what was computed", file=sys.stderr)
@@ -91,7 +92,8 @@ def _sweep(args) -> int:
     from lwa4_drake.experiments import run_sweep
 
     out = Path(args.out or f"runs/sweep_{args.name}")
-    batch = run_sweep(args.name, out, args.values, args.jobs, args.replay, _print_row)
+    batch = run_sweep(args.name, out, args.values, args.jobs, args.replay, _print_row,
+                      args.force)
     failed = [row for row in batch.ordered_rows() if row["status"] == "error"]
     print(f"sweep {args.name}: {len(batch.rows) - len(failed)} of {len(batch.jobs)} members ran; "
           f"wrote {out}/summary.csv and {out}/{args.name}_sweep.png")
@@ -101,7 +103,7 @@ def _sweep(args) -> int:
 def _reproduce(args) -> int:
     from lwa4_drake.reproduce import reproduce
 
-    report, claims = reproduce(Path(args.out), args.jobs, _print_row)
+    report, claims = reproduce(Path(args.out), args.jobs, _print_row, args.force)
     held = sum(c.holds is True for c in claims)
     failed = sum(c.holds is False for c in claims)
     print(f"reproduce: {held} claims hold, {failed} do not, "
@@ -185,6 +187,9 @@ class OneLineParser(argparse.ArgumentParser):
         raise SystemExit(EXIT_USAGE)
 
 
+FORCE_HELP = "write into --out even if it holds files that lwa4-sim did not write"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(
         prog="lwa4-sim",
@@ -201,6 +206,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="override a scenario key (dotted, YAML value); repeatable")
     run.add_argument("--out", help="output folder (default runs/NAME)")
     run.add_argument("--no-replay", action="store_true", help="do not write replay.html")
+    run.add_argument("--force", action="store_true", help=FORCE_HELP)
     run.set_defaults(handler=_run)
 
     validate = commands.add_parser("validate", help="check a scenario file without running it")
@@ -214,11 +220,13 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--jobs", type=_positive_int, help="parallel processes (default: cores)")
     sweep.add_argument("--out", help="output folder (default runs/sweep_NAME)")
     sweep.add_argument("--replay", action="store_true", help="also write each member's replay")
+    sweep.add_argument("--force", action="store_true", help=FORCE_HELP)
     sweep.set_defaults(handler=_sweep)
 
     reproduce = commands.add_parser("reproduce", help="all of Section 6 and REPORT.md")
     reproduce.add_argument("--out", default="runs/reproduce", help="output folder")
     reproduce.add_argument("--jobs", type=_positive_int, help="parallel processes (default: cores)")
+    reproduce.add_argument("--force", action="store_true", help=FORCE_HELP)
     reproduce.set_defaults(handler=_reproduce)
 
     campaign = commands.add_parser(
@@ -253,7 +261,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.handler(args)
     except ScenarioError as error:
-        print(f"lwa4-sim: error: {error}", file=sys.stderr)
+        print(f"lwa4-sim: error: {one_line(error)}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("lwa4-sim: interrupted; finished results were kept", file=sys.stderr)

@@ -4,6 +4,8 @@ A job is a shipped scenario plus --set overrides and an output folder. Jobs run
 in a process pool (spawned, so each has its own Drake); a job that fails is
 recorded with its error and the others go on; each finished job's row is
 written to the summary at once, so an interrupted sweep keeps what finished.
+The batch folder is marked as ours; each member is a run folder of its own,
+replaced whole when its job finishes (output_folder).
 """
 
 from __future__ import annotations
@@ -18,9 +20,14 @@ from dataclasses import dataclass, field
 from multiprocessing import get_context
 from pathlib import Path
 
+from pydrake.common.yaml import yaml_dump
+
 from lwa4_drake.atomic import write_text_atomically
+from lwa4_drake.errors import ScenarioError, one_line
+from lwa4_drake.names import checked_name
+from lwa4_drake.output_folder import BATCH, claim, mark, replaced
 from lwa4_drake.run_folder import run_to_folder
-from lwa4_drake.scenario import load_scenario
+from lwa4_drake.scenario import Scenario, load_scenario
 from lwa4_drake.systems.trajectory import TrapezoidalProfile
 
 #: Seconds simulated after the motion ends when a job fits its duration to the motion.
@@ -36,6 +43,15 @@ class Job:
     replay: bool = False
     value: float | None = None
 
+    def __post_init__(self) -> None:
+        for part in self.folder.split("/"):
+            checked_name(part, f"job folder {self.folder!r}")
+
+
+def yaml_number(value: float) -> str:
+    """`value` as YAML text that reads back as a number (PyYAML reads 1e+20 as text)."""
+    return yaml_dump(float(value)).splitlines()[0]
+
 
 @dataclass(frozen=True)
 class Sweep:
@@ -47,9 +63,10 @@ class Sweep:
     fit_duration: bool = False
 
     def jobs(self, values: Sequence[float] | None = None, replay: bool = False) -> list[Job]:
+        leaf = self.key.rsplit(".", 1)[-1]
         return [
-            Job(f"{self.key.rsplit('.', 1)[-1]}_{value:g}", self.scenario,
-                (f"{self.key}={value!r}",), self.fit_duration, replay, float(value))
+            Job(f"{leaf}_{format(value, 'g').replace('+', '')}", self.scenario,
+                (f"{self.key}={yaml_number(value)}",), self.fit_duration, replay, float(value))
             for value in (values or self.values)
         ]
 
@@ -66,33 +83,48 @@ SUMMARY_COLUMNS = ("folder", "value", "status", "min_distance_m", "min_distance_
                    "error")
 
 
-def run_job(job: Job, out: str) -> dict:
+def job_scenario(job: Job) -> Scenario:
+    scenario = load_scenario(job.scenario, list(job.overrides))
+    if job.fit_duration:
+        t = scenario.trajectory
+        length = sum(x * x for x in t.displacement) ** 0.5
+        motion = TrapezoidalProfile(length, t.peak_speed, t.acceleration, t.start_time)
+        scenario.duration = t.start_time + motion.duration + SETTLE_AFTER_MOTION_S
+    return scenario
+
+
+def run_job(job: Job, out: str, force: bool = False) -> dict:
     """Run one job into out/job.folder; never raises (errors go into the row)."""
     row = {"folder": job.folder, "value": job.value}
     try:
-        scenario = load_scenario(job.scenario, list(job.overrides))
-        if job.fit_duration:
-            t = scenario.trajectory
-            length = sum(x * x for x in t.displacement) ** 0.5
-            motion = TrapezoidalProfile(length, t.peak_speed, t.acceleration, t.start_time)
-            scenario.duration = t.start_time + motion.duration + SETTLE_AFTER_MOTION_S
-        metrics = run_to_folder(scenario, Path(out) / job.folder, replay=job.replay)
+        metrics = run_to_folder(job_scenario(job), Path(out) / job.folder, job.replay,
+                                force=force)
     except Exception as error:  # noqa: BLE001 - a failed member is reported, not fatal
-        row.update(status="error", error=" ".join(f"{type(error).__name__}: {error}".split()))
-        (Path(out) / job.folder).mkdir(parents=True, exist_ok=True)
-        write_text_atomically(Path(out) / job.folder / "error.txt", traceback.format_exc())
+        row.update(status="error", error=one_line(f"{type(error).__name__}: {error}"))
+        _write_error(Path(out) / job.folder, force)
         return row
-    link_two = [v for k, v in metrics["min_distance_by_pair_m"].items() if k.startswith("link2/")]
+    link_two = [v for k, v in metrics.get("min_distance_by_pair_m", {}).items()
+                if k.startswith("link2/")]
     row.update(
         status=metrics["status"],
-        min_distance_m=metrics["min_distance_m"],
+        min_distance_m=metrics.get("min_distance_m"),
         min_distance_link2_m=min(link_two) if link_two else None,
-        max_tracking_error_m=metrics["max_tracking_error_m"],
-        max_tracking_error_after_4s_m=metrics["max_tracking_error_after_4s_m"],
-        wall_time_s=metrics["wall_time_s"],
+        max_tracking_error_m=metrics.get("max_tracking_error_m"),
+        max_tracking_error_after_4s_m=metrics.get("max_tracking_error_after_4s_m"),
+        wall_time_s=metrics.get("wall_time_s"),
         error=metrics["message"],
     )
     return row
+
+
+def _write_error(folder: Path, force: bool) -> None:
+    """The traceback being handled, as error.txt in a run folder that replaces `folder`;
+    a folder that is not ours is left alone (the row says why)."""
+    try:
+        with replaced(folder, force) as staging:
+            write_text_atomically(staging / "error.txt", traceback.format_exc())
+    except ScenarioError:
+        pass
 
 
 def _summary_text(rows: Sequence[dict]) -> str:
@@ -123,20 +155,26 @@ def run_jobs(
     workers: int | None = None,
     summary: Path | None = None,
     on_done: Callable[[dict, int, int], None] | None = None,
+    force: bool = False,
 ) -> Batch:
     """Run `jobs` in `workers` processes (default: all cores); rows in job order.
 
-    With `summary`, the CSV is rewritten atomically after every finished job.
-    On KeyboardInterrupt the pending jobs are cancelled, the summary keeps the
+    `out` must be absent, empty or a batch folder of ours, unless `force`. With
+    `summary`, the CSV is rewritten atomically after every finished job. On
+    KeyboardInterrupt the pending jobs are cancelled, the summary keeps the
     finished ones, and the interrupt is raised again.
     """
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     batch = Batch(list(jobs))
+    folders = [job.folder for job in batch.jobs]
+    if len(set(folders)) != len(folders):
+        twice = sorted({f for f in folders if folders.count(f) > 1})
+        raise ScenarioError(f"two jobs would share a folder: {', '.join(twice)}")
+    out = claim(out, BATCH, force)
+    mark(out, BATCH)
     workers = max(1, min(workers or os.cpu_count() or 1, len(batch.jobs) or 1))
     executor = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"))
     try:
-        pending = {executor.submit(run_job, job, str(out)): job for job in batch.jobs}
+        pending = {executor.submit(run_job, job, str(out), force): job for job in batch.jobs}
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
@@ -160,14 +198,16 @@ def run_jobs(
 
 def run_sweep(name: str, out: Path, values: Sequence[float] | None = None,
               workers: int | None = None, replay: bool = False,
-              on_done: Callable[[dict, int, int], None] | None = None) -> Batch:
+              on_done: Callable[[dict, int, int], None] | None = None,
+              force: bool = False) -> Batch:
     """`lwa4-sim sweep`: members, summary.csv and the sweep figure (Fig. 16 or 17)."""
     from lwa4_drake.figures import escape_sweep, speed_sweep
     from lwa4_drake.run_folder import load_series
 
     sweep = SWEEPS[name]
     out = Path(out)
-    batch = run_jobs(sweep.jobs(values, replay), out, workers, out / "summary.csv", on_done)
+    batch = run_jobs(sweep.jobs(values, replay), out, workers, out / "summary.csv", on_done,
+                     force)
     members = [(row["value"], load_series(out / row["folder"])) for row in batch.ordered_rows()
                if row["status"] != "error"]
     draw = escape_sweep if name == "escape" else speed_sweep

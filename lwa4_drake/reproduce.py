@@ -20,6 +20,7 @@ from lwa4_drake import figures
 from lwa4_drake.atomic import write_text_atomically
 from lwa4_drake.experiments import SWEEPS, Batch, Job, run_jobs
 from lwa4_drake.metrics import SETTLING_TIME_S, TRACKING_TOLERANCE_M, format_mm
+from lwa4_drake.names import slug
 from lwa4_drake.run_folder import load_metrics, load_series
 from lwa4_drake.safety_report import safety_jobs, safety_section
 from lwa4_drake.scenario import SafetySpec
@@ -352,7 +353,7 @@ def draw_figures(r: Results) -> dict[str, Path]:
                            ("Fig. 13", figures.joint_velocities),
                            ("Fig. 15", figures.null_space_error),
                            ("benchmark distances", figures.distances)):
-            draw(name, lambda make=make, name=name: make(bench, out / f"{_slug(name)}.png"))
+            draw(name, lambda make=make, name=name: make(bench, out / f"{slug(name)}.png"))
     ablations = {"paper settings": bench} | {
         label: r.series(folder) for folder, (label, _) in BENCHMARK_ABLATIONS.items()}
     if all(s is not None for s in ablations.values()):
@@ -366,19 +367,15 @@ def draw_figures(r: Results) -> dict[str, Path]:
         members = [(v, s) for v, f in _sweep_rows(r, key) if (s := r.series(f)) is not None]
         if members:
             draw(fig, lambda drawer=drawer, members=members, fig=fig:
-                 drawer(members, out / f"{_slug(fig)}.png"))
+                 drawer(members, out / f"{slug(fig)}.png"))
     for name, folders in (("drawback 1 (Figs 4-5)", ("in_plane", "off_plane")),
                           ("drawback 2 (Fig. 6)", ("line", "capsule"))):
         base = "drawback_perpendicular" if "1" in name else "drawback_extension"
         runs = {f: r.series(f"{base}/{f}") for f in folders}
         if all(s is not None for s in runs.values()):
             draw(name, lambda runs=runs, name=name:
-                 figures.link_two_comparison(runs, out / f"{_slug(name)}.png"))
+                 figures.link_two_comparison(runs, out / f"{slug(name)}.png"))
     return drawn
-
-
-def _slug(name: str) -> str:
-    return "".join(c if c.isalnum() else "_" for c in name.lower()).strip("_")
 
 
 def markdown_cell(text: str) -> str:
@@ -454,10 +451,11 @@ NOTES = [
 
 
 def reproduce(out: Path, workers: int | None = None,
-              on_done: Callable[[dict, int, int], None] | None = None) -> tuple[Path, list[Claim]]:
+              on_done: Callable[[dict, int, int], None] | None = None,
+              force: bool = False) -> tuple[Path, list[Claim]]:
     start = time.perf_counter()
     out = Path(out)
-    batch = run_jobs(reproduction_jobs(), out, workers, out / "summary.csv", on_done)
+    batch = run_jobs(reproduction_jobs(), out, workers, out / "summary.csv", on_done, force)
     results = Results(out, batch)
     claims = (claims_two_obstacles(results) + claims_benchmark(results)
               + claims_escape_sweep(results) + claims_speed_sweep(results)

@@ -1,8 +1,10 @@
 """One run's folder: scenario.yaml, timeseries.npz, metrics.json, figures/, replay.html.
 
-Each file is written atomically as soon as what it holds is computed, in that
+The run is written into a fresh folder that replaces the target whole
+(output_folder.replaced), so a reused folder never mixes two runs. Inside it,
+each file is written atomically as soon as what it holds is computed, in that
 order, so a later step that fails (a figure, the replay) loses nothing before
-it; a run that diverges still writes its series and metrics.
+it; whatever stops the run, metrics.json's status says so.
 """
 
 from __future__ import annotations
@@ -13,8 +15,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 from lwa4_drake.atomic import write_text_atomically
+from lwa4_drake.errors import one_line
 from lwa4_drake.figures import run_figures
 from lwa4_drake.metrics import compute_metrics
+from lwa4_drake.output_folder import replaced
 from lwa4_drake.robot import default_joint_limits
 from lwa4_drake.scenario import Scenario, scenario_yaml
 from lwa4_drake.simulate import TimeSeries, simulate
@@ -47,24 +51,46 @@ def run_to_folder(
     replay: bool = True,
     progress: Callable[[float, float], None] | None = None,
     figures: bool = True,
+    force: bool = False,
 ) -> dict:
-    """Simulate `scenario` and write its folder; returns the metrics."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    write_text_atomically(out / SCENARIO_FILE, scenario_yaml(scenario))
-    series = simulate(scenario, progress=progress)
-    series.save(out / SERIES_FILE)
-    metrics = compute_metrics(series, scenario, default_joint_limits())
-    write_json(out / METRICS_FILE, metrics)
-    if series.status == "interrupted":
-        return metrics
-    if figures:
-        run_figures(series, out / FIGURES_FOLDER)
-    if replay:
-        from lwa4_drake.replay import write_replay
+    """Simulate `scenario` into a new folder that replaces `out`; returns the metrics.
 
-        write_replay(series, scenario, out / REPLAY_FILE)
+    A step that raises, after the simulation or before it, ends the run with status
+    "failed" and Ctrl-C with "interrupted" (not raised again); what was written stays.
+    `out` must be absent, empty or a run folder of ours, unless `force`.
+    """
+    with replaced(out, force) as folder:
+        metrics = {"scenario": scenario.name}
+        step = "writing the scenario"
+        try:
+            write_text_atomically(folder / SCENARIO_FILE, scenario_yaml(scenario))
+            step = "simulating"
+            series = simulate(scenario, progress=progress)
+            step = "writing the series and metrics"
+            series.save(folder / SERIES_FILE)
+            metrics = compute_metrics(series, scenario, default_joint_limits())
+            write_json(folder / METRICS_FILE, metrics)
+            if series.status != "interrupted":
+                if figures:
+                    step = "drawing the figures"
+                    run_figures(series, folder / FIGURES_FOLDER)
+                if replay:
+                    from lwa4_drake.replay import write_replay
+
+                    step = "writing the replay"
+                    write_replay(series, scenario, folder / REPLAY_FILE)
+        except (Exception, KeyboardInterrupt) as error:  # noqa: BLE001 - reported as status
+            metrics = metrics | _stop_status(error, step)
+            write_json(folder / METRICS_FILE, metrics)
     return metrics
+
+
+def _stop_status(error: BaseException, step: str) -> dict:
+    """metrics.json's status and message for a run stopped by `error` while at `step`."""
+    if isinstance(error, KeyboardInterrupt):
+        return {"status": "interrupted", "message": f"interrupted while {step}"}
+    return {"status": "failed",
+            "message": one_line(f"{step}: {type(error).__name__}: {error}")[:300]}
 
 
 def load_series(folder: Path) -> TimeSeries:

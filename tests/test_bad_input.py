@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import signal
@@ -33,6 +34,16 @@ BAD_FILES = {
     "short_vector.yaml": ("obstacles: [{name: a, position: [0, 1]}]\n",
                           "obstacles[0].position: must have 3 entries"),
     "not_a_mapping.yaml": ("- 1\n- 2\n", "must be a mapping"),
+    "unsafe_name.yaml": ("name: ../../escaped\n", "name: '../../escaped' is not a safe name"),
+    "unsafe_obstacle.yaml": ("obstacles: [{name: a/b, position: [0, 0, 1]}]\n",
+                             "obstacles[0].name: 'a/b' is not a safe name"),
+    "long_duration.yaml": ("duration: 1.0e+9\n", "duration: must be <= 3600 s"),
+    "tiny_period.yaml": ("control: {period: 1.0e-9}\nlog_period: 0.001\n",
+                         "control.period: must be >= 1e-05 s"),
+    "many_samples.yaml": ("duration: 3000\nlog_period: 0.001\n",
+                          "log_period: gives more than 1000000 samples"),
+    "yaml11_exponent.yaml": ("duration: 1e-1\n", "duration: expected a number, got '1e-1' (YAML"),
+    "huge_integer.yaml": ("duration: 1" + "0" * 400 + "\n", "duration: must be finite"),
 }
 
 
@@ -126,22 +137,28 @@ def test_a_failing_block_ends_the_run_cleanly(tmp_path, capsys):
     assert (tmp_path / "out" / "timeseries.npz").is_file()
 
 
-def test_interrupting_a_run_keeps_what_was_computed(tmp_path):
+def test_interrupting_a_run_swaps_in_the_partial_run_marked_interrupted(tmp_path):
+    out = tmp_path / "o"
+    assert main(["run", "benchmark", "--set", "duration=0.05", "--out", str(out)]) == 0
+    assert (out / "replay.html").is_file()
     command = [sys.executable, "-m", "lwa4_drake.cli", "run", "benchmark", "--no-replay",
-               "--set", "duration=60", "--out", str(tmp_path)]
+               "--set", "duration=60", "--out", str(out)]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                start_new_session=True)
     deadline = time.time() + 120
-    while time.time() < deadline and not (tmp_path / "scenario.yaml").is_file():
+    while time.time() < deadline and not list(tmp_path.glob(".o.partial-*/scenario.yaml")):
         time.sleep(0.1)  # written just before the simulation starts
     time.sleep(2.0)  # well into the simulated 60 s
+    assert load_metrics(out)["sim_time_s"] < 0.1  # the previous run, until the swap
     os.killpg(process.pid, signal.SIGINT)
     _, err = process.communicate(timeout=60)
     assert process.returncode == 130, err
-    metrics = load_metrics(tmp_path)
-    series = load_series(tmp_path)
+    metrics = load_metrics(out)
+    series = load_series(out)
     assert metrics["status"] == "interrupted"
-    assert 0 < series.t[-1] < 60.0
+    assert 0.1 < series.t[-1] < 60.0
+    assert not (out / "replay.html").exists()  # nothing of the previous run is left
+    assert [p.name for p in tmp_path.iterdir()] == ["o"]
 
 
 def test_atomic_write_leaves_nothing_on_failure(tmp_path):
@@ -206,7 +223,7 @@ def test_interrupting_a_sweep_keeps_finished_members(tmp_path):
 def test_replay_escapes_text_from_the_scenario(tmp_path):
     from lwa4_drake.replay import write_replay
 
-    scenario = short(name="<script>alert(1)</script>", duration=0.1)
+    scenario = dataclasses.replace(short(duration=0.1), name="<script>alert(1)</script>")
     run_to_folder(scenario, tmp_path, replay=False)
     write_replay(load_series(tmp_path), scenario, tmp_path / "replay.html")
     page = (tmp_path / "replay.html").read_text()
