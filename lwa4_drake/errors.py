@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import reprlib
+
 
 class ScenarioError(ValueError):
     """A scenario file, override or output folder that cannot be used; one-line message."""
@@ -13,7 +15,11 @@ def one_line(text: str) -> str:
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in " ".join(str(text).split()))
 
 
-def shown(value, limit: int = 60) -> str:
-    """`repr(value)`, cut to `limit` characters, for a one-line message."""
-    text = repr(value)
-    return text if len(text) <= limit else f"{text[:limit - 3]}..."
+_SHORT = reprlib.Repr()
+_SHORT.maxlevel, _SHORT.maxlist, _SHORT.maxdict, _SHORT.maxstring = 1, 4, 4, 40
+
+
+def shown(value) -> str:
+    """A short repr of `value` for a message: nested, long or self-referring values (a
+    YAML alias bomb) are cut without being walked whole."""
+    return _SHORT.repr(value)

@@ -181,6 +181,7 @@ AXES = ("x", "y", "z")
 MAX_DURATION_S = 3600.0
 MIN_CONTROL_PERIOD_S = 1e-5
 MAX_LOG_SAMPLES = 1_000_000
+YAML_TAG_KEY = "_tag"
 #: A number YAML 1.2 reads but PyYAML (YAML 1.1) leaves as text: 1e3, 1.0e3, 1e-3.
 _YAML12_FLOAT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 
@@ -256,8 +257,12 @@ def _assign(document: dict, keys: list[str], value, where: str) -> None:
 def _check_keys(node, schema, source: str, prefix: str) -> None:
     """Unknown keys and wrong shapes, named by dotted path."""
     hints = typing.get_type_hints(schema)
+    where = prefix.rstrip(".") or "document"
     if not isinstance(node, dict):
-        raise ScenarioError(f"{source}: {prefix or 'document'}: expected a mapping")
+        raise ScenarioError(f"{source}: {where}: expected a mapping")
+    if YAML_TAG_KEY in node:  # pydrake's yaml_load keeps a mapping's tag under this key
+        raise ScenarioError(f"{source}: {where}: YAML tags are not supported, got "
+                            f"{shown(node[YAML_TAG_KEY])}")
     for key, value in node.items():
         path = f"{prefix}{key}"
         if key not in hints:
