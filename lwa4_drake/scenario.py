@@ -27,6 +27,7 @@ from lwa4_drake.names import checked_name
 from lwa4_drake.objectives import Objective
 from lwa4_drake.robot import NUM_JOINTS, PAPER_LINK_BODY, Q0_DEG
 from lwa4_drake.systems.controller import NonlinearTerms, NullSpaceLaw
+from lwa4_drake.yaml_input import load_yaml_file
 
 
 @dataclass
@@ -211,11 +212,7 @@ def resolve(name_or_path: str) -> Path:
 def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
     """Load, apply `key=value` overrides (dotted keys, YAML values), check, return."""
     path = resolve(name_or_path)
-    try:
-        document = yaml_load(filename=str(path), private=True) or {}
-    except Exception as error:  # noqa: BLE001 - any parser error becomes one line
-        raise ScenarioError(f"{path}: malformed YAML: {one_line(error)}") from None
-    return scenario_from_document(document, str(path), overrides)
+    return scenario_from_document(load_yaml_file(path) or {}, str(path), overrides)
 
 
 def scenario_from_document(document, source: str, overrides: list[str] = ()) -> Scenario:

@@ -309,7 +309,15 @@ def tags(draw) -> tuple[str, str]:
     return flow_yaml(document, {path: f"{tag} "}), expected
 
 
+@st.composite
+def repeated_keys(draw) -> tuple[str, str]:
+    """A shipped file with one of its top-level keys given again at its end."""
+    name = draw(st.sampled_from(sorted(SHIPPED)))
+    key = draw(st.sampled_from(sorted(SHIPPED[name])))
+    return f"{SHIPPED_TEXT[name]}{key}: {flow_yaml(SHIPPED[name][key])}\n", f"{key}: key given twice"
+
+
 def invalid_scenario_files() -> st.SearchStrategy[tuple[str, str]]:
     """(text, a fragment its one-line error contains): a shipped file, mutated once."""
     return st.one_of(wrong_types(), unknown_keys(), out_of_range(), huge_numbers(), truncated(),
-                     aliases(), tags())
+                     aliases(), tags(), repeated_keys())

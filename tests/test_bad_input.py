@@ -43,6 +43,10 @@ BAD_FILES = {
     "many_samples.yaml": ("duration: 3000\nlog_period: 0.001\n",
                           "log_period: gives more than 1000000 samples"),
     "yaml11_exponent.yaml": ("duration: 1e-1\n", "duration: expected a number, got '1e-1' (YAML"),
+    "repeated_key.yaml": ("control: {period: 0.01, period: 0.02}\n",
+                          "control.period: key given twice"),
+    "not_utf8.yaml": ("duration: \udcff\n", "malformed YAML"),
+    "huge_file.yaml": ("#" * 1_000_001 + "\n", "larger than a scenario file can be"),
     "huge_integer.yaml": ("duration: 1" + "0" * 400 + "\n", "duration: must be finite"),
 }
 
@@ -51,7 +55,7 @@ BAD_FILES = {
 def test_bad_scenario_files_exit_2_with_one_line(name, tmp_path, capsys):
     text, expected = BAD_FILES[name]
     path = tmp_path / name
-    path.write_text(text)
+    path.write_bytes(text.encode("utf-8", "surrogateescape"))
     for command in (["validate", str(path)], ["run", str(path), "--out", str(tmp_path / "o")]):
         assert main(command) == 2
         err = capsys.readouterr().err.strip()
