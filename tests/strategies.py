@@ -22,6 +22,7 @@ from pydrake.common.yaml import yaml_load
 from lwa4_drake.experiments import yaml_number
 from lwa4_drake.robot import NUM_JOINTS, default_joint_limits
 from lwa4_drake.scenario import YAML_TAG_KEY, Scenario, shipped_scenarios
+from lwa4_drake.yaml_input import MAX_NESTING
 
 #: Valid ranges drawn (documented in README, Troubleshooting).
 DURATION_S = (0.05, 0.2)
@@ -253,6 +254,15 @@ def huge_numbers(draw) -> tuple[str, str]:
 
 
 @st.composite
+def deep_nesting(draw) -> tuple[str, str]:
+    """A node nested in lists past the bound (the parser would recurse and slow down)."""
+    document = draw(_shipped())
+    path = draw(st.sampled_from(_paths(document)[1:]))
+    depth = draw(st.integers(MAX_NESTING + 1, 50_000))
+    return flow_yaml(document, {path: "[" * depth + "]" * depth}), "levels deep"
+
+
+@st.composite
 def truncated(draw) -> tuple[str, str]:
     """A shipped file cut inside a flow collection ([...] or {...}): never parses."""
     text = draw(st.sampled_from(sorted(SHIPPED_TEXT.values())))
@@ -319,5 +329,5 @@ def repeated_keys(draw) -> tuple[str, str]:
 
 def invalid_scenario_files() -> st.SearchStrategy[tuple[str, str]]:
     """(text, a fragment its one-line error contains): a shipped file, mutated once."""
-    return st.one_of(wrong_types(), unknown_keys(), out_of_range(), huge_numbers(), truncated(),
-                     aliases(), tags(), repeated_keys())
+    return st.one_of(wrong_types(), unknown_keys(), out_of_range(), huge_numbers(),
+                     deep_nesting(), truncated(), aliases(), tags(), repeated_keys())

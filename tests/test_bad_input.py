@@ -45,7 +45,8 @@ BAD_FILES = {
     "yaml11_exponent.yaml": ("duration: 1e-1\n", "duration: expected a number, got '1e-1' (YAML"),
     "repeated_key.yaml": ("control: {period: 0.01, period: 0.02}\n",
                           "control.period: key given twice"),
-    "not_utf8.yaml": ("duration: \udcff\n", "malformed YAML"),
+    "not_utf8.yaml": ("duration: \udcff\n", "not UTF-8 text"),
+    "deep.yaml": ("q0_deg: " + "[" * 65 + "]" * 65 + "\n", "nested more than 64 levels deep"),
     "huge_file.yaml": ("#" * 1_000_001 + "\n", "larger than a scenario file can be"),
     "huge_integer.yaml": ("duration: 1" + "0" * 400 + "\n", "duration: must be finite"),
 }
