@@ -23,3 +23,15 @@ def shown(value) -> str:
     """A short repr of `value` for a message: nested, long or self-referring values (a
     YAML alias bomb) are cut without being walked whole."""
     return _SHORT.repr(value)
+
+
+def is_interrupt(error: BaseException) -> bool:
+    """Whether `error` is Ctrl-C, or was raised because of it: numba-compiled code hit by
+    the signal returns a SystemError whose cause is the KeyboardInterrupt."""
+    seen = set()
+    while error is not None and id(error) not in seen:
+        if isinstance(error, KeyboardInterrupt):
+            return True
+        seen.add(id(error))
+        error = error.__cause__ or error.__context__
+    return False

@@ -15,7 +15,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from lwa4_drake.atomic import write_text_atomically
-from lwa4_drake.errors import one_line
+from lwa4_drake.errors import is_interrupt, one_line
 from lwa4_drake.figures import run_figures
 from lwa4_drake.metrics import compute_metrics
 from lwa4_drake.output_folder import replaced
@@ -87,7 +87,7 @@ def run_to_folder(
 
 def _stop_status(error: BaseException, step: str) -> dict:
     """metrics.json's status and message for a run stopped by `error` while at `step`."""
-    if isinstance(error, KeyboardInterrupt):
+    if is_interrupt(error):
         return {"status": "interrupted", "message": f"interrupted while {step}"}
     return {"status": "failed",
             "message": one_line(f"{step}: {type(error).__name__}: {error}")[:300]}

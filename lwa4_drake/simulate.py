@@ -29,6 +29,7 @@ from pydrake.systems.framework import EventStatus
 
 from lwa4_drake.atomic import write_atomically
 from lwa4_drake.diagram import Handles, build_diagram, distance_weight
+from lwa4_drake.errors import is_interrupt
 from lwa4_drake.objectives import Objective
 from lwa4_drake.scenario import Scenario
 from lwa4_drake.systems.controller import unpack_log
@@ -145,12 +146,13 @@ def simulate(
         status = simulator.AdvanceTo(scenario.duration)
         if status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition:
             outcome.update(status="diverged", message=status.message())
-    except KeyboardInterrupt:
-        outcome.update(status="interrupted",
-                       message=f"interrupted at t = {root.get_time():.4f} s")
-    except Exception as error:  # noqa: BLE001 - any failure inside a block ends the run
-        message = " ".join(f"{type(error).__name__}: {error}".split())[:300]
-        outcome.update(status="failed", message=f"{message} at t = {root.get_time():.4f} s")
+    except (KeyboardInterrupt, Exception) as error:  # noqa: BLE001 - any failure ends the run
+        if is_interrupt(error):  # also when a compiled block turned Ctrl-C into an error
+            outcome.update(status="interrupted",
+                           message=f"interrupted at t = {root.get_time():.4f} s")
+        else:
+            message = " ".join(f"{type(error).__name__}: {error}".split())[:300]
+            outcome.update(status="failed", message=f"{message} at t = {root.get_time():.4f} s")
     series = _collect(handles, root, gain)
     series.status, series.message = outcome["status"], outcome["message"]
     series.wall_time_s = time.perf_counter() - start
