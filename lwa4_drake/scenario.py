@@ -323,7 +323,7 @@ def check_scenario(s: Scenario, source: str) -> None:
     def choice(key: str, value: str, enum) -> None:
         options = [m.value for m in enum]
         if value not in options:
-            fail(key, f"must be one of {', '.join(options)}, got {value!r}")
+            fail(key, f"must be one of {', '.join(options)}, got {shown(value)}")
 
     def vector(key: str, values: list[float], size: int) -> None:
         if len(values) != size:

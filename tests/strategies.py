@@ -94,7 +94,26 @@ def scenario_documents(draw) -> dict:
             "distance_model": st.sampled_from(["capsule", "line"]),
             "links": st.lists(st.integers(1, 4), max_size=4, unique=True),
         })),
+        "safety": draw(safety_sections()),
     }
+
+
+@st.composite
+def safety_sections(draw) -> dict:
+    """The safety filter's section: on or off, any gains and clearances in range."""
+    clearance = draw(st.floats(0.0, 0.05))
+    return draw(st.fixed_dictionaries({
+        "enabled": st.booleans(),
+        "clearance": st.just(clearance),
+        "activation_distance": st.floats(clearance + 0.01, 0.3),
+    }, optional={
+        "k0": st.floats(10.0, 1e4),
+        "k1": st.one_of(st.none(), st.floats(1.0, 200.0)),
+        "task_may_yield": st.booleans(),
+        "yield_weight": st.floats(1.0, 1e4),
+        "joint_speed_limits": st.booleans(),
+        "speed_gain": st.floats(1.0, 100.0),
+    }))
 
 
 # ---- invalid mutations of the shipped files --------------------------------------------
@@ -230,6 +249,8 @@ OUT_OF_RANGE = {
     ("avoidance", "decay_length"): st.floats(max_value=0.0),
     ("avoidance", "distance_floor"): st.floats(max_value=0.0),
     ("avoidance", "links"): st.sampled_from([[0], [5], [2, 2]]),
+    ("safety", "k0"): st.floats(max_value=0.0),
+    ("safety", "activation_distance"): st.floats(-1.0, 0.01),
 }
 
 

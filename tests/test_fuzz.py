@@ -17,6 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from lwa4_drake.cli import main
+from lwa4_drake.figures import RUN_FIGURES
 from lwa4_drake.metrics import compute_metrics
 from lwa4_drake.robot import default_joint_limits
 from lwa4_drake.run_folder import load_metrics, run_to_folder, write_json
@@ -40,11 +41,17 @@ def strict_json(text: str) -> dict:
 
 
 def assert_finite(series: TimeSeries) -> None:
+    """No NaN anywhere; no infinity but the safety log's min h over no clearance rows."""
     arrays = {name: value for name, value in vars(series).items()
               if isinstance(value, np.ndarray) and value.dtype.kind == "f"}
-    assert {"t", "q", "torque", "g", "distances", "directions"} <= set(arrays)
+    assert {"t", "q", "torque", "g", "distances", "directions", "safety"} <= set(arrays)
     for name, value in arrays.items():
-        assert np.isfinite(value).all(), name
+        assert not np.isnan(value).any(), name
+        assert name == "safety" or np.isfinite(value).all(), name
+    if series.safety.size:
+        rows, min_h = series.safety[:, 1], series.safety[:, 3]
+        assert np.isfinite(series.safety[:, :3]).all()
+        assert np.array_equal(np.isinf(min_h), rows == 0)  # the min over no rows
 
 
 def starts_inside_link_one(document: dict) -> bool:
@@ -78,7 +85,7 @@ def test_valid_scenarios_write_a_whole_run_folder(document):
         metrics = run_to_folder(scenario_from_document(document, "fuzz"), out, replay=False)
         assert metrics["status"] in DOCUMENTED, metrics["message"]
         assert load_metrics(out) == strict_json((out / "metrics.json").read_text())
-        assert len(list((out / "figures").glob("*.png"))) == 5
+        assert set(RUN_FIGURES) <= {path.name for path in (out / "figures").iterdir()}
 
 
 @pytest.mark.parametrize("name", sorted(SHIPPED))

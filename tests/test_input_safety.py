@@ -9,7 +9,7 @@ import pytest
 
 from lwa4_drake import run_folder
 from lwa4_drake.cli import main
-from lwa4_drake.errors import ScenarioError, one_line
+from lwa4_drake.errors import ScenarioError, is_interrupt, one_line
 from lwa4_drake.experiments import SWEEPS, Job, run_job, run_jobs
 from lwa4_drake.names import MAX_NAME_LENGTH, checked_name, slug
 from lwa4_drake.output_folder import MARKER_FILE, replaced
@@ -186,3 +186,17 @@ def test_sweep_values_of_any_size_make_safe_folders_and_valid_overrides():
                                             "escape_velocity_-1"]
     scenario = load_scenario(jobs[0].scenario, list(jobs[0].overrides))
     assert scenario.avoidance.escape_velocity == 1e20
+
+
+def test_ctrl_c_is_recognised_through_the_error_a_compiled_block_makes_of_it():
+    def compiled_block_hit_by_ctrl_c():
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as interrupt:
+            raise SystemError("CPUDispatcher returned a result with an exception set") \
+                from interrupt
+
+    with pytest.raises(SystemError) as error:
+        compiled_block_hit_by_ctrl_c()
+    assert is_interrupt(error.value) and is_interrupt(KeyboardInterrupt())
+    assert not is_interrupt(RuntimeError("singular matrix"))
