@@ -40,11 +40,13 @@ def kind_of(folder: Path) -> str | None:
 
 def claim(folder: Path, kind: str, force: bool = False) -> Path:
     """`folder`, absolute, once it may be written as a `kind` folder: absent, empty, ours
-    of that kind, or `force`; otherwise ScenarioError."""
+    of that kind, or `force` (a run replaces anything; a batch needs a folder);
+    otherwise ScenarioError."""
     target = Path(os.path.abspath(folder))
-    if force or not (target.exists() or target.is_symlink()):
+    is_folder = target.is_dir() and not target.is_symlink()
+    if not (target.exists() or target.is_symlink()) or force and (kind == RUN or is_folder):
         return target
-    if not target.is_dir() or target.is_symlink():
+    if not is_folder:
         what = "is not a folder"
     elif not any(target.iterdir()) or (found := kind_of(target)) == kind:
         return target
@@ -52,7 +54,8 @@ def claim(folder: Path, kind: str, force: bool = False) -> Path:
         what = f"is a {found} folder of lwa4-sim, not a {kind} folder"
     else:
         what = f"holds files that lwa4-sim did not write (no {MARKER_FILE})"
-    raise ScenarioError(f"{folder}: {what}; use --force to write there anyway")
+    hint = "" if force else "; use --force to write there anyway"
+    raise ScenarioError(f"{folder}: {what}{hint}")
 
 
 def mark(folder: Path, kind: str) -> None:

@@ -104,6 +104,9 @@ def test_a_run_folder_is_not_taken_for_a_batch_folder(tmp_path):
     with pytest.raises(ScenarioError, match="is a run folder of lwa4-sim, not a batch folder"):
         run_jobs([], run_folder_ours)
     run_jobs([], run_folder_ours, force=True)  # forced: it becomes a batch folder
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(ScenarioError, match="is not a folder"):
+        run_jobs([], tmp_path / "file", force=True)  # a batch needs a folder, even forced
     with pytest.raises(ScenarioError, match="not a run folder"):
         run_to_folder(load_scenario("benchmark"), run_folder_ours)
 
