@@ -53,7 +53,7 @@ def claim(folder: Path, kind: str, force: bool = False) -> Path:
     elif found:
         what = f"is a {found} folder of lwa4-sim, not a {kind} folder"
     else:
-        what = f"holds files that lwa4-sim did not write (no {MARKER_FILE})"
+        what = f"holds files but no {MARKER_FILE}, the mark of a folder lwa4-sim wrote"
     hint = "" if force else "; use --force to write there anyway"
     raise ScenarioError(f"{folder}: {what}{hint}")
 
