@@ -13,7 +13,6 @@ from __future__ import annotations
 import csv
 import io
 import os
-import traceback
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
@@ -25,8 +24,8 @@ from pydrake.common.yaml import yaml_dump
 from lwa4_drake.atomic import write_text_atomically
 from lwa4_drake.errors import ScenarioError, one_line
 from lwa4_drake.names import checked_name
-from lwa4_drake.output_folder import BATCH, claim, mark, replaced
-from lwa4_drake.run_folder import run_to_folder
+from lwa4_drake.output_folder import BATCH, claim, mark
+from lwa4_drake.run_folder import run_to_folder, write_error_folder
 from lwa4_drake.scenario import Scenario, load_scenario
 from lwa4_drake.systems.trajectory import TrapezoidalProfile
 
@@ -101,7 +100,7 @@ def run_job(job: Job, out: str, force: bool = False) -> dict:
                                 force=force)
     except Exception as error:  # noqa: BLE001 - a failed member is reported, not fatal
         row.update(status="error", error=one_line(f"{type(error).__name__}: {error}"))
-        _write_error(Path(out) / job.folder, force)
+        write_error_folder(Path(out) / job.folder, force)
         return row
     link_two = [v for k, v in metrics.get("min_distance_by_pair_m", {}).items()
                 if k.startswith("link2/")]
@@ -115,16 +114,6 @@ def run_job(job: Job, out: str, force: bool = False) -> dict:
         error=metrics["message"],
     )
     return row
-
-
-def _write_error(folder: Path, force: bool) -> None:
-    """The traceback being handled, as error.txt in a run folder that replaces `folder`;
-    a folder that is not ours is left alone (the row says why)."""
-    try:
-        with replaced(folder, force) as staging:
-            write_text_atomically(staging / "error.txt", traceback.format_exc())
-    except ScenarioError:
-        pass
 
 
 def _summary_text(rows: Sequence[dict]) -> str:

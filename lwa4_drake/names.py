@@ -1,11 +1,12 @@
 """The one rule by which a name becomes a file or folder name.
 
-A safe name is 1 to 64 characters from A-Z, a-z, 0-9, '.', '_' and '-', not
-starting with '.': no separator, no control character, never '.' or '..', no
+A safe name is 1 to 64 characters from A-Z, a-z, 0-9, '.', '_', '-' and '+',
+not starting with '.': no separator, no control character, never '.' or '..', no
 hidden file (the temporary folders beside a run start with '.', so no name can
 collide with one). Names from a scenario (its own, its obstacles') must be safe
 as they are and are never rewritten, so two names never share a folder; labels
-made by the code (figure titles) are turned into safe names by `slug`.
+made by the code (figure titles) are turned into safe names by `slug`; the
+code's own names (sweep members, campaign scenes and methods) follow the rule.
 """
 
 from __future__ import annotations
@@ -15,8 +16,8 @@ import re
 from lwa4_drake.errors import ScenarioError, shown
 
 MAX_NAME_LENGTH = 64
-SAFE_NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9._-]*")
-RULE = (f"1-{MAX_NAME_LENGTH} characters from letters, digits, '.', '_', '-', "
+SAFE_NAME = re.compile(r"[A-Za-z0-9_+-][A-Za-z0-9._+-]*")
+RULE = (f"1-{MAX_NAME_LENGTH} characters from letters, digits, '.', '_', '-', '+', "
         "not starting with '.'")
 
 

@@ -11,11 +11,12 @@ from __future__ import annotations
 
 import json
 import math
+import traceback
 from collections.abc import Callable
 from pathlib import Path
 
 from lwa4_drake.atomic import write_text_atomically
-from lwa4_drake.errors import is_interrupt, one_line
+from lwa4_drake.errors import ScenarioError, is_interrupt, one_line
 from lwa4_drake.figures import run_figures
 from lwa4_drake.metrics import compute_metrics
 from lwa4_drake.output_folder import replaced
@@ -27,6 +28,7 @@ SCENARIO_FILE = "scenario.yaml"
 SERIES_FILE = "timeseries.npz"
 METRICS_FILE = "metrics.json"
 REPLAY_FILE = "replay.html"
+ERROR_FILE = "error.txt"
 FIGURES_FOLDER = "figures"
 
 
@@ -83,6 +85,16 @@ def run_to_folder(
             metrics = metrics | _stop_status(error, step)
             write_json(folder / METRICS_FILE, metrics)
     return metrics
+
+
+def write_error_folder(folder: Path, force: bool = False) -> None:
+    """The traceback being handled, as error.txt: the whole of a run folder that
+    replaces `folder`. A folder that is not ours is left alone (the caller says why)."""
+    try:
+        with replaced(folder, force) as staging:
+            write_text_atomically(staging / ERROR_FILE, traceback.format_exc())
+    except ScenarioError:
+        pass
 
 
 def _stop_status(error: BaseException, step: str) -> dict:

@@ -11,7 +11,7 @@ from lwa4_drake import run_folder
 from lwa4_drake.cli import main
 from lwa4_drake.errors import ScenarioError, is_interrupt, one_line
 from lwa4_drake.experiments import SWEEPS, Job, run_job, run_jobs
-from lwa4_drake.names import MAX_NAME_LENGTH, checked_name, slug
+from lwa4_drake.names import MAX_NAME_LENGTH, checked_name, is_safe_name, slug
 from lwa4_drake.output_folder import MARKER_FILE, replaced
 from lwa4_drake.run_folder import load_metrics, load_series, run_to_folder
 from lwa4_drake.scenario import load_scenario
@@ -34,9 +34,18 @@ def test_unsafe_names_are_refused(name):
     assert "\n" not in one_line(error.value)
 
 
-@pytest.mark.parametrize("name", ["benchmark", "a.b-c_1", "-x", "x" * MAX_NAME_LENGTH])
+@pytest.mark.parametrize("name", ["benchmark", "a.b-c_1", "-x", "exp_vm5+safety",
+                                  "x" * MAX_NAME_LENGTH])
 def test_safe_names_are_kept_as_they_are(name):
     assert checked_name(name, "name") == name
+
+
+def test_the_campaigns_folder_names_follow_the_rule():
+    from lwa4_drake.campaign.methods import METHODS
+    from lwa4_drake.campaign.scenes import scene_name
+
+    assert all(is_safe_name(method) for method in METHODS)
+    assert is_safe_name(scene_name(0)) and is_safe_name(scene_name(99_999))
 
 
 def test_slug_turns_labels_into_safe_names():

@@ -25,7 +25,6 @@ import logging
 import signal
 import threading
 import time
-import traceback
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -41,7 +40,7 @@ from lwa4_drake.campaign.table import (
     row_from_folder,
     write_parquet,
 )
-from lwa4_drake.run_folder import SERIES_FILE, run_to_folder
+from lwa4_drake.run_folder import SERIES_FILE, run_to_folder, write_error_folder
 from lwa4_drake.scenario import ScenarioError, load_scenario
 
 CONFIG_FILE = "campaign.json"
@@ -80,8 +79,7 @@ def method_task(scene_path: str, method: str, runs: str) -> dict:
         row = row_from_folder(scene, method, folder)
         (folder / SERIES_FILE).unlink()
     except Exception as error:  # noqa: BLE001 - a failed run is a row, never a stop
-        folder.mkdir(parents=True, exist_ok=True)
-        write_text_atomically(folder / "error.txt", traceback.format_exc())
+        write_error_folder(folder)
         row = failed_row(scene, method, f"{type(error).__name__}: {error}")
     row["run_time_s"] = time.perf_counter() - start
     return row
