@@ -1,20 +1,25 @@
 """One run's folder: scenario.yaml, timeseries.npz, metrics.json, figures/, replay.html.
 
-Each file is written atomically as soon as what it holds is computed, in that
+The run is written into a fresh folder that replaces the target whole
+(output_folder.replaced), so a reused folder never mixes two runs. Inside it,
+each file is written atomically as soon as what it holds is computed, in that
 order, so a later step that fails (a figure, the replay) loses nothing before
-it; a run that diverges still writes its series and metrics.
+it; whatever stops the run, metrics.json's status says so.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import traceback
 from collections.abc import Callable
 from pathlib import Path
 
 from lwa4_drake.atomic import write_text_atomically
+from lwa4_drake.errors import ScenarioError, is_interrupt, one_line
 from lwa4_drake.figures import run_figures
 from lwa4_drake.metrics import compute_metrics
+from lwa4_drake.output_folder import replaced
 from lwa4_drake.robot import default_joint_limits
 from lwa4_drake.scenario import Scenario, scenario_yaml
 from lwa4_drake.simulate import TimeSeries, simulate
@@ -23,6 +28,7 @@ SCENARIO_FILE = "scenario.yaml"
 SERIES_FILE = "timeseries.npz"
 METRICS_FILE = "metrics.json"
 REPLAY_FILE = "replay.html"
+ERROR_FILE = "error.txt"
 FIGURES_FOLDER = "figures"
 
 
@@ -47,24 +53,56 @@ def run_to_folder(
     replay: bool = True,
     progress: Callable[[float, float], None] | None = None,
     figures: bool = True,
+    force: bool = False,
 ) -> dict:
-    """Simulate `scenario` and write its folder; returns the metrics."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    write_text_atomically(out / SCENARIO_FILE, scenario_yaml(scenario))
-    series = simulate(scenario, progress=progress)
-    series.save(out / SERIES_FILE)
-    metrics = compute_metrics(series, scenario, default_joint_limits())
-    write_json(out / METRICS_FILE, metrics)
-    if series.status == "interrupted":
-        return metrics
-    if figures:
-        run_figures(series, out / FIGURES_FOLDER)
-    if replay:
-        from lwa4_drake.replay import write_replay
+    """Simulate `scenario` into a new folder that replaces `out`; returns the metrics.
 
-        write_replay(series, scenario, out / REPLAY_FILE)
+    A step that raises, after the simulation or before it, ends the run with status
+    "failed" and Ctrl-C with "interrupted" (not raised again); what was written stays.
+    `out` must be absent, empty or a run folder of ours, unless `force`.
+    """
+    with replaced(out, force) as folder:
+        metrics = {"scenario": scenario.name}
+        step = "writing the scenario"
+        try:
+            write_text_atomically(folder / SCENARIO_FILE, scenario_yaml(scenario))
+            step = "simulating"
+            series = simulate(scenario, progress=progress)
+            step = "writing the series and metrics"
+            series.save(folder / SERIES_FILE)
+            metrics = compute_metrics(series, scenario, default_joint_limits())
+            write_json(folder / METRICS_FILE, metrics)
+            if series.status != "interrupted":
+                if figures:
+                    step = "drawing the figures"
+                    run_figures(series, folder / FIGURES_FOLDER)
+                if replay:
+                    from lwa4_drake.replay import write_replay
+
+                    step = "writing the replay"
+                    write_replay(series, scenario, folder / REPLAY_FILE)
+        except (Exception, KeyboardInterrupt) as error:  # noqa: BLE001 - reported as status
+            metrics = metrics | _stop_status(error, step)
+            write_json(folder / METRICS_FILE, metrics)
     return metrics
+
+
+def write_error_folder(folder: Path, force: bool = False) -> None:
+    """The traceback being handled, as error.txt: the whole of a run folder that
+    replaces `folder`. A folder that is not ours is left alone (the caller says why)."""
+    try:
+        with replaced(folder, force) as staging:
+            write_text_atomically(staging / ERROR_FILE, traceback.format_exc())
+    except ScenarioError:
+        pass
+
+
+def _stop_status(error: BaseException, step: str) -> dict:
+    """metrics.json's status and message for a run stopped by `error` while at `step`."""
+    if is_interrupt(error):
+        return {"status": "interrupted", "message": f"interrupted while {step}"}
+    return {"status": "failed",
+            "message": one_line(f"{step}: {type(error).__name__}: {error}")[:300]}
 
 
 def load_series(folder: Path) -> TimeSeries:

@@ -29,6 +29,7 @@ from pydrake.systems.framework import EventStatus
 
 from lwa4_drake.atomic import write_atomically
 from lwa4_drake.diagram import Handles, build_diagram, distance_weight
+from lwa4_drake.errors import is_interrupt
 from lwa4_drake.objectives import Objective
 from lwa4_drake.scenario import Scenario
 from lwa4_drake.systems.controller import unpack_log
@@ -145,11 +146,8 @@ def simulate(
         status = simulator.AdvanceTo(scenario.duration)
         if status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition:
             outcome.update(status="diverged", message=status.message())
-    except KeyboardInterrupt:
-        outcome.update(status="interrupted",
-                       message=f"interrupted at t = {root.get_time():.4f} s")
-    except Exception as error:  # noqa: BLE001 - any failure inside a block ends the run
-        if _caused_by_interrupt(error):  # Ctrl-C landed inside a compiled kernel
+    except (KeyboardInterrupt, Exception) as error:  # noqa: BLE001 - any failure ends the run
+        if is_interrupt(error):  # also when a compiled block turned Ctrl-C into an error
             outcome.update(status="interrupted",
                            message=f"interrupted at t = {root.get_time():.4f} s")
         else:
@@ -159,18 +157,6 @@ def simulate(
     series.status, series.message = outcome["status"], outcome["message"]
     series.wall_time_s = time.perf_counter() - start
     return series
-
-
-def _caused_by_interrupt(error: BaseException) -> bool:
-    """Whether a KeyboardInterrupt stands behind `error` (a SIGINT that arrived inside
-    compiled code surfaces as SystemError "returned a result with an exception set")."""
-    seen = set()
-    while error is not None and id(error) not in seen:
-        if isinstance(error, KeyboardInterrupt):
-            return True
-        seen.add(id(error))
-        error = error.__cause__ or error.__context__
-    return False
 
 
 def _collect(handles: Handles, root, gain: float) -> TimeSeries:
