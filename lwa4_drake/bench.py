@@ -45,6 +45,7 @@ from lwa4_drake.scenario import Scenario, load_scenario
 from lwa4_drake.scene import add_scene
 from lwa4_drake.simulate import TimeSeries, simulate, simulator_config
 from lwa4_drake.systems.safety_filter import SafetyFilter
+from lwa4_drake.systems.trajectory import desired_motion
 
 OBSTACLE_COUNTS = (1, 2, 4, 8, 16, 32)
 
@@ -160,7 +161,7 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
         M, N = timed("drake_dynamics", dynamics)
         query_object = objective.query_port.Eval(objective_context)
         distance = timed("drake_distance_query", lambda: query(query_object))
-        motion = h.trajectory.motion(t)
+        motion = desired_motion(h.desired_path, t)
 
         def arithmetic():
             vector, _ = objective.arithmetic(state, distance, scenario.avoidance.escape_velocity)

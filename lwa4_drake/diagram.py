@@ -1,6 +1,6 @@
 """Scenario -> the wired Drake diagram (plant + scene graph + blocks + loggers).
 
-    TrapezoidalTrajectory ──desired_motion──► TaskSpaceController ──τ──► ZOH ──► plant
+    TrajectorySource ──[x_d, ẋ_d, ẍ_d]──► TaskSpaceController ──τ──► ZOH ──► plant
     plant ──state──► NullSpaceObjective ◄──query── scene graph
     NullSpaceObjective ──objective (g, ġ, …)──► TaskSpaceController
     plant ──state──► TaskSpaceController (M, N, J, J̇)
@@ -11,9 +11,9 @@ objective's "clearance" port.
 
 Vector ports only. The controller's (or the filter's) torque is sampled and held every control
 period, as a digital controller would (the paper: 10 ms; our default: 1 ms);
-the plant is continuous (time_step = 0) and exact. Four loggers record the
-plant state, the held torque, the controller's log and the objective's vector
-(and a fifth the filter's log).
+the plant is continuous (time_step = 0) and exact. Three loggers record the
+plant state, the held torque and the controller's log, which carries the
+objective's vector too (and a fourth the filter's log).
 """
 
 from __future__ import annotations
@@ -24,7 +24,13 @@ import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, SceneGraph
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, VectorLogSink, ZeroOrderHold
+from pydrake.systems.primitives import (
+    LogVectorOutput,
+    TrajectorySource,
+    VectorLogSink,
+    ZeroOrderHold,
+)
+from pydrake.trajectories import PiecewisePolynomial
 
 from lwa4_drake.critical_points import DistanceModel, PairTable
 from lwa4_drake.kinematics import ChainKinematics
@@ -41,7 +47,7 @@ from lwa4_drake.systems.controller import (
 )
 from lwa4_drake.systems.objective import NullSpaceObjective
 from lwa4_drake.systems.safety_filter import SafetyFilter, SafetySettings
-from lwa4_drake.systems.trajectory import LineTrajectory
+from lwa4_drake.systems.trajectory import trapezoidal_line
 
 
 @dataclass
@@ -52,7 +58,8 @@ class Handles:
     scene_graph: SceneGraph
     controller: TaskSpaceController
     objective: NullSpaceObjective
-    trajectory: LineTrajectory
+    trajectory: TrajectorySource
+    desired_path: PiecewisePolynomial  # what `trajectory` plays: [x_d, ẋ_d, ẍ_d]
     hold: ZeroOrderHold
     safety: SafetyFilter | None
     pair_table: PairTable
@@ -107,10 +114,9 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     tip0 = chain(q0, np.zeros(n)).tip
 
     t = scenario.trajectory
+    path = trapezoidal_line(tip0, t.displacement, t.peak_speed, t.acceleration, t.start_time)
     trajectory = builder.AddNamedSystem(
-        "trapezoidal_trajectory",
-        LineTrajectory(tip0, t.displacement, t.peak_speed, t.acceleration, t.start_time),
-    )
+        "trapezoidal_trajectory", TrajectorySource(path, output_derivative_order=2))
     objective = builder.AddNamedSystem(
         f"{scenario.avoidance.objective}_objective (17)",
         NullSpaceObjective(
@@ -132,11 +138,10 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     builder.Connect(state, objective.state_port)
     builder.Connect(state, controller.state_port)
     builder.Connect(scene_graph.get_query_output_port(), objective.query_port)
-    builder.Connect(trajectory.GetOutputPort("desired_motion"), controller.motion_port)
+    builder.Connect(trajectory.get_output_port(), controller.motion_port)
     builder.Connect(objective.GetOutputPort("objective"), controller.objective_port)
     logged = {"state": state, "torque": hold.get_output_port(),
-              "controller": controller.GetOutputPort("controller_log"),
-              "objective": objective.GetOutputPort("objective")}
+              "controller": controller.GetOutputPort("controller_log")}
     torque = controller.GetOutputPort("torque")
     safety = None
     if scenario.safety.enabled:
@@ -160,5 +165,6 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
     diagram = builder.Build()
     diagram.set_name(scenario.name)
-    return diagram, Handles(plant, scene_graph, controller, objective, trajectory, hold, safety,
+    return diagram, Handles(plant, scene_graph, controller, objective, trajectory, path, hold,
+                            safety,
                             table, chain, loggers, q0, tip0)

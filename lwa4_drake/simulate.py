@@ -166,14 +166,15 @@ def _collect(handles: Handles, root, gain: float) -> TimeSeries:
     n = handles.chain.num_joints
     table = handles.pair_table
     p = table.num_pairs
+    controller_log = unpack_log(data["controller"], n)
     return TimeSeries(
         t=logs["state"].sample_times()[:count],
         q=data["state"][:, :n],
         qdot=data["state"][:, n:],
         torque=data["torque"],
-        **unpack_log(data["controller"], n),
-        **{key: value for key, value in handles.objective.layout.unpack(data["objective"]).items()
-           if key != "g_dot"},
+        **{key: value for key, value in controller_log.items() if key != "objective"},
+        **{key: value for key, value in handles.objective.layout.unpack(
+            controller_log["objective"]).items() if key != "g_dot"},
         safety=data.get("safety", np.zeros((count, 0))),
         obstacle_centres=np.array([table.obstacles[j].centre for j in table.obstacle_of_pair]
                                   ).reshape(p, 3),

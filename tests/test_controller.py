@@ -64,7 +64,7 @@ def task_residual(handles, root):
     kinematics = handles.chain(q, qdot)
     J, J_dot = kinematics.J, kinematics.J_dot
     traj_context = handles.trajectory.GetMyContextFromRoot(root)
-    motion = handles.trajectory.GetOutputPort("desired_motion").Eval(traj_context)
+    motion = handles.trajectory.get_output_port().Eval(traj_context)
     xdot_d, xddot_d = motion[3:6], motion[6:]
     s = controller.settings
     e_ddot = xddot_d - (J @ qddot + J_dot @ qdot)

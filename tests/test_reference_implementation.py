@@ -47,7 +47,7 @@ def test_fast_controller_matches_the_reference(law, distance_model, rng):
         np.testing.assert_allclose(result.g_dot, g_dot, rtol=1e-10, atol=1e-10)
         if h.controller.log(controller_context)["damping"] > 0:
             continue
-        motion = h.trajectory.GetOutputPort("desired_motion").Eval(trajectory_context)
+        motion = h.trajectory.get_output_port().Eval(trajectory_context)
         x = (motion[:3], motion[3:6], motion[6:])
         tau = reference_torque(plant, plant_context, model, tool, *x, g, g_dot,
                                h.controller.settings, strict=law == "strict")

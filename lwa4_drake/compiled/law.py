@@ -24,6 +24,10 @@ from lwa4_drake.compiled.kinematics import chain_kinematics
 from lwa4_drake.compiled.linalg import inverse, mm, mv, symmetric_min_eigenvalue
 
 
+#: controller_tick's status codes.
+OK, NOT_FINITE, TOO_FAST = 0, 1, 2
+
+
 @jit
 def pseudo_inverse(J: np.ndarray, threshold: float, max_damping: float):
     """(J⁺, A⁻¹, σ_min, μ²) of eq. (8) with damped least squares below σ_min = threshold."""
@@ -83,10 +87,13 @@ def task_space_law(q, qdot, M, N, tip, J_full, J_dot_full, x_d, xdot_d, xddot_d,
 @jit
 def controller_tick(q, qdot, M, N, motion, objective, q_hold, base_rotation, base_translation,
                     joint_rotations, joint_translations, tool_point, gains, strict, damping,
-                    active, held, rows):
-    """One tick of the controller block, fused: (τ, q̈, log, J) with gains = [K_p, K_v, K_N],
-    damping = [σ_0, μ_max], g and ġ the first 2n entries of `objective`, and
-    log = [tip (3), e (3), ė_N (n), μ² (1), x_d (3)]."""
+                    active, held, rows, divergence_speed):
+    """One tick of the controller block, fused: (τ, q̈, log, J, status).
+
+    gains = [K_p, K_v, K_N], damping = [σ_0, μ_max]; g and ġ are the first 2n entries of
+    `objective`; log = [tip (3), e (3), ė_N (n), μ² (1), x_d (3), objective]; status is
+    OK, NOT_FINITE (state or torque) or TOO_FAST (a joint above divergence_speed).
+    """
     n = q.size
     _, _, _, _, tip, J, J_dot = chain_kinematics(
         q, qdot, base_rotation, base_translation, joint_rotations, joint_translations,
@@ -95,8 +102,15 @@ def controller_tick(q, qdot, M, N, motion, objective, q_hold, base_rotation, bas
         q, qdot, M, N, tip, J, J_dot, motion[:3], motion[3:6], motion[6:], objective[:n],
         objective[n:2 * n], q_hold, gains[0], gains[1], gains[2], strict, damping[0],
         damping[1], active, held, rows)
-    log = np.empty(n + 10)
+    log = np.empty(n + 10 + objective.size)
     log[:3], log[3:6], log[6:6 + n] = tip, e, e_null
     log[6 + n] = mu_sq
-    log[7 + n:] = motion[:3]
-    return torque, qddot, log, J
+    log[7 + n:10 + n] = motion[:3]
+    log[10 + n:] = objective
+    status = OK
+    for i in range(n):
+        if not (np.isfinite(q[i]) and np.isfinite(qdot[i]) and np.isfinite(torque[i])):
+            return torque, qddot, log, J, NOT_FINITE
+        if abs(qdot[i]) > divergence_speed:
+            status = TOO_FAST
+    return torque, qddot, log, J, status

@@ -16,7 +16,8 @@ q̈ = K_p (q_hold − q) − K_v q̇, and the task uses the active joints only.
 Inputs: plant_state [q; q̇], desired_motion [x_d, ẋ_d, ẍ_d], objective (g, ġ
 first; systems/objective.py). Outputs: torque (τ of eq. 11), acceleration (the
 commanded q̈), controller_log [tip (3), e (3), ė_N (n, zero at held joints),
-μ² of the damped pseudo-inverse (1, 0 when undamped), x_d (3)].
+μ² of the damped pseudo-inverse (1, 0 when undamped), x_d (3), and the
+objective vector it used], one log for both blocks.
 
 A periodic check at the control period stops the simulation (ReachedTermination)
 when the state or the torque stops being finite or a joint spins faster than
@@ -34,7 +35,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from lwa4_drake.compiled.law import controller_tick, task_space_law
+from lwa4_drake.compiled.law import NOT_FINITE, OK, controller_tick, task_space_law
 from lwa4_drake.kinematics import ChainKinematics
 from lwa4_drake.pseudo_inverse import Damping
 from lwa4_drake.systems.caching import declare_plant_context_cache, declare_result_cache
@@ -106,9 +107,10 @@ class ControllerTick(NamedTuple):
     qddot: np.ndarray
     log: np.ndarray  # controller_log
     model: np.ndarray | None  # the "model" port's vector, when declared
+    status: int  # compiled.law's OK, NOT_FINITE or TOO_FAST
 
 
-#: controller_log holds tip (3), e (3), μ² (1), x_d (3) beside ė_N (n).
+#: controller_log holds tip (3), e (3), μ² (1), x_d (3) beside ė_N (n), then the objective.
 LOG_SIZE_EXTRA = 10
 
 
@@ -144,7 +146,8 @@ class TaskSpaceController(LeafSystem):
 
         def arithmetic(state, M, N, motion, objective) -> tuple:
             return controller_tick(state[:n], state[n:], M, N, motion, objective, q_hold,
-                                   *chain.constants, gains, strict, damping, *selection)
+                                   *chain.constants, gains, strict, damping, *selection,
+                                   settings.divergence_speed)
 
         def compute(context) -> ControllerTick:
             pc = plant_context.Eval(context)
@@ -152,11 +155,11 @@ class TaskSpaceController(LeafSystem):
             bias = plant.CalcBiasTerm(pc) if full or with_model else None
             if full:
                 N = N + bias
-            torque, qddot, log, J = arithmetic(self.state_port.Eval(context), M, N,
-                                               self.motion_port.Eval(context),
-                                               self.objective_port.Eval(context))
+            torque, qddot, log, J, status = arithmetic(
+                self.state_port.Eval(context), M, N, self.motion_port.Eval(context),
+                self.objective_port.Eval(context))
             model = np.concatenate((M.ravel(), bias, J.ravel())) if with_model else None
-            return ControllerTick(torque, qddot, log, model)
+            return ControllerTick(torque, qddot, log, model, status)
 
         #: The compiled part of a tick: (state, M, N, [x_d, ẋ_d, ẍ_d], objective) -> the tick.
         self.arithmetic = arithmetic
@@ -167,7 +170,7 @@ class TaskSpaceController(LeafSystem):
         self.DeclareVectorOutputPort(
             "acceleration", n, lambda c, out: out.SetFromVector(self._tick.Eval(c).qddot))
         self.DeclareVectorOutputPort(
-            "controller_log", n + LOG_SIZE_EXTRA,
+            "controller_log", n + LOG_SIZE_EXTRA + objective_size,
             lambda c, out: out.SetFromVector(self._tick.Eval(c).log))
         if with_model:
             self.DeclareVectorOutputPort(
@@ -176,17 +179,15 @@ class TaskSpaceController(LeafSystem):
         self.DeclarePeriodicPublishEvent(period, 0.0, self._check_divergence)
 
     def _check_divergence(self, context) -> EventStatus:
-        state = self.state_port.Eval(context)
-        n = state.size // 2
-        torque = self._tick.Eval(context).torque
-        if not (np.isfinite(state).all() and np.isfinite(torque).all()):
+        status = self._tick.Eval(context).status
+        if status == OK:
+            return EventStatus.DidNothing()
+        if status == NOT_FINITE:
             return EventStatus.ReachedTermination(
                 self, f"non-finite state or torque at t = {context.get_time():.4f} s")
-        if np.abs(state[n:]).max() > self.settings.divergence_speed:
-            return EventStatus.ReachedTermination(
-                self, f"joint speed above {self.settings.divergence_speed} rad/s "
-                      f"at t = {context.get_time():.4f} s")
-        return EventStatus.DidNothing()
+        return EventStatus.ReachedTermination(
+            self, f"joint speed above {self.settings.divergence_speed} rad/s "
+                  f"at t = {context.get_time():.4f} s")
 
     def tick(self, context) -> ControllerTick:
         """The cached tick at `context`: τ, the commanded q̈, the log vector."""
@@ -198,7 +199,9 @@ class TaskSpaceController(LeafSystem):
 
 
 def unpack_log(values: np.ndarray, n: int) -> dict[str, np.ndarray]:
-    """Named arrays of a controller_log vector or log (T, n + 10)."""
-    tip, e, e_null, damping, x_d = np.split(values, np.cumsum([3, 3, n, 1]), axis=-1)
+    """Named arrays of a controller_log vector or log (T, size); "objective" is the
+    objective vector it carries (systems/objective.py ObjectiveLayout)."""
+    tip, e, e_null, damping, x_d, objective = np.split(
+        values, np.cumsum([3, 3, n, 1, 3]), axis=-1)
     return {"tip_position": tip, "task_error": e, "null_space_error": e_null,
-            "damping": damping[..., 0], "x_desired": x_d}
+            "damping": damping[..., 0], "x_desired": x_d, "objective": objective}

@@ -2,7 +2,9 @@
 
 The paper's benchmark (Section 6.2, Fig. 11) moves the tip along a straight
 line with a trapezoidal velocity; a zero-length line is a constant hold
-(Section 6.1). One output, "desired_motion" = [x_d, ẋ_d, ẍ_d] (9).
+(Section 6.1). The diagram plays it with Drake's C++ TrajectorySource over an
+exact piecewise polynomial (trapezoidal_line), whose output is
+[x_d, ẋ_d, ẍ_d] (9); TrapezoidalProfile is the profile itself.
 """
 
 from __future__ import annotations
@@ -11,7 +13,8 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.polynomial import Polynomial
+from pydrake.trajectories import PiecewisePolynomial
 
 
 @dataclass(frozen=True)
@@ -55,31 +58,55 @@ class TrapezoidalProfile:
         return self.length - 0.5 * a * left**2, a * left, -a if tau < total else 0.0
 
 
-class LineTrajectory(LeafSystem):
-    """x_d(t) = start + s(t) û along the segment start -> start + displacement."""
+#: Drake's shortest trajectory segment is 1e-10 s; shorter pieces are left out.
+MIN_SEGMENT_S = 1e-9
 
-    def __init__(
-        self,
-        start: np.ndarray,
-        displacement: np.ndarray,
-        peak_speed: float,
-        acceleration: float,
-        start_time: float = 0.0,
-    ) -> None:
-        super().__init__()
-        self.start = np.asarray(start, dtype=float)
-        displacement = np.asarray(displacement, dtype=float)
-        length = float(np.linalg.norm(displacement))
-        self.direction = displacement / length if length > 0 else np.zeros(3)
-        self.profile = TrapezoidalProfile(length, peak_speed, acceleration, start_time)
-        self.DeclareVectorOutputPort("desired_motion", 9, self._motion,
-                                     prerequisites_of_calc={self.time_ticket()})
 
-    def motion(self, t: float) -> np.ndarray:
-        """[x_d, ẋ_d, ẍ_d] at time t."""
-        s, s_dot, s_ddot = self.profile(t)
-        d = self.direction
-        return np.concatenate((self.start + s * d, s_dot * d, s_ddot * d))
+def trapezoidal_line(start: np.ndarray, displacement: np.ndarray, peak_speed: float,
+                     acceleration: float, start_time: float = 0.0) -> PiecewisePolynomial:
+    """x_d(t) = start + s(t) û as an exact piecewise polynomial (quadratic, linear, quadratic)
+    for Drake's C++ TrajectorySource: [x_d, ẋ_d, ẍ_d] with output_derivative_order=2.
 
-    def _motion(self, context, output) -> None:
-        output.SetFromVector(self.motion(context.get_time()))
+    It agrees with TrapezoidalProfile to rounding at every time, and at the breaks
+    too: the profile counts the cruise-end instant to the cruise (tau <= total −
+    ramp) while a piecewise polynomial takes the segment that starts at a break, so
+    the deceleration starts one ulp after the cruise ends. (With start_time > 0 the
+    profile compares t − start_time with its breaks, this t itself: within an ulp of
+    a break the two may pick neighbouring segments.) Constant segments hold the
+    start before start_time and the end after the motion, with zero derivatives.
+    A segment shorter than MIN_SEGMENT_S (a triangle profile's cruise) gives way to
+    the one after it, so at a triangle's peak instant the two may differ as well.
+    """
+    start = np.asarray(start, dtype=float)
+    displacement = np.asarray(displacement, dtype=float)
+    length = float(np.linalg.norm(displacement))
+    u = displacement / length if length > 0 else np.zeros(3)
+    profile = TrapezoidalProfile(length, peak_speed, acceleration, start_time)
+    a, v, ramp = profile.acceleration, profile.reached_speed, profile.ramp_time
+    t0, end = start_time, start_time + profile.duration
+
+    def segment(coefficients: tuple[float, ...]) -> np.ndarray:
+        """x_i(τ) = start_i + u_i Σ c_k τ^k."""
+        return np.array([[Polynomial([start[i] + u[i] * coefficients[0],
+                                      *(u[i] * c for c in coefficients[1:])])] for i in range(3)])
+
+    if length == 0:
+        return PiecewisePolynomial(start.reshape(3, 1))  # a hold
+    cruise_end = np.nextafter(end - ramp, np.inf)  # "<=": the instant end − ramp cruises
+    starts = [(min(0.0, t0) - 1.0, segment((0.0,))),
+              (t0, segment((0.0, 0.0, 0.5 * a))),
+              (t0 + ramp, segment((0.5 * a * ramp**2, v))),
+              (cruise_end, segment((length - 0.5 * a * ramp**2, a * ramp, -0.5 * a))),
+              (end, segment((length,)))]
+    kept = [starts[0]]
+    for begin, piece in starts[1:]:  # Drake needs every segment longer than MIN_SEGMENT_S
+        if begin - kept[-1][0] < MIN_SEGMENT_S:
+            kept.pop()
+        kept.append((begin, piece))
+    return PiecewisePolynomial([piece for _, piece in kept],
+                               [begin for begin, _ in kept] + [end + 1e9])
+
+
+def desired_motion(path: PiecewisePolynomial, t: float) -> np.ndarray:
+    """[x_d, ẋ_d, ẍ_d] at t, as the TrajectorySource outputs it."""
+    return np.concatenate([path.EvalDerivative(t, k).ravel() for k in range(3)])
