@@ -120,3 +120,19 @@ def test_qp_at_a_degenerate_vertex_keeps_at_most_n_constraints_active():
         y, status, active = solve_qp(np.diag([1.0, 3.0]), C[order] * 1.000001, d[order])
         assert status == OPTIMAL and active <= 2
         np.testing.assert_allclose(y, [1.0, 1.0], atol=1e-5)
+
+
+@pytest.mark.parametrize("index", range(12))
+def test_random_campaign_scenes_keep_the_clearance_with_the_filter(index):
+    """Seeded campaign scenes (obstacles placed on the method-free run's links): with the
+    filter, every link stays outside d_s − 1 mm (the 200-scene campaign checks 1000 runs)."""
+    from lwa4_drake.campaign.methods import METHODS
+    from lwa4_drake.campaign.scenes import scene_document
+    from lwa4_drake.scenario import scenario_from_document
+
+    scenario = scenario_from_document(scene_document(11, index), "scene",
+                                      list(METHODS["exp_vm20+safety"]))
+    assert scenario.safety.enabled
+    series = simulate(scenario)
+    assert series.status == "ok", series.message
+    assert series.capsule_distances.min() > CLEARANCE_M - MARGIN_M
