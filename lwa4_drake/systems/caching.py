@@ -1,9 +1,8 @@
 """Cache-entry helpers shared by the blocks.
 
-A block that needs the model's dynamics or kinematics (M, C, G, body poses) at
-the simulated state evaluates them on a scratch plant Context held in a cache
-entry that mirrors its state input; Drake recomputes it only when that input
-changes, and it lives in the block's own Context. Each block computes all its
+A block that needs the model's dynamics (M, C, G) at the simulated state
+evaluates them on a scratch plant Context held in a cache entry of its own
+Context, which it sets to its state input first. Each block computes all its
 results once per tick in one cache entry, and its output ports read from it.
 """
 
@@ -13,21 +12,20 @@ from collections.abc import Callable
 
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import CacheEntry, InputPort, LeafSystem, ValueProducer
+from pydrake.systems.framework import CacheEntry, LeafSystem, ValueProducer
 
 
-def declare_plant_context_cache(
-    system: LeafSystem, plant: MultibodyPlant, state_port: InputPort
-) -> CacheEntry:
-    """Declare on `system` a cache entry holding a plant Context set to `state_port`'s [q; v]."""
+def declare_scratch_plant_context(system: LeafSystem, plant: MultibodyPlant) -> CacheEntry:
+    """Declare on `system` a cache entry holding a scratch plant Context, allocated once.
+
+    The block sets it to its state input at the start of each computation and reads M
+    and N from it; nothing it holds outlives that computation.
+    """
     model_value = AbstractValue.Make(plant.CreateDefaultContext())
-
-    def calc(context, value) -> None:
-        plant.SetPositionsAndVelocities(value.get_mutable_value(), state_port.Eval(context))
-
     return system.DeclareCacheEntry(
-        "plant_context", ValueProducer(allocate=model_value.Clone, calc=calc), {state_port.ticket()}
-    )
+        "scratch_plant_context",
+        ValueProducer(allocate=model_value.Clone, calc=lambda context, value: None),
+        {system.nothing_ticket()})
 
 
 def declare_result_cache(system: LeafSystem, name: str, compute: Callable) -> CacheEntry:

@@ -38,7 +38,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from lwa4_drake.compiled.law import NOT_FINITE, OK, controller_tick, task_space_law
 from lwa4_drake.kinematics import ChainKinematics
 from lwa4_drake.pseudo_inverse import Damping
-from lwa4_drake.systems.caching import declare_plant_context_cache, declare_result_cache
+from lwa4_drake.systems.caching import declare_result_cache, declare_scratch_plant_context
 
 
 class NonlinearTerms(str, Enum):
@@ -135,7 +135,7 @@ class TaskSpaceController(LeafSystem):
         self.state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
         self.motion_port = self.DeclareVectorInputPort("desired_motion", 9)
         self.objective_port = self.DeclareVectorInputPort("objective", objective_size)
-        plant_context = declare_plant_context_cache(self, plant, self.state_port)
+        scratch = declare_scratch_plant_context(self, plant)
         q_hold = np.asarray(q_hold, dtype=float)
         full = settings.nonlinear_terms is NonlinearTerms.FULL
 
@@ -150,14 +150,14 @@ class TaskSpaceController(LeafSystem):
                                    settings.divergence_speed)
 
         def compute(context) -> ControllerTick:
-            pc = plant_context.Eval(context)
+            state, pc = self.state_port.Eval(context), scratch.Eval(context)
+            plant.SetPositionsAndVelocities(pc, state)
             M, N = plant.CalcMassMatrix(pc), -plant.CalcGravityGeneralizedForces(pc)
             bias = plant.CalcBiasTerm(pc) if full or with_model else None
             if full:
                 N = N + bias
             torque, qddot, log, J, status = arithmetic(
-                self.state_port.Eval(context), M, N, self.motion_port.Eval(context),
-                self.objective_port.Eval(context))
+                state, M, N, self.motion_port.Eval(context), self.objective_port.Eval(context))
             model = np.concatenate((M.ravel(), bias, J.ravel())) if with_model else None
             return ControllerTick(torque, qddot, log, model, status)
 

@@ -6,7 +6,8 @@ Outputs:
              g and ġ feed the controller; the rest (per pair, in the scenario's
              distance model; d_capsule exact) is logged.
   clearance  [d_capsule (p), ḋ (p), J_cᵀn̂ (p·n, row-major), d/dt(J_cᵀn̂)·q̇ (p)]
-             on the exact capsules, for the safety filter's barrier rows.
+             on the exact capsules, for the safety filter's barrier rows (declared
+             with `with_clearance` only).
 
 The same block serves the paper's exponential escape velocity (17)-(18) and
 the earlier gradient objectives (16): only the DistanceWeight differs, so a
@@ -102,13 +103,18 @@ class NullSpaceObjective(LeafSystem):
         #: The compiled part of a tick: (state, exact distances, gain) -> the two vectors.
         self.arithmetic = arithmetic
 
-        self._result = declare_result_cache(self, "objective", compute)
-        self.DeclareVectorOutputPort(
-            "objective", self.layout.size,
-            lambda context, out: out.SetFromVector(self._result.Eval(context)[0]))
-        self.DeclareVectorOutputPort(
-            "clearance", p * (n + 3),
-            lambda context, out: out.SetFromVector(self._result.Eval(context)[1]))
+        if with_clearance:  # two ports from one computation: a cache entry they read
+            result = declare_result_cache(self, "objective", compute)
+            self._objective_port = self.DeclareVectorOutputPort(
+                "objective", self.layout.size,
+                lambda context, out: out.SetFromVector(result.Eval(context)[0]))
+            self.DeclareVectorOutputPort(
+                "clearance", p * (n + 3),
+                lambda context, out: out.SetFromVector(result.Eval(context)[1]))
+        else:  # the port's own cache is enough
+            self._objective_port = self.DeclareVectorOutputPort(
+                "objective", self.layout.size,
+                lambda context, out: out.SetFromVector(compute(context)[0]))
 
     def set_gain(self, context, gain: float) -> None:
         """Set v_m (exponential) or k (gradient objectives) in this block's `context`."""
@@ -116,6 +122,6 @@ class NullSpaceObjective(LeafSystem):
 
     def result(self, context) -> ObjectiveResult:
         """The "objective" vector at `context`, unpacked."""
-        u = self.layout.unpack(self._result.Eval(context)[0])
+        u = self.layout.unpack(self._objective_port.Eval(context))
         return ObjectiveResult(u["g"], u["g_dot"], u["distances"], u["capsule_distances"],
                                u["critical_points"], u["directions"])
