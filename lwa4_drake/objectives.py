@@ -69,9 +69,3 @@ class DistanceWeight:
         exponential = DistanceWeight(Objective.EXPONENTIAL, self.decay_length, self.floor)
         target = exponential(np.array([d0]), escape_velocity)[0][0]
         return float(target / self(np.array([d0]), 1.0)[0][0])
-
-    def objective_vector(self, points, gain: float) -> tuple[np.ndarray, np.ndarray]:
-        """(g, ġ) of eq. (17) from the critical points' per-pair terms."""
-        return kernels.objective_vector(self.objective.code, gain, self.decay_length, self.floor,
-                                        points.distance, points.JTu, points.JTu_rate,
-                                        points.distance_rate)

@@ -9,7 +9,8 @@ from pydrake.systems.analysis import Simulator
 from lwa4_drake.diagram import build_diagram
 from lwa4_drake.scenario import scenario_from_document
 from lwa4_drake.simulate import simulate
-from lwa4_drake.systems.controller import ControllerSettings, NullSpaceLaw, control_terms
+from lwa4_drake.compiled.law import task_space_law
+from lwa4_drake.systems.controller import ControllerSettings
 from tests.conftest import random_configuration
 
 NEAR_LINK_TWO = {"name": "near", "position": [0.12, 0.05, 0.5], "radius": 0.0}
@@ -36,18 +37,18 @@ def scenario(**overrides):
 
 
 def test_paper_and_strict_differ_exactly_by_the_drift_term(arm, rng):
+    active, held, rows = ControllerSettings().selection
     for _ in range(20):
         q, qdot = random_configuration(rng, arm), rng.normal(size=7)
-        kinematics = arm.chain(q, qdot)
-        J, J_dot = kinematics.J, kinematics.J_dot
-        g, g_dot = rng.normal(size=7), rng.normal(size=7)
-        args = (q, qdot, np.eye(7), np.zeros(7), kinematics, rng.normal(size=9), g, g_dot, q)
-        paper = control_terms(ControllerSettings(null_space=NullSpaceLaw.PAPER), *args)
-        strict = control_terms(ControllerSettings(null_space=NullSpaceLaw.STRICT), *args)
-        Jp = np.linalg.pinv(J)
-        P = np.eye(7) - Jp @ J
-        np.testing.assert_allclose(paper.projector, P, atol=1e-9)
-        np.testing.assert_allclose(strict.qddot - paper.qddot, Jp @ J_dot @ P @ g, atol=1e-10)
+        k = arm.chain(q, qdot)
+        g, g_dot, x = rng.normal(size=7), rng.normal(size=7), rng.normal(size=(3, 3))
+        paper, strict = (task_space_law(
+            q, qdot, np.eye(7), np.zeros(7), k.tip, k.J, k.J_dot, *x, g, g_dot, q, 200.0, 200.0,
+            170.0, law_is_strict, 0.02, 0.02, active, held, rows) for law_is_strict in (False, True))
+        Jp = np.linalg.pinv(k.J)
+        P = np.eye(7) - Jp @ k.J
+        np.testing.assert_allclose(paper[6], P, atol=1e-9)  # the projector the law used
+        np.testing.assert_allclose(strict[1] - paper[1], Jp @ k.J_dot @ P @ g, atol=1e-10)
 
 
 def task_residual(handles, root):

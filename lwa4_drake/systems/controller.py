@@ -35,7 +35,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from lwa4_drake.compiled.law import NOT_FINITE, OK, controller_tick, task_space_law
+from lwa4_drake.compiled.law import NOT_FINITE, OK, controller_tick
 from lwa4_drake.kinematics import ChainKinematics
 from lwa4_drake.pseudo_inverse import Damping
 from lwa4_drake.systems.caching import declare_result_cache, declare_scratch_plant_context
@@ -70,36 +70,6 @@ class ControllerSettings:
         active = np.array(sorted(self.active_joints), dtype=np.int64)
         held = np.setdiff1d(np.arange(self.num_joints), active).astype(np.int64)
         return active, held, np.array(sorted(self.task_rows), dtype=np.int64)
-
-
-class ControlTerms(NamedTuple):
-    """One evaluation of (11)-(13)."""
-
-    torque: np.ndarray
-    qddot: np.ndarray
-    task_error: np.ndarray
-    null_space_error: np.ndarray
-    damping: float
-    J_pinv: np.ndarray  # (active, rows)
-    projector: np.ndarray  # (active, active)
-    M: np.ndarray
-    N: np.ndarray
-    tip: np.ndarray
-    J: np.ndarray
-    x_desired: np.ndarray
-
-
-def control_terms(settings: ControllerSettings, q, qdot, M, N, kinematics, motion, g, g_dot,
-                  q_hold) -> ControlTerms:
-    """Eqs. (11)-(13) at one state (compiled/law.py), with the model terms they used."""
-    s = settings
-    active, held, rows = s.selection
-    torque, qddot, e, e_null, mu_sq, J_pinv, P = task_space_law(
-        q, qdot, M, N, kinematics.tip, kinematics.J, kinematics.J_dot, motion[:3], motion[3:6],
-        motion[6:], g, g_dot, q_hold, s.kp, s.kv, s.kn, s.null_space is NullSpaceLaw.STRICT,
-        s.damping.threshold, s.damping.max_damping, active, held, rows)
-    return ControlTerms(torque, qddot, e, e_null, mu_sq, J_pinv, P, M, N, kinematics.tip,
-                        kinematics.J, motion[:3])
 
 
 class ControllerTick(NamedTuple):
