@@ -3,6 +3,8 @@ and the clearance it keeps where the paper's method alone collides (issue: safet
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from pydrake.solvers import ClarabelSolver, MathematicalProgram
@@ -136,3 +138,18 @@ def test_random_campaign_scenes_keep_the_clearance_with_the_filter(index):
     series = simulate(scenario)
     assert series.status == "ok", series.message
     assert series.capsule_distances.min() > CLEARANCE_M - MARGIN_M
+
+
+def test_qp_reports_a_pinch_infeasible_instead_of_a_drifted_answer():
+    """Stage 1 of a campaign scene (two spheres pinching link three): nearly dependent rows.
+    Clarabel finds it infeasible; the solver must not call a violated answer optimal."""
+    case = np.load(Path(__file__).parent / "data" / "pinch_qp.npz")
+    H, C, d = case["H"], case["C"], case["d"]
+    y, status, _ = solve_qp(H, C, d)
+    prog = MathematicalProgram()
+    x = prog.NewContinuousVariables(H.shape[0])
+    prog.AddQuadraticCost(H, np.zeros(H.shape[0]), x)
+    prog.AddLinearConstraint(C, d, np.full(d.size, np.inf), x)
+    assert not ClarabelSolver().Solve(prog).is_success()
+    assert status == INFEASIBLE
+

@@ -13,8 +13,11 @@ variables the step directions are recomputed densely each step:
 
     z = H⁻¹(I − N (NᵀH⁻¹N)⁻¹ NᵀH⁻¹) n_p,   r = (NᵀH⁻¹N)⁻¹ NᵀH⁻¹ n_p
 
-(N the active normals). Tests hold it to the KKT conditions and to Drake's
-MathematicalProgram solvers on random problems.
+(N the active normals). Nearly dependent rows (two obstacles pinching a link)
+make those directions ill-conditioned and let active rows drift; so an answer
+is returned as OPTIMAL only after every row, active or not, is checked, and is
+otherwise reported INFEASIBLE (the filter then goes to its next stage). Tests
+hold it to Drake's Clarabel on random problems and on such a pinch.
 """
 
 from __future__ import annotations
@@ -27,6 +30,8 @@ from lwa4_drake.compiled.linalg import dot, mm, mv
 OPTIMAL, INFEASIBLE = 0, 1
 #: A constraint counts as violated below this (relative to its normal's size).
 VIOLATION_TOLERANCE = 1e-12
+#: The answer is accepted as optimal only if every row holds to this (relative to 1 + |d|).
+ACCEPT_TOLERANCE = 1e-8
 
 
 @jit
@@ -52,7 +57,10 @@ def solve_qp(H: np.ndarray, C: np.ndarray, d: np.ndarray):
             if not is_active and slack[i] < -VIOLATION_TOLERANCE * scale[i] and \
                     slack[i] / scale[i] < worst:
                 p, worst = i, slack[i] / scale[i]
-        if p < 0:
+        if p < 0:  # optimal, once every row (the active ones too) is checked
+            for i in range(rows):
+                if slack[i] < -ACCEPT_TOLERANCE * (1.0 + abs(d[i])):
+                    return y, INFEASIBLE, na  # nearly dependent rows: the iterate drifted
             return y, OPTIMAL, na
         n_p = C[p]
         u_p = 0.0
