@@ -41,6 +41,7 @@ class Job:
     fit_duration: bool = False
     replay: bool = False
     value: float | None = None
+    figures: bool = True  # the run folder's own figures/ (the report draws its own)
 
     def __post_init__(self) -> None:
         for part in self.folder.split("/"):
@@ -97,7 +98,7 @@ def run_job(job: Job, out: str, force: bool = False) -> dict:
     row = {"folder": job.folder, "value": job.value}
     try:
         metrics = run_to_folder(job_scenario(job), Path(out) / job.folder, job.replay,
-                                force=force)
+                                force=force, figures=job.figures)
     except Exception as error:  # noqa: BLE001 - a failed member is reported, not fatal
         row.update(status="error", error=one_line(f"{type(error).__name__}: {error}"))
         write_error_folder(Path(out) / job.folder, force)

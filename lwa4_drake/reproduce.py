@@ -8,6 +8,7 @@ is reported as not measured.
 
 from __future__ import annotations
 
+import dataclasses
 import html
 import time
 from collections.abc import Callable
@@ -81,7 +82,11 @@ def reproduction_jobs() -> list[Job]:
         Job("drawback_extension/capsule", "drawback_extension",
             ("avoidance.distance_model=capsule",)),
     ]
-    return jobs + safety_jobs(jobs)
+    jobs += safety_jobs(jobs)
+    # REPORT.md draws its figures from the series: the members need none of their own,
+    # but for the benchmark, whose folder is the showcase (its replay too).
+    return [job if job.folder == "benchmark" else dataclasses.replace(job, figures=False)
+            for job in jobs]
 
 
 @dataclass
