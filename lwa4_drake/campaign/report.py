@@ -175,16 +175,28 @@ def write_report(rows: Sequence[dict], out: Path) -> Path:
     return path
 
 
+def _styles(methods: Sequence[str]) -> dict[str, dict]:
+    """One colour per method family, dashed with the safety filter (14 presets, 20 colours)."""
+    from lwa4_drake.figures import plt
+
+    bases = list(dict.fromkeys(m.removesuffix("+safety") for m in methods))
+    colours = plt.get_cmap("tab10" if len(bases) <= 10 else "tab20").colors
+    return {m: {"color": colours[bases.index(m.removesuffix("+safety")) % len(colours)],
+                "linestyle": "--" if m.endswith("+safety") else "-"} for m in methods}
+
+
 def _figures(rows: Sequence[dict], folder: Path) -> None:
     from lwa4_drake.figures import plt
 
     groups = _by_method(rows)
+    style = _styles(list(groups))
     fig, ax = plt.subplots(figsize=(7, 4))
     for method, group in groups.items():
         d = np.sort(_column(group, "min_capsule_distance_m"))
         d = d[np.isfinite(d)]
         if d.size:
-            ax.step(1e3 * d, np.arange(1, d.size + 1) / len(group), where="post", label=method)
+            ax.step(1e3 * d, np.arange(1, d.size + 1) / len(group), where="post", label=method,
+                    **style[method])
     ax.axvline(0, color="k", lw=0.8)
     _finish(fig, ax, folder / FIGURES[0], xlabel="min capsule distance (mm)",
             ylabel="fraction of scenes", title="CDF of the min distance")
@@ -194,7 +206,8 @@ def _figures(rows: Sequence[dict], folder: Path) -> None:
         counts = np.nan_to_num(_column(group, "obstacles")).astype(int)
         ok = np.array([row["success"] == "true" for row in group])
         present = sorted(set(counts) - {0})
-        ax.plot(present, [ok[counts == k].mean() for k in present], "o-", label=method)
+        ax.plot(present, [ok[counts == k].mean() for k in present], marker="o", label=method,
+                **style[method])
     _finish(fig, ax, folder / FIGURES[1], xlabel="obstacles in the scene",
             ylabel="success rate", ylim=(-0.05, 1.05),
             title="Success against the number of obstacles")
@@ -202,7 +215,9 @@ def _figures(rows: Sequence[dict], folder: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 4))
     for method, group in groups.items():
         ax.scatter(1e3 * _column(group, "min_capsule_distance_m"),
-                   1e3 * _column(group, "max_task_error_m"), s=10, label=method)
+                   1e3 * _column(group, "max_task_error_m"), s=10, label=method,
+                   color=style[method]["color"],
+                   marker="x" if method.endswith("+safety") else "o")
     _finish(fig, ax, folder / FIGURES[2], xlabel="min capsule distance (mm)",
             ylabel="max task error (mm)", yscale="log", title="Task error against min distance")
 
