@@ -41,17 +41,12 @@ def strict_json(text: str) -> dict:
 
 
 def assert_finite(series: TimeSeries) -> None:
-    """No NaN anywhere; no infinity but the safety log's min h over no clearance rows."""
+    """No NaN and no infinity anywhere."""
     arrays = {name: value for name, value in vars(series).items()
               if isinstance(value, np.ndarray) and value.dtype.kind == "f"}
     assert {"t", "q", "torque", "g", "distances", "directions", "safety"} <= set(arrays)
     for name, value in arrays.items():
-        assert not np.isnan(value).any(), name
-        assert name == "safety" or np.isfinite(value).all(), name
-    if series.safety.size:
-        rows, min_h = series.safety[:, 1], series.safety[:, 3]
-        assert np.isfinite(series.safety[:, :3]).all()
-        assert np.array_equal(np.isinf(min_h), rows == 0)  # the min over no rows
+        assert np.isfinite(value).all(), name
 
 
 def starts_inside_link_one(document: dict) -> bool:

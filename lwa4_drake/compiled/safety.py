@@ -71,7 +71,7 @@ def _attempt(H, C, d, keep):
 @jit
 def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_only, active, rows,
                   gains, task_may_yield, effort, speed_limits, use_speed_limits):
-    """(τ, q̈, stage, clearance rows, |J Δ|, min h over the rows).
+    """(τ, q̈, stage, clearance rows, |J Δ|, least h = d − d_s over the pairs).
 
     state = [q; q̇]; model = [M (n²), C(q, q̇)q̇ (n), J (3n)] of the tool; clearance_terms
     = [d (p), ḋ (p), J_cᵀn̂ (p·n), d/dt(J_cᵀn̂)·q̇ (p)] on the exact capsules;
@@ -103,10 +103,11 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_onl
     is_clearance = np.zeros(rows, dtype=np.bool_)
     triggered = False
     count = 0
-    min_h = np.inf
+    min_h = activation - clearance  # the least h = d − d_s of any pair (this without pairs)
     reference = 0.0
     for k in range(p):
         reference = max(reference, np.sqrt(dot(JTu[k], JTu[k])))
+        min_h = min(min_h, capsule_distance[k] - clearance)
     r = 0
     for k in range(p):
         if capsule_distance[k] >= activation or \
@@ -118,7 +119,6 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_onl
         d[r] = -(dot(JTu[k], acc) + drift[k] + k1 * distance_rate[k] + k0 * h)
         is_clearance[r] = True
         triggered = triggered or d[r] > 0.0
-        min_h = min(min_h, h)
         count += 1
         r += 1
     for i in range(n):  # |τ_nom + M Δ| <= τ_max
