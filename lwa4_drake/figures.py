@@ -98,7 +98,7 @@ def safety_filter(series: TimeSeries, path: Path) -> Path:
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 4.6), sharex=True)
     top.step(series.t, series.safety[:, 0], where="post", lw=1)
     top.set(ylabel="stage", yticks=range(5), title="Safety filter (systems/safety_filter.py)")
-    top.set_yticklabels(["inactive", "null space", "task yields", "clearance only",
+    top.set_yticklabels(["inactive", "null space", "task yields", "no speed rows",
                          "infeasible"], fontsize=8)
     bottom.plot(series.t, 1e3 * series.capsule_distances.min(axis=1), lw=1)
     bottom.set(xlabel="t (s)", ylabel="least distance (mm)")

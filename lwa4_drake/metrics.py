@@ -102,7 +102,9 @@ def compute_metrics(series: TimeSeries, scenario: Scenario, limits: JointLimits)
 
 
 def safety_metrics(series: TimeSeries, error: np.ndarray, dt: float) -> dict:
-    """The safety filter's activity (systems/safety_filter.py log: stage, rows, |JΔq̈|, min h).
+    """The safety filter's activity (systems/safety_filter.py log: stage, rows, |JΔq̈|, least h,
+    unreachable rows). An infeasible step is one where no stage held every row, or where a
+    violated row no joint can change was left out.
 
     max_task_deviation_from_nominal_m is the largest task error |x_d − x| from the
     first sample where the task yielded on (0 when it never yielded).
@@ -115,5 +117,6 @@ def safety_metrics(series: TimeSeries, error: np.ndarray, dt: float) -> dict:
         "safety_task_yield_s": float(yielded.size * dt),
         "max_task_deviation_from_nominal_m": float(error[yielded[0]:].max())
         if yielded.size else 0.0,
-        "safety_infeasible_steps": int((stage == 4).sum()),
+        "safety_infeasible_steps": int(((stage == 4) | (series.safety[:, 4] > 0)).sum())
+        if stage.size else 0,
     }

@@ -2,13 +2,15 @@
 
 Decision variable: Δ = q̈ − q̈_nom on the active joints, q̈_nom the acceleration
 eq. (11) commands. The plant really accelerates by q̈ + δ, δ = M⁻¹(N_law − N)
-(zero when the law compensates the full N), so every row is written on that.
+(zero when the law compensates the full N) plus M⁻¹(clip(τ_nom) − τ_nom) where
+τ_nom exceeds the efforts, so every row is written on that.
 
 * Clearance, per (link, obstacle) pair with d < activation distance, on the
   exact capsules: h = d − d_s, ḣ = (J_cᵀn̂)·q̇,
   ḧ = (J_cᵀn̂)·q̈ + d/dt(J_cᵀn̂)·q̇ (the normal's and the sliding point's rates
   included), and the exponential CBF ḧ + k₁ḣ + k₀h >= 0. A row no joint can
-  change (|J_cᵀn̂| ~ 0, e.g. the vertical link 1 against joint 1) is dropped.
+  change (|J_cᵀn̂| ~ 0, e.g. the vertical link 1 against joint 1) is left out
+  of the QP; if it is violated, it is counted as unreachable.
 * Torque: |τ_nom + M Δ| <= τ_max (the URDF efforts; Drake's plant clips there).
 * Joint speed: d/dt(v_max ∓ q̇) + k_v (v_max ∓ q̇) >= 0, with v_max the URDF's
   limits (`use_speed_limits`: a violated row makes the filter act) or else a
@@ -22,8 +24,9 @@ Stage 1 holds the task exactly (J Δ = 0: Δ = Z y, Z a basis of null(J)) and
 changes the null-space motion as little as possible in the metric M + ρI (the
 kinetic energy of the change, with an inertia floor ρ so that a light distal
 joint, 9e-5 kg·m² for the LWA4's wrist roll, is not spun up because it is cheap);
-stage 2 (if the task may yield) lets it go, min ΔᵀMΔ + w |JΔ|²; stage 3 keeps
-the clearance rows alone (no other hard row outranks them). If the clearance
+stage 2 (if the task may yield) lets it go, min ΔᵀMΔ + w |JΔ|²; stage 3 drops
+the speed rows (no speed row outranks the clearance; the torque rows stay, since
+the plant clips there anyway). If the clearance
 rows are not violated at Δ = 0 the filter is inactive and passes τ_nom on,
 bit for bit. If no stage is feasible, τ_nom passes and the step is reported.
 """
@@ -36,7 +39,7 @@ from lwa4_drake.compiled import jit
 from lwa4_drake.compiled.linalg import dot, mm, mv
 from lwa4_drake.compiled.qp import OPTIMAL, solve_qp
 
-INACTIVE, NULL_SPACE, TASK_YIELDS, CLEARANCE_ONLY, INFEASIBLE = 0, 1, 2, 3, 4
+INACTIVE, NULL_SPACE, TASK_YIELDS, WITHOUT_SPEED_ROWS, INFEASIBLE = 0, 1, 2, 3, 4
 #: A barrier row shorter than this (relative to the largest) has no grip: dropped or infeasible.
 GRIP_TOLERANCE = 1e-9
 
@@ -69,9 +72,10 @@ def _attempt(H, C, d, keep):
 
 
 @jit
-def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_only, active, rows,
-                  gains, task_may_yield, effort, speed_limits, use_speed_limits):
-    """(τ, q̈, stage, clearance rows, |J Δ|, least h = d − d_s over the pairs).
+def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_only, active,
+                  task_rows, gains, task_may_yield, effort, speed_limits, use_speed_limits):
+    """(τ, q̈, stage, clearance rows, |J Δ|, least h = d − d_s over the pairs, unreachable
+    rows: violated clearance rows that no joint can change).
 
     state = [q; q̇]; model = [M (n²), C(q, q̇)q̇ (n), J (3n)] of the tool; clearance_terms
     = [d (p), ḋ (p), J_cᵀn̂ (p·n), d/dt(J_cᵀn̂)·q̇ (p)] on the exact capsules;
@@ -91,18 +95,22 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_onl
         gains[0], gains[1], gains[2], gains[3], gains[4], gains[5], gains[6])
     # The law compensates gravity only: the plant adds −M⁻¹Cq̇ to the commanded q̈.
     delta = -np.linalg.solve(M, bias) if gravity_only else np.zeros(n)
-    J_task = np.empty((rows.size, active.size))
-    for r in range(rows.size):
+    # Drake's plant clips τ at the efforts: a saturated τ_nom accelerates the arm less.
+    clipped = np.minimum(np.maximum(tau_nom, -effort), effort)
+    if np.any(clipped != tau_nom):
+        delta = delta + np.linalg.solve(M, clipped - tau_nom)
+    J_task = np.empty((task_rows.size, active.size))
+    for r in range(task_rows.size):
         for c in range(active.size):
-            J_task[r, c] = J_full[rows[r], active[c]]
-    n, na, p = qdot.size, active.size, capsule_distance.size
+            J_task[r, c] = J_full[task_rows[r], active[c]]
+    na = active.size
     acc = qddot_nom + delta  # what the plant does at Δ = 0
-    rows = p + 2 * n + 2 * na
-    C = np.zeros((rows, na))
-    d = np.zeros(rows)
-    is_clearance = np.zeros(rows, dtype=np.bool_)
+    num_rows = p + 2 * n + 2 * na
+    C = np.zeros((num_rows, na))
+    d = np.zeros(num_rows)
+    is_speed = np.zeros(num_rows, dtype=np.bool_)
     triggered = False
-    count = 0
+    count = unreachable = 0
     min_h = activation - clearance  # the least h = d − d_s of any pair (this without pairs)
     reference = 0.0
     for k in range(p):
@@ -110,14 +118,16 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_onl
         min_h = min(min_h, capsule_distance[k] - clearance)
     r = 0
     for k in range(p):
-        if capsule_distance[k] >= activation or \
-                np.sqrt(dot(JTu[k], JTu[k])) <= GRIP_TOLERANCE * max(reference, 1e-300):
+        if capsule_distance[k] >= activation:
             continue
         h = capsule_distance[k] - clearance
+        need = -(dot(JTu[k], acc) + drift[k] + k1 * distance_rate[k] + k0 * h)
+        if np.sqrt(dot(JTu[k], JTu[k])) <= GRIP_TOLERANCE * max(reference, 1e-300):
+            unreachable += need > 0.0  # no joint moves this distance: nothing to ask for
+            continue
         for c in range(na):
             C[r, c] = JTu[k, active[c]]
-        d[r] = -(dot(JTu[k], acc) + drift[k] + k1 * distance_rate[k] + k0 * h)
-        is_clearance[r] = True
+        d[r] = need
         triggered = triggered or d[r] > 0.0
         count += 1
         r += 1
@@ -131,12 +141,13 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_onl
         C[r, c], C[r + 1, c] = -1.0, 1.0
         d[r] = acc[j] - speed_gain * (speed_limits[j] - qdot[j])
         d[r + 1] = -acc[j] - speed_gain * (speed_limits[j] + qdot[j])
+        is_speed[r] = is_speed[r + 1] = True
         if use_speed_limits:  # the URDF's limits are a reason to act; the bound is not
             triggered = triggered or d[r] > 0.0 or d[r + 1] > 0.0
         r += 2
-    C, d, is_clearance = C[:r], d[:r], is_clearance[:r]
+    C, d, no_speed = C[:r], d[:r], ~is_speed[:r]
     if not triggered:
-        return tau_nom, qddot_nom, INACTIVE, count, 0.0, min_h
+        return tau_nom, qddot_nom, INACTIVE, count, 0.0, min_h, unreachable
 
     M_a = np.empty((na, na))  # the metric: kinetic energy of the change
     for a in range(na):
@@ -156,18 +167,18 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_onl
         if ok:
             stage, delta_a = TASK_YIELDS, y
         else:
-            ok, y = _attempt(H, C, d, is_clearance)
+            ok, y = _attempt(H, C, d, no_speed)
             if ok:
-                stage, delta_a = CLEARANCE_ONLY, y
+                stage, delta_a = WITHOUT_SPEED_ROWS, y
     else:
-        ok, y = _attempt(mm(mm(Z.T, M_a), Z), mm(C, Z), d, is_clearance)
+        ok, y = _attempt(mm(mm(Z.T, M_a), Z), mm(C, Z), d, no_speed)
         if ok:
-            stage, delta_a = CLEARANCE_ONLY, mv(Z, y)
+            stage, delta_a = WITHOUT_SPEED_ROWS, mv(Z, y)
     if stage == INFEASIBLE:
-        return tau_nom, qddot_nom, INFEASIBLE, count, 0.0, min_h
+        return tau_nom, qddot_nom, INFEASIBLE, count, 0.0, min_h, unreachable
     step = np.zeros(n)
     for c in range(na):
         step[active[c]] = delta_a[c]
     task_change = mv(J_task, delta_a)
     return (tau_nom + mv(M, step), qddot_nom + step, stage, count,
-            np.sqrt(dot(task_change, task_change)), min_h)
+            np.sqrt(dot(task_change, task_change)), min_h, unreachable)

@@ -8,10 +8,12 @@ d_s, changing the null-space motion first and the task only when it must
 
 Inputs: plant_state [q; q̇], nominal_torque, nominal_acceleration and model
 [M, C(q, q̇)q̇, J] (from the controller), clearance (from the objective block:
-exact capsule distances, ḋ, J_cᵀn̂ and d/dt(J_cᵀn̂)·q̇ per pair). Outputs: torque, safety_log [stage (0
-inactive, 1 null space, 2 task yields, 3 clearance rows only, 4 infeasible),
+exact capsule distances, ḋ, J_cᵀn̂ and d/dt(J_cᵀn̂)·q̇ per pair). Outputs:
+torque, safety_log [stage (0 inactive, 1 null space, 2 task yields, 3 without
+the speed rows, 4 infeasible),
 clearance rows, |J Δq̈| (m/s²), the least h = d − d_s over all pairs (m; the
-activation distance − d_s without obstacles)].
+activation distance − d_s without obstacles), unreachable rows (violated
+clearance rows no joint can change)].
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from lwa4_drake.compiled.safety import safety_filter
 from lwa4_drake.systems.caching import declare_result_cache
 from lwa4_drake.systems.controller import ControllerSettings, NonlinearTerms
 
-LOG_SIZE = 4
+LOG_SIZE = 5
 
 
 @dataclass(frozen=True)
@@ -63,12 +65,12 @@ class SafetyFilter(LeafSystem):
                           s.speed_gain, s.inertia_floor])
 
         def compute(context):
-            tau, _, stage, count, task_change, min_h = safety_filter(
+            tau, _, stage, count, task_change, min_h, unreachable = safety_filter(
                 self.state_port.Eval(context), self.model_port.Eval(context),
                 self.acceleration_port.Eval(context), self.torque_port.Eval(context),
                 self.clearance_port.Eval(context), gravity_only, active, rows, gains,
                 s.task_may_yield, s.effort, s.speed_limits, s.joint_speed_limits)
-            return tau, np.array([stage, count, task_change, min_h])
+            return tau, np.array([stage, count, task_change, min_h, unreachable])
 
         self._result = declare_result_cache(self, "filtered", compute)
         self.DeclareVectorOutputPort(
