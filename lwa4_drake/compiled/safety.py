@@ -2,8 +2,9 @@
 
 Decision variable: Δ = q̈ − q̈_nom on the active joints, q̈_nom the acceleration
 eq. (11) commands. The plant really accelerates by q̈ + δ, δ = M⁻¹(N_law − N)
-(zero when the law compensates the full N) plus M⁻¹(clip(τ_nom) − τ_nom) where
-τ_nom exceeds the efforts, so every row is written on that.
+(zero when the law compensates the full N), so every row is written on that;
+whether to act at all is judged on the τ_nom the plant would apply, clipped at
+the efforts.
 
 * Clearance, per (link, obstacle) pair with d < activation distance, on the
   exact capsules: h = d − d_s, ḣ = (J_cᵀn̂)·q̇,
@@ -95,10 +96,12 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_onl
         gains[0], gains[1], gains[2], gains[3], gains[4], gains[5], gains[6])
     # The law compensates gravity only: the plant adds −M⁻¹Cq̇ to the commanded q̈.
     delta = -np.linalg.solve(M, bias) if gravity_only else np.zeros(n)
-    # Drake's plant clips τ at the efforts: a saturated τ_nom accelerates the arm less.
+    # Drake's plant clips τ at the efforts: a saturated τ_nom, passed on, accelerates the arm
+    # less. That decides whether to act; the rows keep τ within the efforts themselves.
     clipped = np.minimum(np.maximum(tau_nom, -effort), effort)
+    saturation = np.zeros(n)
     if np.any(clipped != tau_nom):
-        delta = delta + np.linalg.solve(M, clipped - tau_nom)
+        saturation = np.linalg.solve(M, clipped - tau_nom)
     J_task = np.empty((task_rows.size, active.size))
     for r in range(task_rows.size):
         for c in range(active.size):
@@ -122,13 +125,14 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_onl
             continue
         h = capsule_distance[k] - clearance
         need = -(dot(JTu[k], acc) + drift[k] + k1 * distance_rate[k] + k0 * h)
+        passed_on = need - dot(JTu[k], saturation)  # what τ_nom, clipped, would leave
         if np.sqrt(dot(JTu[k], JTu[k])) <= GRIP_TOLERANCE * max(reference, 1e-300):
-            unreachable += need > 0.0  # no joint moves this distance: nothing to ask for
+            unreachable += passed_on > 0.0  # no joint moves this distance: nothing to ask for
             continue
         for c in range(na):
             C[r, c] = JTu[k, active[c]]
         d[r] = need
-        triggered = triggered or d[r] > 0.0
+        triggered = triggered or passed_on > 0.0
         count += 1
         r += 1
     for i in range(n):  # |τ_nom + M Δ| <= τ_max
