@@ -44,6 +44,7 @@ from lwa4_drake.robot import TOOL_FRAME
 from lwa4_drake.scenario import Scenario, load_scenario
 from lwa4_drake.scene import add_scene
 from lwa4_drake.simulate import TimeSeries, simulate, simulator_config
+from lwa4_drake.systems.controller import model_vector
 from lwa4_drake.systems.safety_filter import SafetyFilter
 from lwa4_drake.systems.trajectory import desired_motion
 
@@ -212,9 +213,9 @@ def safety_filter_cost(states: np.ndarray, active_rows=(1, 4, 8, 16), samples: i
         times = []
         for state in states[:samples]:
             plant.SetPositionsAndVelocities(scratch, state)
-            block.model_port.FixValue(context, np.concatenate((
-                plant.CalcMassMatrix(scratch).ravel(), plant.CalcBiasTerm(scratch),
-                chain(state[:n], state[n:]).J.ravel())))
+            block.model_port.FixValue(context, model_vector(
+                plant.CalcMassMatrix(scratch), plant.CalcBiasTerm(scratch),
+                chain(state[:n], state[n:]).J))
             block.state_port.FixValue(context, state)
             start = time.perf_counter()
             block.GetOutputPort("torque").Eval(context)

@@ -115,10 +115,11 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_onl
     triggered = False
     count = unreachable = 0
     min_h = activation - clearance  # the least h = d − d_s of any pair (this without pairs)
-    reference = 0.0
+    grip = np.empty(p)  # |J_cᵀn̂| of each pair
     for k in range(p):
-        reference = max(reference, np.sqrt(dot(JTu[k], JTu[k])))
+        grip[k] = np.sqrt(dot(JTu[k], JTu[k]))
         min_h = min(min_h, capsule_distance[k] - clearance)
+    reference = max(grip.max(), 1e-300) if p else 1.0
     r = 0
     for k in range(p):
         if capsule_distance[k] >= activation:
@@ -126,7 +127,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, gravity_onl
         h = capsule_distance[k] - clearance
         need = -(dot(JTu[k], acc) + drift[k] + k1 * distance_rate[k] + k0 * h)
         passed_on = need - dot(JTu[k], saturation)  # what τ_nom, clipped, would leave
-        if np.sqrt(dot(JTu[k], JTu[k])) <= GRIP_TOLERANCE * max(reference, 1e-300):
+        if grip[k] <= GRIP_TOLERANCE * reference:
             unreachable += passed_on > 0.0  # no joint moves this distance: nothing to ask for
             continue
         for c in range(na):

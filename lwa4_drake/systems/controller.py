@@ -128,7 +128,7 @@ class TaskSpaceController(LeafSystem):
                 N = N + bias
             torque, qddot, log, J, status = arithmetic(
                 state, M, N, self.motion_port.Eval(context), self.objective_port.Eval(context))
-            model = np.concatenate((M.ravel(), bias, J.ravel())) if with_model else None
+            model = model_vector(M, bias, J) if with_model else None
             return ControllerTick(torque, qddot, log, model, status)
 
         #: The compiled part of a tick: (state, M, N, [x_d, ẋ_d, ẍ_d], objective) -> the tick.
@@ -166,6 +166,11 @@ class TaskSpaceController(LeafSystem):
     def log(self, context) -> dict[str, np.ndarray]:
         """The controller_log vector at `context`, unpacked."""
         return unpack_log(self._tick.Eval(context).log, self.settings.num_joints)
+
+
+def model_vector(M: np.ndarray, bias: np.ndarray, J: np.ndarray) -> np.ndarray:
+    """The "model" port's layout: [M (n²), C(q, q̇)q̇ (n), J (3n)]."""
+    return np.concatenate((M.ravel(), bias, J.ravel()))
 
 
 def unpack_log(values: np.ndarray, n: int) -> dict[str, np.ndarray]:
