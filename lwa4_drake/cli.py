@@ -12,14 +12,14 @@ import sys
 import time
 from pathlib import Path
 
-from lwa4_drake.errors import ScenarioError, one_line
+from lwa4_drake.common.errors import ScenarioError, one_line
 
 EXIT_USAGE = 2
 EXIT_RUN_FAILED = 1
 
 
 def _info(args) -> int:
-    from lwa4_drake.info import robot_info
+    from lwa4_drake.robot.info import robot_info
 
     print(robot_info())
     return 0
@@ -49,9 +49,9 @@ class ProgressBar:
 
 
 def _run(args) -> int:
-    from lwa4_drake.metrics import format_mm
-    from lwa4_drake.run_folder import run_to_folder
-    from lwa4_drake.scenario import load_scenario
+    from lwa4_drake.results.metrics import format_mm
+    from lwa4_drake.results.run_folder import run_to_folder
+    from lwa4_drake.simulation.scenario import load_scenario
 
     scenario = load_scenario(args.scenario, args.set)
     out = Path(args.out or f"runs/{scenario.name}")
@@ -75,7 +75,7 @@ def _run(args) -> int:
 
 
 def _validate(args) -> int:
-    from lwa4_drake.scenario import load_scenario
+    from lwa4_drake.simulation.scenario import load_scenario
 
     scenario = load_scenario(args.scenario, args.set)
     print(f"{args.scenario}: ok (scenario {scenario.name!r}, {len(scenario.obstacles)} obstacles, "
@@ -89,7 +89,7 @@ def _print_row(row: dict, done: int, total: int) -> None:
 
 
 def _sweep(args) -> int:
-    from lwa4_drake.experiments import run_sweep
+    from lwa4_drake.studies.experiments import run_sweep
 
     out = Path(args.out or f"runs/sweep_{args.name}")
     batch = run_sweep(args.name, out, args.values, args.jobs, args.replay, _print_row,
@@ -101,7 +101,7 @@ def _sweep(args) -> int:
 
 
 def _reproduce(args) -> int:
-    from lwa4_drake.reproduce import reproduce
+    from lwa4_drake.studies.reproduction.run import reproduce
 
     report, claims = reproduce(Path(args.out), args.jobs, _print_row, args.force)
     held = sum(c.holds is True for c in claims)
@@ -112,8 +112,8 @@ def _reproduce(args) -> int:
 
 
 def _campaign(args) -> int:
-    from lwa4_drake.campaign.execute import CampaignConfig, run_campaign
-    from lwa4_drake.campaign.table import FAILED_STATUSES
+    from lwa4_drake.studies.campaign.execute import CampaignConfig, run_campaign
+    from lwa4_drake.studies.campaign.table import FAILED_STATUSES
 
     methods = [m for m in (args.methods or "").split(",") if m]
     config = CampaignConfig(Path(args.out), args.scenes, args.seed, methods, args.scheduler,
@@ -150,7 +150,7 @@ class RowProgress:
 def _diagram(args) -> int:
     import shutil
 
-    from lwa4_drake.diagrams import write_diagrams
+    from lwa4_drake.results.system_diagrams import write_diagrams
 
     written = write_diagrams(Path(args.out))
     print(f"wrote {len(written)} files to {args.out}/")
@@ -161,8 +161,8 @@ def _diagram(args) -> int:
 
 
 def _bench(args) -> int:
-    from lwa4_drake.bench import format_bench, run_bench
-    from lwa4_drake.run_folder import write_json
+    from lwa4_drake.results.run_folder import write_json
+    from lwa4_drake.studies.bench import format_bench, run_bench
 
     result = run_bench(repeats=args.repeats)
     print(format_bench(result))

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
 
-from lwa4_drake.critical_points import DistanceModel, PairTable
-from lwa4_drake.kinematics import ChainKinematics
-from lwa4_drake.objectives import DistanceWeight, Objective
-from lwa4_drake.robot import TOOL_FRAME, tool_point_in_last_body
-from lwa4_drake.scenario import scenario_from_document
-from lwa4_drake.scene import add_scene
-from lwa4_drake.systems.objective import NullSpaceObjective
+from lwa4_drake.control.objective.system import NullSpaceObjective
+from lwa4_drake.control.objective.weights import DistanceWeight, Objective
+from lwa4_drake.geometry.critical_points import DistanceModel, PairTable
+from lwa4_drake.robot.kinematics import ChainKinematics
+from lwa4_drake.robot.lwa4 import TOOL_FRAME, tool_point_in_last_body
+from lwa4_drake.simulation.scenario import scenario_from_document
+from lwa4_drake.simulation.scene import add_scene
 
 OB1 = (0.04, 0.0, 0.65)
 OB2 = (0.14, 0.0, 0.32)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from lwa4_drake.robot import BODY_NAMES, JOINT_NAMES
+from lwa4_drake.robot.lwa4 import BODY_NAMES, JOINT_NAMES
 
 
 def point_jacobian_and_rate(plant, context, model, k: int, p_W: np.ndarray):

@@ -19,10 +19,10 @@ import numpy as np
 from hypothesis import strategies as st
 from pydrake.common.yaml import yaml_load
 
-from lwa4_drake.experiments import yaml_number
-from lwa4_drake.robot import NUM_JOINTS, default_joint_limits
-from lwa4_drake.scenario import YAML_TAG_KEY, Scenario, shipped_scenarios
-from lwa4_drake.yaml_input import MAX_NESTING
+from lwa4_drake.common.yaml_input import MAX_NESTING
+from lwa4_drake.robot.lwa4 import NUM_JOINTS, default_joint_limits
+from lwa4_drake.simulation.scenario import YAML_TAG_KEY, Scenario, shipped_scenarios
+from lwa4_drake.studies.experiments import yaml_number
 
 #: Valid ranges drawn (documented in README, Troubleshooting).
 DURATION_S = (0.05, 0.2)

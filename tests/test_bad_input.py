@@ -14,10 +14,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lwa4_drake.atomic import write_atomically
 from lwa4_drake.cli import main
-from lwa4_drake.run_folder import load_metrics, load_series, run_to_folder
-from lwa4_drake.scenario import load_scenario, scenario_from_document, shipped_scenarios
+from lwa4_drake.common.atomic import write_atomically
+from lwa4_drake.results.run_folder import load_metrics, load_series, run_to_folder
+from lwa4_drake.simulation.scenario import (
+    load_scenario,
+    scenario_from_document,
+    shipped_scenarios,
+)
 
 BAD_FILES = {
     "unknown_key.yaml": ("duration: 1.0\nwhatever: 3\n", "whatever: unknown key"),
@@ -192,7 +196,7 @@ def test_same_scenario_twice_is_bit_identical(tmp_path):
 
 
 def test_sweep_member_failure_is_reported_and_others_kept(tmp_path):
-    from lwa4_drake.experiments import run_sweep
+    from lwa4_drake.studies.experiments import run_sweep
 
     batch = run_sweep("escape", tmp_path, values=[-1.0, 0.1], workers=2)
     rows = {row["folder"]: row for row in batch.ordered_rows()}
@@ -226,7 +230,7 @@ def test_interrupting_a_sweep_keeps_finished_members(tmp_path):
 
 
 def test_replay_escapes_text_from_the_scenario(tmp_path):
-    from lwa4_drake.replay import write_replay
+    from lwa4_drake.results.replay import write_replay
 
     scenario = dataclasses.replace(short(duration=0.1), name="<script>alert(1)</script>")
     run_to_folder(scenario, tmp_path, replay=False)
@@ -237,7 +241,7 @@ def test_replay_escapes_text_from_the_scenario(tmp_path):
 
 
 def test_report_cells_escape_scenario_text():
-    from lwa4_drake.reproduce import markdown_cell
+    from lwa4_drake.studies.reproduction.report import markdown_cell
 
     assert markdown_cell("<img src=x onerror=alert(1)> | next") == \
         "&lt;img src=x onerror=alert(1)&gt; \\| next"

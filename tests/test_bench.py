@@ -4,9 +4,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from lwa4_drake.bench import format_bench, reference_run, safety_filter_cost, scaling, tick_cost
-from lwa4_drake.scenario import load_scenario
-from lwa4_drake.simulate import simulate
+from lwa4_drake.simulation.scenario import load_scenario
+from lwa4_drake.simulation.simulate import simulate
+from lwa4_drake.studies.bench import (
+    format_bench,
+    reference_run,
+    safety_filter_cost,
+    scaling,
+    tick_cost,
+)
 
 
 def test_cpp_reference_tracks_the_trajectory_our_run_produced():

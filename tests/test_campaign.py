@@ -12,10 +12,17 @@ import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_load
 
-from lwa4_drake.campaign.execute import CampaignConfig, run_campaign
-from lwa4_drake.campaign.methods import FAMILY_METHODS, METHODS, default_methods
-from lwa4_drake.campaign.scenes import GAP_M, START_CLEARANCE, scene_document
-from lwa4_drake.campaign.table import (
+from lwa4_drake.cli import main
+from lwa4_drake.simulation.scenario import (
+    load_scenario,
+    scenario_from_document,
+    shipped_scenarios,
+)
+from lwa4_drake.simulation.simulate import simulate
+from lwa4_drake.studies.campaign.execute import CampaignConfig, run_campaign
+from lwa4_drake.studies.campaign.methods import FAMILY_METHODS, METHODS, default_methods
+from lwa4_drake.studies.campaign.scenes import GAP_M, START_CLEARANCE, scene_document
+from lwa4_drake.studies.campaign.table import (
     COLUMNS,
     TIMING_COLUMNS,
     append_row,
@@ -23,9 +30,6 @@ from lwa4_drake.campaign.table import (
     read_rows,
     row_from_folder,
 )
-from lwa4_drake.cli import main
-from lwa4_drake.scenario import load_scenario, scenario_from_document, shipped_scenarios
-from lwa4_drake.simulate import simulate
 
 
 @pytest.mark.parametrize("name", sorted(shipped_scenarios()))
@@ -220,7 +224,10 @@ def test_presets_the_scenario_rejects_are_skipped_and_bad_arguments_are_one_line
 def test_person_scenes_are_reproducible_feasible_and_run_their_presets(tmp_path, capsys):
     """The "person" family: scene i of seed S is the same file twice, valid, clear of the
     body at the start; its presets are the serving ones (DiffIK cannot see a person)."""
-    from lwa4_drake.campaign.person_scenes import START_CLEARANCE_M, person_scene_document
+    from lwa4_drake.studies.campaign.person_scenes import (
+        START_CLEARANCE_M,
+        person_scene_document,
+    )
 
     first = person_scene_document(3, 1, "scene_0001")
     assert first == person_scene_document(3, 1, "scene_0001")

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numba
 
-from lwa4_drake.compiled import ensure_cache_dir, purge_stale_cache, writable
+from lwa4_drake.common.jit import ensure_cache_dir, purge_stale_cache, writable
 
 
 def test_no_writable_candidate_falls_back_to_a_temporary_folder(tmp_path, monkeypatch):

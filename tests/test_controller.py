@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from lwa4_drake.diagram import build_diagram
-from lwa4_drake.scenario import scenario_from_document
-from lwa4_drake.simulate import simulate
-from lwa4_drake.compiled.law import task_space_law
-from lwa4_drake.systems.controller import ControllerSettings
+from lwa4_drake.control.law.kernels import task_space_law
+from lwa4_drake.control.law.system import ControllerSettings
+from lwa4_drake.simulation.diagram import build_diagram
+from lwa4_drake.simulation.scenario import scenario_from_document
+from lwa4_drake.simulation.simulate import simulate
 from tests.conftest import random_configuration
 
 NEAR_LINK_TWO = {"name": "near", "position": [0.12, 0.05, 0.5], "radius": 0.0}

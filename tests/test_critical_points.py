@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lwa4_drake.dh import dh_frames, tool_position
-from lwa4_drake.robot import q0
+from lwa4_drake.robot.dh import dh_frames, tool_position
+from lwa4_drake.robot.lwa4 import q0
 from tests.conftest import make_objective_rig, random_configuration
 
 RADIUS = 0.04

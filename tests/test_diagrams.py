@@ -7,7 +7,11 @@ from pathlib import Path
 
 import pytest
 
-from lwa4_drake.diagrams import diagram_sources, normalized_dot, write_diagrams
+from lwa4_drake.results.system_diagrams import (
+    diagram_sources,
+    normalized_dot,
+    write_diagrams,
+)
 
 COMMITTED = Path(__file__).resolve().parents[1] / "diagrams"
 PAPER_BLOCKS = ("trapezoidal_trajectory", "task_space_controller (11)", "_objective (17)",
@@ -46,8 +50,8 @@ def test_committed_svgs_match_and_name_the_paper_blocks(generated):
 
 
 def test_the_safety_filter_sits_between_the_controller_and_the_hold():
-    from lwa4_drake.diagram import build_diagram
-    from lwa4_drake.scenario import load_scenario
+    from lwa4_drake.simulation.diagram import build_diagram
+    from lwa4_drake.simulation.scenario import load_scenario
 
     diagram, h = build_diagram(load_scenario("benchmark", ["safety.enabled=true"]))
     feeds = {(sink.get_name(), int(port)): (source.get_name(), int(out))

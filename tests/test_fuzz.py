@@ -17,13 +17,19 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from lwa4_drake.cli import main
-from lwa4_drake.figures import RUN_FIGURES
-from lwa4_drake.metrics import compute_metrics
-from lwa4_drake.robot import default_joint_limits
-from lwa4_drake.run_folder import load_metrics, run_to_folder, write_json
-from lwa4_drake.scenario import scenario_from_document
-from lwa4_drake.simulate import TimeSeries, simulate
-from tests.strategies import SHIPPED, flow_yaml, invalid_scenario_files, scenario_documents
+from lwa4_drake.results.figures import RUN_FIGURES
+from lwa4_drake.results.metrics import compute_metrics
+from lwa4_drake.results.run_folder import load_metrics, run_to_folder, write_json
+from lwa4_drake.robot.lwa4 import default_joint_limits
+from lwa4_drake.simulation.scenario import scenario_from_document
+from lwa4_drake.simulation.simulate import simulate
+from lwa4_drake.simulation.timeseries import TimeSeries
+from tests.strategies import (
+    SHIPPED,
+    flow_yaml,
+    invalid_scenario_files,
+    scenario_documents,
+)
 
 VALID_EXAMPLES = 200
 INVALID_EXAMPLES = 300

@@ -7,14 +7,14 @@ import json
 
 import pytest
 
-from lwa4_drake import run_folder
 from lwa4_drake.cli import main
-from lwa4_drake.errors import ScenarioError, is_interrupt, one_line
-from lwa4_drake.experiments import SWEEPS, Job, run_job, run_jobs
-from lwa4_drake.names import MAX_NAME_LENGTH, checked_name, is_safe_name, slug
-from lwa4_drake.output_folder import MARKER_FILE, replaced
-from lwa4_drake.run_folder import load_metrics, load_series, run_to_folder
-from lwa4_drake.scenario import load_scenario
+from lwa4_drake.common.errors import ScenarioError, is_interrupt, one_line
+from lwa4_drake.common.names import MAX_NAME_LENGTH, checked_name, is_safe_name, slug
+from lwa4_drake.results import run_folder
+from lwa4_drake.results.output_folder import MARKER_FILE, replaced
+from lwa4_drake.results.run_folder import load_metrics, load_series, run_to_folder
+from lwa4_drake.simulation.scenario import load_scenario
+from lwa4_drake.studies.experiments import SWEEPS, Job, run_job, run_jobs
 
 SHORT = ["--set", "duration=0.05", "--set", "control.period=0.01", "--set", "log_period=0.01"]
 UNSAFE = ["../../escaped", "a/b", "a\\b", "", ".hidden", "..", "x" * (MAX_NAME_LENGTH + 1),
@@ -41,8 +41,8 @@ def test_safe_names_are_kept_as_they_are(name):
 
 
 def test_the_campaigns_folder_names_follow_the_rule():
-    from lwa4_drake.campaign.methods import METHODS
-    from lwa4_drake.campaign.scenes import scene_name
+    from lwa4_drake.studies.campaign.methods import METHODS
+    from lwa4_drake.studies.campaign.scenes import scene_name
 
     assert all(is_safe_name(method) for method in METHODS)
     assert is_safe_name(scene_name(0)) and is_safe_name(scene_name(99_999))

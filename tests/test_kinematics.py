@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from lwa4_drake.robot import BODY_NAMES
+from lwa4_drake.robot.lwa4 import BODY_NAMES
 from tests.conftest import random_configuration
 
 
@@ -86,7 +86,7 @@ def test_screw_rates_and_twists_match_finite_differences_and_drake(arm, rng):
 
 
 def test_tool_point_and_jacobian(arm, rng):
-    from lwa4_drake.dh import tool_position
+    from lwa4_drake.robot.dh import tool_position
 
     plant = arm.plant
     tool = plant.GetFrameByName("lwa4_tool")

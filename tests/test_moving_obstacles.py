@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.optimize import minimize
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import (
     Capsule,
@@ -17,15 +16,20 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from scipy.optimize import minimize
 
-from lwa4_drake.critical_points import Obstacle, PairQuery, PairTable
-from lwa4_drake.kinematics import ChainKinematics
-from lwa4_drake.objectives import DistanceWeight, Objective
-from lwa4_drake.critical_points import DistanceModel
-from lwa4_drake.robot import TOOL_FRAME
-from lwa4_drake.scenario import Scenario
-from lwa4_drake.scene import populate_scene
-from lwa4_drake.systems.objective import NullSpaceObjective
+from lwa4_drake.control.objective.system import NullSpaceObjective
+from lwa4_drake.control.objective.weights import DistanceWeight, Objective
+from lwa4_drake.geometry.critical_points import (
+    DistanceModel,
+    Obstacle,
+    PairQuery,
+    PairTable,
+)
+from lwa4_drake.robot.kinematics import ChainKinematics
+from lwa4_drake.robot.lwa4 import TOOL_FRAME
+from lwa4_drake.simulation.scenario import Scenario
+from lwa4_drake.simulation.scene import populate_scene
 
 RADIUS, LENGTH = 0.05, 0.2
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lwa4_drake.objectives import DistanceWeight, Objective
-from lwa4_drake.robot import q0
+from lwa4_drake.control.objective.weights import DistanceWeight, Objective
+from lwa4_drake.robot.lwa4 import q0
 from tests.conftest import make_objective_rig, random_configuration
 
 OBJECTIVES = [o.value for o in Objective]

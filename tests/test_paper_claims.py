@@ -1,6 +1,6 @@
 """Section 6 end to end: the paper's reported behaviour, as our model shows it.
 
-All runs of this module go through one parallel batch (lwa4_drake.experiments),
+All runs of this module go through one parallel batch (lwa4_drake.studies.experiments),
 shortened where the claim is decided early. Where our model differs from the
 paper, the test asserts what the model shows and says why (see REPORT.md).
 """
@@ -10,10 +10,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lwa4_drake.experiments import Job, run_jobs
-from lwa4_drake.figures import link_two_distance
-from lwa4_drake.reproduce import BALANCED_MARGIN_M, CLOSER_FACTOR, balance_gap, final_gap
-from lwa4_drake.run_folder import load_metrics, load_series
+from lwa4_drake.results.figures import link_two_distance
+from lwa4_drake.results.run_folder import load_metrics, load_series
+from lwa4_drake.studies.experiments import Job, run_jobs
+from lwa4_drake.studies.reproduction.claims import (
+    BALANCED_MARGIN_M,
+    CLOSER_FACTOR,
+    balance_gap,
+    final_gap,
+)
 
 
 def two_obstacles(model, objective, decay, v_m, duration=6.0):
@@ -61,7 +66,7 @@ def runs(tmp_path_factory):
     return Runs()
 
 
-from lwa4_drake.reproduce import link_two_pair as pair  # noqa: E402
+from lwa4_drake.studies.reproduction.claims import link_two_pair as pair  # noqa: E402
 
 
 @pytest.mark.parametrize("model, expected", [("line", (71.66, 78.43)),

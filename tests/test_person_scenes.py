@@ -7,11 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lwa4_drake.errors import ScenarioError
-from lwa4_drake.metrics import SPOON_TOLERANCE_M, compute_metrics
-from lwa4_drake.robot import default_joint_limits
-from lwa4_drake.scenario import load_scenario
-from lwa4_drake.simulate import simulate
+from lwa4_drake.common.errors import ScenarioError
+from lwa4_drake.results.metrics import SPOON_TOLERANCE_M, compute_metrics
+from lwa4_drake.robot.lwa4 import default_joint_limits
+from lwa4_drake.simulation.scenario import load_scenario
+from lwa4_drake.simulation.simulate import simulate
 
 MARGIN_M = 1e-3  # the acceptance: no link nearer a body part than its clearance − 1 mm
 
@@ -108,7 +108,7 @@ def _replay_paths(page: str) -> set[str]:
 def test_replays_show_the_person_and_do_not_mix(tmp_path):
     """The person's parts are drawn, and the next replay in the process (one shared Meshcat,
     replay.replay_meshcat) has none of them."""
-    from lwa4_drake.replay import write_replay
+    from lwa4_drake.results.replay import write_replay
 
     served = load_scenario("serve_raise_hand", ["duration=0.2"])
     write_replay(simulate(served), served, tmp_path / "served.html")
@@ -128,7 +128,7 @@ def test_a_replay_off_the_main_thread_is_a_reported_failure_not_a_crash(tmp_path
     import json
     import threading
 
-    from lwa4_drake.run_folder import run_to_folder
+    from lwa4_drake.results.run_folder import run_to_folder
 
     result = {}
     worker = threading.Thread(target=lambda: result.update(run_to_folder(

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from lwa4_drake.compiled.law import pseudo_inverse, pseudo_inverse_rate
-from lwa4_drake.compiled.linalg import inverse, symmetric_min_eigenvalue
-from lwa4_drake.pseudo_inverse import Damping
+from lwa4_drake.common.linalg import inverse, symmetric_min_eigenvalue
+from lwa4_drake.control.law.damping import Damping
+from lwa4_drake.control.law.kernels import pseudo_inverse, pseudo_inverse_rate
 from tests.conftest import random_configuration
 
 UNDAMPED = (1e-12, 0.0)

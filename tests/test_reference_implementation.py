@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lwa4_drake.diagram import build_diagram, distance_weight
-from lwa4_drake.robot import TOOL_FRAME
-from lwa4_drake.scenario import scenario_from_document
+from lwa4_drake.robot.lwa4 import TOOL_FRAME
+from lwa4_drake.simulation.diagram import build_diagram, distance_weight
+from lwa4_drake.simulation.scenario import scenario_from_document
 from tests.reference_controller import reference_objective, reference_torque
 
 

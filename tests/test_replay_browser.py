@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lwa4_drake.run_folder import run_to_folder
-from lwa4_drake.scenario import load_scenario
+from lwa4_drake.results.run_folder import run_to_folder
+from lwa4_drake.simulation.scenario import load_scenario
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 pytestmark = pytest.mark.skipif(CHROMIUM is None,

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RotationMatrix
 
-from lwa4_drake.dh import DH_TABLE, TOOL_OFFSET_M, dh_frames, tool_position
-from lwa4_drake.robot import BODY_NAMES, JOINT_NAMES, PAPER_LINK_BODY, q0
+from lwa4_drake.robot.dh import DH_TABLE, TOOL_OFFSET_M, dh_frames, tool_position
+from lwa4_drake.robot.lwa4 import BODY_NAMES, JOINT_NAMES, PAPER_LINK_BODY, q0
 from tests.conftest import random_configuration
 
 

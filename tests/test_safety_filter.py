@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 from pydrake.solvers import ClarabelSolver, MathematicalProgram
 
-from lwa4_drake.compiled.qp import INFEASIBLE, OPTIMAL, solve_qp
-from lwa4_drake.metrics import compute_metrics
-from lwa4_drake.robot import default_joint_limits, q0
-from lwa4_drake.scenario import load_scenario
-from lwa4_drake.simulate import simulate
+from lwa4_drake.control.safety.qp import INFEASIBLE, OPTIMAL, solve_qp
+from lwa4_drake.results.metrics import compute_metrics
+from lwa4_drake.robot.lwa4 import default_joint_limits, q0
+from lwa4_drake.simulation.scenario import load_scenario
+from lwa4_drake.simulation.simulate import simulate
 from tests.conftest import make_objective_rig
 
 CLEARANCE_M = 0.01
@@ -128,9 +128,9 @@ def test_qp_at_a_degenerate_vertex_keeps_at_most_n_constraints_active():
 def test_random_campaign_scenes_keep_the_clearance_with_the_filter(index):
     """Seeded campaign scenes (obstacles placed on the method-free run's links): with the
     filter, every link stays outside d_s − 1 mm (the 200-scene campaign checks 1000 runs)."""
-    from lwa4_drake.campaign.methods import METHODS
-    from lwa4_drake.campaign.scenes import scene_document
-    from lwa4_drake.scenario import scenario_from_document
+    from lwa4_drake.simulation.scenario import scenario_from_document
+    from lwa4_drake.studies.campaign.methods import METHODS
+    from lwa4_drake.studies.campaign.scenes import scene_document
 
     scenario = scenario_from_document(scene_document(11, index), "scene",
                                       list(METHODS["exp_vm20+safety"]))
@@ -161,13 +161,13 @@ def test_a_closing_speed_no_effort_can_answer_gets_the_least_violation_within_th
     instead of passing τ_nom on (which asked nothing of the row)."""
     from pydrake.systems.framework import DiagramBuilder
 
-    from lwa4_drake.compiled.safety import LEAST_VIOLATION
-    from lwa4_drake.diagram import controller_settings, safety_settings
-    from lwa4_drake.kinematics import ChainKinematics
-    from lwa4_drake.robot import TOOL_FRAME, joint_limits
-    from lwa4_drake.scene import add_scene
-    from lwa4_drake.systems.controller import model_vector
-    from lwa4_drake.systems.safety_filter import SafetyFilter
+    from lwa4_drake.control.law.system import model_vector
+    from lwa4_drake.control.safety.kernels import LEAST_VIOLATION
+    from lwa4_drake.control.safety.system import SafetyFilter
+    from lwa4_drake.robot.kinematics import ChainKinematics
+    from lwa4_drake.robot.lwa4 import TOOL_FRAME, joint_limits
+    from lwa4_drake.simulation.diagram import controller_settings, safety_settings
+    from lwa4_drake.simulation.scene import add_scene
 
     scenario = load_scenario("benchmark", ["safety.enabled=true"])
     plant = add_scene(DiagramBuilder(), scenario).plant

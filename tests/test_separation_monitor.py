@@ -9,14 +9,14 @@ import numpy as np
 import pytest
 from pydrake.multibody.plant import MultibodyPlant
 
-from lwa4_drake.figures import separation_figure
-from lwa4_drake.robot import add_lwa4, joint_limits, q0
-from lwa4_drake.separation_monitor import (
+from lwa4_drake.person.separation_monitor import (
     MonitorParameters,
     monitor_separation,
     separation_metrics,
     stopping_time,
 )
+from lwa4_drake.results.figures import separation_figure
+from lwa4_drake.robot.lwa4 import add_lwa4, joint_limits, q0
 
 PARAMETERS = MonitorParameters()
 CONSTANT = (PARAMETERS.intrusion_distance + PARAMETERS.human_uncertainty

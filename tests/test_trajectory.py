@@ -5,7 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lwa4_drake.systems.trajectory import TrapezoidalProfile, desired_motion, trapezoidal_line
+from lwa4_drake.control.trajectory import (
+    TrapezoidalProfile,
+    desired_motion,
+    trapezoidal_line,
+)
 
 
 def profile_motion(profile: TrapezoidalProfile, start, u, t) -> np.ndarray:

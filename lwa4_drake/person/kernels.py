@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from lwa4_drake.compiled import jit
+from lwa4_drake.common.jit import jit
 
 #: Columns of a state row: position, velocity, acceleration.
 STATE_SIZE = 9

@@ -1,0 +1,185 @@
+"""Feedback-linearizing task-space controller with a null-space sub-task.
+
+    τ = M (J⁺ (ẍ_d + K_v ė + K_p e − J̇q̇) + θ̈_N) + N                      (11)
+    ė_N = P (g − q̇),  P = I − J⁺J                                        (12), (35)
+    θ̈_N = P ġ + Ṗ g + K_N ė_N,  Ṗ = −(J̇⁺J + J⁺J̇)                        (13), corrected
+
+"paper" is (13) as corrected in SPEC §3; it leaves J θ̈_N = −J̇Pg, so the null
+space motion disturbs the main task. "strict" adds J⁺J̇Pg, which makes
+J θ̈_N = 0 and, with an exact model, ë + K_v ė + K_p e = 0 (eq. 28).
+
+N is "full" (C(q,q̇)q̇ + gravity) or "gravity" (the paper's Section 6.2 choice).
+Active joints and task rows select a sub-problem: the paper's Section 6.1 holds
+joints 1, 3, 5, 7 and the tip's x–z position. Held joints follow
+q̈ = K_p (q_hold − q) − K_v q̇, and the task uses the active joints only.
+
+Inputs: plant_state [q; q̇], desired_motion [x_d, ẋ_d, ẍ_d], objective (g, ġ
+first; systems/objective.py). Outputs: torque (τ of eq. 11), acceleration (the
+commanded q̈), controller_log [tip (3), e (3), ė_N (n, zero at held joints),
+μ² of the damped pseudo-inverse (1, 0 when undamped), x_d (3), and the
+objective vector it used], one log for both blocks.
+
+A periodic check at the control period stops the simulation (ReachedTermination)
+when the state or the torque stops being finite or a joint spins faster than
+`divergence_speed`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+from functools import cached_property
+from typing import NamedTuple
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import EventStatus, LeafSystem
+
+from lwa4_drake.common.caching import (
+    declare_result_cache,
+    declare_scratch_plant_context,
+)
+from lwa4_drake.control.law.damping import Damping
+from lwa4_drake.control.law.kernels import NOT_FINITE, OK, controller_tick
+from lwa4_drake.robot.kinematics import ChainKinematics
+
+
+class NonlinearTerms(str, Enum):
+    FULL = "full"
+    GRAVITY = "gravity"
+
+
+class NullSpaceLaw(str, Enum):
+    PAPER = "paper"
+    STRICT = "strict"
+
+
+@dataclass(frozen=True)
+class ControllerSettings:
+    kp: float = 200.0
+    kv: float = 200.0
+    kn: float = 170.0
+    nonlinear_terms: NonlinearTerms = NonlinearTerms.GRAVITY
+    null_space: NullSpaceLaw = NullSpaceLaw.PAPER
+    damping: Damping = Damping()
+    active_joints: tuple[int, ...] = (0, 1, 2, 3, 4, 5, 6)  # 0-based
+    task_rows: tuple[int, ...] = (0, 1, 2)
+    num_joints: int = 7
+    divergence_speed: float = 100.0
+
+    @cached_property
+    def selection(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(active, held, rows) index arrays."""
+        active = np.array(sorted(self.active_joints), dtype=np.int64)
+        held = np.setdiff1d(np.arange(self.num_joints), active).astype(np.int64)
+        return active, held, np.array(sorted(self.task_rows), dtype=np.int64)
+
+
+class ControllerTick(NamedTuple):
+    torque: np.ndarray
+    qddot: np.ndarray
+    log: np.ndarray  # controller_log
+    model: np.ndarray | None  # the "model" port's vector, when declared
+    status: int  # compiled.law's OK, NOT_FINITE or TOO_FAST
+
+
+#: controller_log holds tip (3), e (3), μ² (1), x_d (3) beside ė_N (n), then the objective.
+LOG_SIZE_EXTRA = 10
+
+
+class TaskSpaceController(LeafSystem):
+    """Eq. (11) as a Drake block; the tip is the chain's tool point."""
+
+    def __init__(
+        self,
+        plant: MultibodyPlant,
+        chain: ChainKinematics,
+        q_hold: np.ndarray,
+        settings: ControllerSettings,
+        period: float,
+        objective_size: int,
+        with_model: bool = False,
+    ) -> None:
+        """`with_model`: also output "model" = [M (n²), C(q, q̇)q̇ (n), J (3n)] (for the
+        safety filter)."""
+        super().__init__()
+        self.settings = settings
+        n = chain.num_joints
+        self.state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
+        self.motion_port = self.DeclareVectorInputPort("desired_motion", 9)
+        self.objective_port = self.DeclareVectorInputPort("objective", objective_size)
+        scratch = declare_scratch_plant_context(self, plant)
+        q_hold = np.asarray(q_hold, dtype=float)
+        full = settings.nonlinear_terms is NonlinearTerms.FULL
+
+        gains = np.array([settings.kp, settings.kv, settings.kn])
+        damping = np.array([settings.damping.threshold, settings.damping.max_damping])
+        strict = settings.null_space is NullSpaceLaw.STRICT
+        selection = settings.selection
+
+        def arithmetic(state, M, N, motion, objective) -> tuple:
+            return controller_tick(state[:n], state[n:], M, N, motion, objective, q_hold,
+                                   *chain.constants, gains, strict, damping, *selection,
+                                   settings.divergence_speed)
+
+        def compute(context) -> ControllerTick:
+            state, pc = self.state_port.Eval(context), scratch.Eval(context)
+            plant.SetPositionsAndVelocities(pc, state)
+            M, N = plant.CalcMassMatrix(pc), -plant.CalcGravityGeneralizedForces(pc)
+            bias = plant.CalcBiasTerm(pc) if full or with_model else None
+            if full:
+                N = N + bias
+            torque, qddot, log, J, status = arithmetic(
+                state, M, N, self.motion_port.Eval(context), self.objective_port.Eval(context))
+            model = model_vector(M, bias, J) if with_model else None
+            return ControllerTick(torque, qddot, log, model, status)
+
+        #: The compiled part of a tick: (state, M, N, [x_d, ẋ_d, ẍ_d], objective) -> the tick.
+        self.arithmetic = arithmetic
+
+        self._tick = declare_result_cache(self, "controller_tick", compute)
+        self.DeclareVectorOutputPort(
+            "torque", n, lambda c, out: out.SetFromVector(self._tick.Eval(c).torque))
+        self.DeclareVectorOutputPort(
+            "acceleration", n, lambda c, out: out.SetFromVector(self._tick.Eval(c).qddot))
+        self.DeclareVectorOutputPort(
+            "controller_log", n + LOG_SIZE_EXTRA + objective_size,
+            lambda c, out: out.SetFromVector(self._tick.Eval(c).log))
+        if with_model:
+            self.DeclareVectorOutputPort(
+                "model", n * n + 4 * n,
+                lambda c, out: out.SetFromVector(self._tick.Eval(c).model))
+        self.DeclarePeriodicPublishEvent(period, 0.0, self._check_divergence)
+
+    def _check_divergence(self, context) -> EventStatus:
+        status = self._tick.Eval(context).status
+        if status == OK:
+            return EventStatus.DidNothing()
+        if status == NOT_FINITE:
+            return EventStatus.ReachedTermination(
+                self, f"non-finite state or torque at t = {context.get_time():.4f} s")
+        return EventStatus.ReachedTermination(
+            self, f"joint speed above {self.settings.divergence_speed} rad/s "
+                  f"at t = {context.get_time():.4f} s")
+
+    def tick(self, context) -> ControllerTick:
+        """The cached tick at `context`: τ, the commanded q̈, the log vector."""
+        return self._tick.Eval(context)
+
+    def log(self, context) -> dict[str, np.ndarray]:
+        """The controller_log vector at `context`, unpacked."""
+        return unpack_log(self._tick.Eval(context).log, self.settings.num_joints)
+
+
+def model_vector(M: np.ndarray, bias: np.ndarray, J: np.ndarray) -> np.ndarray:
+    """The "model" port's layout: [M (n²), C(q, q̇)q̇ (n), J (3n)]."""
+    return np.concatenate((M.ravel(), bias, J.ravel()))
+
+
+def unpack_log(values: np.ndarray, n: int) -> dict[str, np.ndarray]:
+    """Named arrays of a controller_log vector or log (T, size); "objective" is the
+    objective vector it carries (systems/objective.py ObjectiveLayout)."""
+    tip, e, e_null, damping, x_d, objective = np.split(
+        values, np.cumsum([3, 3, n, 1, 3]), axis=-1)
+    return {"tip_position": tip, "task_error": e, "null_space_error": e_null,
+            "damping": damping[..., 0], "x_desired": x_d, "objective": objective}

@@ -1,0 +1,245 @@
+"""The safety filter's barrier rows and its prioritised QP (compiled).
+
+Decision variable: Δ = q̈ − q̈_nom on the active joints, q̈_nom the acceleration
+eq. (11) commands. The plant really accelerates by q̈ + δ, δ = M⁻¹(N_law − N)
+(zero when the law compensates the full N), so every row is written on that;
+whether to act at all is judged on the τ_nom the plant would apply, clipped at
+the efforts.
+
+* Clearance, per (link, obstacle) pair with d < activation distance, on the
+  exact capsules: h = d − d_s (d_s per pair), ḣ = n̂ᵀ(J_c q̇ − v_o),
+  ḧ = (J_cᵀn̂)·q̈ + d/dt(J_cᵀn̂)·q̇ − n̂ᵀ(a_o + ṫḟ) − ṅᵀv_o (the normal's and the sliding
+  points' rates included; v_o, a_o of a moving obstacle's critical point, zero for
+  a static one: compiled/critical_points.py), and the exponential CBF
+  ḧ + k₁ḣ + k₀h >= 0. A row no joint can
+  change (|J_cᵀn̂| ~ 0, e.g. the vertical link 1 against joint 1) is left out
+  of the QP; if it is violated, it is counted as unreachable.
+* Torque: |τ_nom + M Δ| <= τ_max (the URDF efforts; Drake's plant clips there).
+* Joint speed: d/dt(v_max ∓ q̇) + k_v (v_max ∓ q̇) >= 0, with v_max the URDF's
+  limits (`use_speed_limits`: a violated row makes the filter act) or else a
+  bound on the speed the filter's own motion may reach (the rows take part
+  only once a clearance row makes it act). Without that bound, a pinch between
+  two obstacles that the self-motion can only escape by spinning a light
+  wrist joint is "feasible" at 30 rad/s and more; with it, the task yields.
+
+Priority: clearance, then the task, then the null-space objective.
+Stage 1 holds the task exactly (J Δ = 0: Δ = Z y, Z a basis of null(J)) and
+changes the null-space motion as little as possible in the metric M + ρI (the
+kinetic energy of the change, with an inertia floor ρ so that a light distal
+joint, 9e-5 kg·m² for the LWA4's wrist roll, is not spun up because it is cheap);
+stage 2 (if the task may yield) lets it go, min ΔᵀMΔ + w |JΔ|²; stage 3 drops
+the speed rows (no speed row outranks the clearance; the torque rows stay, since
+the plant clips there anyway). If the clearance
+rows are not violated at Δ = 0 the filter is inactive and passes τ_nom on,
+bit for bit. If no stage is feasible — a body part closing faster than the
+arm can move away within its efforts — stage 4 violates the clearance rows as
+little as it can: min ½ΔᵀHΔ + ½ w |σ|² with C Δ + σ >= d on the clearance
+rows, σ >= 0, the torque and speed rows held (where the clearance is lost
+anyway, the speed bound stays: an arm that cannot get away within its limits
+should not flail beside the person either), in the null space unless the task
+may yield.
+Passing τ_nom there, as before, let the arm run on into the person. Only if that
+QP fails too (the speed and torque rows at odds) does τ_nom pass (stage 5).
+Stages 4 and 5 are reported.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lwa4_drake.common.jit import jit
+from lwa4_drake.common.linalg import dot, mm, mv
+from lwa4_drake.control.safety.qp import OPTIMAL, solve_qp
+
+INACTIVE, NULL_SPACE, TASK_YIELDS, WITHOUT_SPEED_ROWS, LEAST_VIOLATION, PASSED_ON = range(6)
+#: w of stage 4, tried in turn: a clearance row's violation (m/s²)² against the change's
+#: kinetic metric. The stiffest holds the clearance best (on the person campaign, 1e4 alone
+#: let two runs diverge that 1e6 kept), but can leave the dual active set's iterate drifting
+#: past its acceptance tolerance (23 % of random 8-row problems); a refused one is retried
+#: softer.
+VIOLATION_WEIGHTS = (1e6, 1e4, 1e2)
+#: A barrier row shorter than this (relative to the largest) has no grip: dropped or infeasible.
+GRIP_TOLERANCE = 1e-9
+
+
+@jit
+def _grip_stage(C, d, keep):
+    """Rows of C, d (at `keep`) with a grip; (C, d, feasible): a violated grip-less row
+    makes the stage infeasible, a satisfied one is left out."""
+    norms = np.sqrt((C * C).sum(axis=1))
+    reference = max(norms.max(), 1e-300) if norms.size else 1.0
+    chosen = np.zeros(C.shape[0], dtype=np.bool_)
+    for i in range(C.shape[0]):
+        if not keep[i]:
+            continue
+        if norms[i] > GRIP_TOLERANCE * reference:
+            chosen[i] = True
+        elif d[i] > 0.0:
+            return C[:0], d[:0], False
+    return C[chosen], d[chosen], True
+
+
+@jit
+def _attempt(H, C, d, keep):
+    """(solved, y) of min ½yᵀHy s.t. the kept rows of C y >= d, grip-less rows handled."""
+    C_kept, d_kept, feasible = _grip_stage(C, d, keep)
+    if not feasible:
+        return False, np.zeros(H.shape[0])
+    y, status, _ = solve_qp(H, C_kept, d_kept)
+    return status == OPTIMAL, y
+
+
+@jit
+def _least_violation(H, C, d, clearance_rows):
+    """(solved, y) of stage 4: min ½yᵀHy + ½w|σ|² with the clearance rows (the first
+    `clearance_rows` of C) C y + σ >= d, σ >= 0, and the other rows (torque, speed) held;
+    the weights of VIOLATION_WEIGHTS in turn."""
+    na, rc = H.shape[0], clearance_rows
+    held = C.shape[0] - rc
+    rows = 2 * rc + held
+    C_s = np.zeros((rows, na + rc))
+    d_s = np.zeros(rows)
+    for i in range(rc):
+        C_s[i, :na] = C[i]
+        C_s[i, na + i] = 1.0  # C y + σ >= d
+        d_s[i] = d[i]
+        C_s[rc + i, na + i] = 1.0  # σ >= 0
+    C_s[2 * rc:, :na] = C[rc:]
+    d_s[2 * rc:] = d[rc:]
+    H_s = np.zeros((na + rc, na + rc))
+    H_s[:na, :na] = H
+    for weight in VIOLATION_WEIGHTS:
+        for i in range(rc):
+            H_s[na + i, na + i] = weight
+        x, status, _ = solve_qp(H_s, C_s, d_s)
+        if status == OPTIMAL:
+            return True, x[:na]
+    return False, np.zeros(na)
+
+
+@jit
+def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances, gravity_only,
+                  active, task_rows, gains, task_may_yield, effort, speed_limits,
+                  use_speed_limits):
+    """(τ, q̈, stage, clearance rows, |J Δ|, least h = d − d_s over the pairs, unreachable
+    rows: violated clearance rows that no joint can change).
+
+    state = [q; q̇]; model = [M (n²), C(q, q̇)q̇ (n), J (3n)] of the tool; clearance_terms
+    = [d (p), ḋ (p), J_cᵀn̂ (p·n), ḧ − (J_cᵀn̂)·q̈ (p)] on the exact capsules; clearances
+    = d_s of each pair (p); gains = [activation distance, k₀, k₁, yield weight, k_v,
+    inertia floor]. See the module docstring.
+    """
+    n = state.size // 2
+    qdot = state[n:]
+    M = model[:n * n].reshape(n, n)
+    bias = model[n * n:n * n + n]
+    J_full = model[n * n + n:].reshape(3, n)
+    p = clearance_terms.size // (n + 3)
+    capsule_distance, distance_rate = clearance_terms[:p], clearance_terms[p:2 * p]
+    JTu = clearance_terms[2 * p:2 * p + p * n].reshape(p, n)
+    drift = clearance_terms[2 * p + p * n:]
+    activation, k0, k1, yield_weight, speed_gain, inertia_floor = (
+        gains[0], gains[1], gains[2], gains[3], gains[4], gains[5])
+    # The law compensates gravity only: the plant adds −M⁻¹Cq̇ to the commanded q̈.
+    delta = -np.linalg.solve(M, bias) if gravity_only else np.zeros(n)
+    # Drake's plant clips τ at the efforts: a saturated τ_nom, passed on, accelerates the arm
+    # less. That decides whether to act; the rows keep τ within the efforts themselves.
+    clipped = np.minimum(np.maximum(tau_nom, -effort), effort)
+    saturation = np.zeros(n)
+    if np.any(clipped != tau_nom):
+        saturation = np.linalg.solve(M, clipped - tau_nom)
+    J_task = np.empty((task_rows.size, active.size))
+    for r in range(task_rows.size):
+        for c in range(active.size):
+            J_task[r, c] = J_full[task_rows[r], active[c]]
+    na = active.size
+    acc = qddot_nom + delta  # what the plant does at Δ = 0
+    num_rows = p + 2 * n + 2 * na
+    C = np.zeros((num_rows, na))
+    d = np.zeros(num_rows)
+    is_speed = np.zeros(num_rows, dtype=np.bool_)
+    triggered = False
+    count = unreachable = 0
+    # the least h = d − d_s of any pair (the activation distance without pairs)
+    min_h = activation - (clearances.max() if p else 0.0)
+    grip = np.empty(p)  # |J_cᵀn̂| of each pair
+    for k in range(p):
+        grip[k] = np.sqrt(dot(JTu[k], JTu[k]))
+        min_h = min(min_h, capsule_distance[k] - clearances[k])
+    reference = max(grip.max(), 1e-300) if p else 1.0
+    r = 0
+    for k in range(p):
+        if capsule_distance[k] >= activation:
+            continue
+        h = capsule_distance[k] - clearances[k]
+        need = -(dot(JTu[k], acc) + drift[k] + k1 * distance_rate[k] + k0 * h)
+        passed_on = need - dot(JTu[k], saturation)  # what τ_nom, clipped, would leave
+        if grip[k] <= GRIP_TOLERANCE * reference:
+            unreachable += passed_on > 0.0  # no joint moves this distance: nothing to ask for
+            continue
+        for c in range(na):
+            C[r, c] = JTu[k, active[c]]
+        d[r] = need
+        triggered = triggered or passed_on > 0.0
+        count += 1
+        r += 1
+    for i in range(n):  # |τ_nom + M Δ| <= τ_max
+        for c in range(na):
+            C[r, c], C[r + 1, c] = M[i, active[c]], -M[i, active[c]]
+        d[r], d[r + 1] = -effort[i] - tau_nom[i], tau_nom[i] - effort[i]
+        r += 2
+    for c in range(na):  # |q̇| <= v_max as first-order barriers
+        j = active[c]
+        C[r, c], C[r + 1, c] = -1.0, 1.0
+        d[r] = acc[j] - speed_gain * (speed_limits[j] - qdot[j])
+        d[r + 1] = -acc[j] - speed_gain * (speed_limits[j] + qdot[j])
+        is_speed[r] = is_speed[r + 1] = True
+        if use_speed_limits:  # the URDF's limits are a reason to act; the bound is not
+            triggered = triggered or d[r] > 0.0 or d[r + 1] > 0.0
+        r += 2
+    C, d, no_speed = C[:r], d[:r], ~is_speed[:r]
+    if not triggered:
+        return tau_nom, qddot_nom, INACTIVE, count, 0.0, min_h, unreachable
+
+    M_a = np.empty((na, na))  # the metric: kinetic energy of the change
+    for a in range(na):
+        for b in range(na):
+            M_a[a, b] = M[active[a], active[b]]
+        M_a[a, a] += inertia_floor
+    everything = np.ones(r, dtype=np.bool_)
+    _, _, Vt = np.linalg.svd(J_task)
+    Z = Vt[J_task.shape[0]:].T.copy()  # null(J): J Z = 0
+    H_null, C_null = mm(mm(Z.T, M_a), Z), mm(C, Z)  # the problem in null(J): Δ = Z y
+    H = M_a  # the yield stages' metric, formed once stage 1 fails and the task may yield
+    stage, delta_a = PASSED_ON, np.zeros(na)
+    ok, y = _attempt(H_null, C_null, d, everything)
+    if ok:
+        stage, delta_a = NULL_SPACE, mv(Z, y)
+    elif task_may_yield:
+        H = M_a + yield_weight * mm(J_task.T, J_task)
+        ok, y = _attempt(H, C, d, everything)
+        if ok:
+            stage, delta_a = TASK_YIELDS, y
+        else:
+            ok, y = _attempt(H, C, d, no_speed)
+            if ok:
+                stage, delta_a = WITHOUT_SPEED_ROWS, y
+    else:
+        ok, y = _attempt(H_null, C_null, d, no_speed)
+        if ok:
+            stage, delta_a = WITHOUT_SPEED_ROWS, mv(Z, y)
+    if stage == PASSED_ON:  # the least violation; in the null space unless the task may yield
+        if task_may_yield:
+            ok, y = _least_violation(H, C, d, count)
+        else:
+            ok, y = _least_violation(H_null, C_null, d, count)
+            y = mv(Z, y)
+        if not ok:
+            return tau_nom, qddot_nom, PASSED_ON, count, 0.0, min_h, unreachable
+        stage, delta_a = LEAST_VIOLATION, y
+    step = np.zeros(n)
+    for c in range(na):
+        step[active[c]] = delta_a[c]
+    task_change = mv(J_task, delta_a)
+    return (tau_nom + mv(M, step), qddot_nom + step, stage, count,
+            np.sqrt(dot(task_change, task_change)), min_h, unreachable)

@@ -1,0 +1,114 @@
+"""The person's motion source: a SceneGraph geometry source that poses the body parts.
+
+The person is prescribed, not simulated: their pose θ(t) comes from keyframes
+(person/motions.py), and the body's capsules and spheres (person/body.py)
+follow it. Drake's native way to move geometry by a prescribed law is a
+geometry source of its own: this block registers a frame per body part in
+SceneGraph and outputs their poses (a FramePoseVector on "geometry_pose",
+connected to SceneGraph's source pose port). A model in the MultibodyPlant
+would add the person's joints to the arm's state and integrate them as
+dynamics, and the plant would then want their contacts; here the plant does
+not see the person at all (robot.py) and SceneGraph's distance queries do.
+
+Outputs (each a function of time only):
+  geometry_pose  the parts' frames, for SceneGraph (and Meshcat through it);
+  body_motion    per avoided part [start, end, their velocities, their
+                 accelerations] (18), in the order of `obstacles`, for the
+                 objective block's obstacle_motion input;
+  pose           [θ, θ̇] (POSE_NAMES), for the log.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import (
+    Capsule,
+    FramePoseVector,
+    GeometryFrame,
+    GeometryInstance,
+    MakePhongIllustrationProperties,
+    ProximityProperties,
+    SceneGraph,
+    Sphere,
+)
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.systems.framework import LeafSystem
+
+from lwa4_drake.common.caching import declare_result_cache
+from lwa4_drake.geometry.critical_points import MOTION_SIZE, Obstacle
+from lwa4_drake.person.anthropometry import Percentile, dimensions
+from lwa4_drake.person.body import POSE_NAMES, SeatedBody
+from lwa4_drake.person.motions import KeyframeMotion, MotionKind, make_motion
+
+SKIN_RGBA = np.array([0.87, 0.7, 0.58, 1.0])
+
+
+class PersonMotion(LeafSystem):
+    def __init__(self, scene_graph: SceneGraph, body: SeatedBody, motion: KeyframeMotion,
+                 avoided: Sequence[str]) -> None:
+        """Register the body's parts in `scene_graph` (illustration for all, proximity for the
+        `avoided` ones, which become the moving `obstacles`)."""
+        super().__init__()
+        self.body, self.motion = body, motion
+        self.source_id = scene_graph.RegisterSource("person")
+        self.frame_ids, self.obstacles = [], []
+        avoided_rows = []
+        for row, part in enumerate(body.parts):
+            frame = scene_graph.RegisterFrame(self.source_id, GeometryFrame(part.name))
+            shape = Capsule(part.radius, part.length) if part.length > 0 else Sphere(part.radius)
+            instance = GeometryInstance(RigidTransform(), shape, f"person_{part.name}")
+            instance.set_illustration_properties(MakePhongIllustrationProperties(SKIN_RGBA))
+            if part.name in avoided:
+                instance.set_proximity_properties(ProximityProperties())
+            geometry_id = scene_graph.RegisterGeometry(self.source_id, frame, instance)
+            self.frame_ids.append(frame)
+            if part.name in avoided:
+                unknown = np.full(3, np.nan)  # the segment comes from the motion, each tick
+                self.obstacles.append(Obstacle(part.name, unknown, unknown, part.radius,
+                                               geometry_id, moving=True))
+                avoided_rows.append(row)
+        rows = np.array(avoided_rows, dtype=int)
+
+        def compute(context):
+            pose, rate, acceleration = motion(context.get_time())
+            return body.segments(pose, rate, acceleration)[rows].ravel(), np.concatenate(
+                [pose, rate])
+
+        # the control tick reads body_motion only; the frames' poses are built when
+        # SceneGraph's poses are asked for (a visualizer, a query), not every tick
+        result = declare_result_cache(self, "person_pose", compute)
+        num_poses = len(POSE_NAMES)
+
+        def geometry_pose(context, output) -> None:
+            rotations, translations = body.frames(result.Eval(context)[1][:num_poses])
+            poses = output.get_mutable_value()
+            poses.clear()
+            for frame, R, p in zip(self.frame_ids, rotations, translations, strict=True):
+                poses.set_value(frame, RigidTransform(RotationMatrix(R), p))
+
+        self.DeclareAbstractOutputPort(
+            "geometry_pose", lambda: AbstractValue.Make(FramePoseVector()), geometry_pose)
+        self.DeclareVectorOutputPort(
+            "body_motion", MOTION_SIZE * len(rows),
+            lambda context, out: out.SetFromVector(result.Eval(context)[0]))
+        self.DeclareVectorOutputPort(
+            "pose", 2 * len(POSE_NAMES),
+            lambda context, out: out.SetFromVector(result.Eval(context)[1]))
+
+
+def seated_body(spec) -> SeatedBody:
+    """The scenario's person (a PersonSpec) as a SeatedBody."""
+    return SeatedBody(dimensions(Percentile(spec.percentile)), np.asarray(spec.seat_position,
+                                                                          dtype=float),
+                      np.radians(spec.seat_yaw_deg))
+
+
+def person_motion(scene_graph: SceneGraph, spec) -> PersonMotion:
+    """The motion source of a scenario's `person:` section (a PersonSpec)."""
+    body = seated_body(spec)
+    motion = make_motion(MotionKind(spec.motion), spec.motion_start, spec.seed, spec.max_speed,
+                         body)
+    return PersonMotion(scene_graph, body, motion, spec.parts)

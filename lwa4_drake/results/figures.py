@@ -1,0 +1,209 @@
+"""Figures from saved TimeSeries (never a live simulator): the paper's Figs 9-17.
+
+Every function writes one PNG atomically and returns its path.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from lwa4_drake.common.atomic import write_atomically  # noqa: E402
+from lwa4_drake.person.separation_monitor import SeparationMonitor  # noqa: E402
+from lwa4_drake.simulation.timeseries import TimeSeries  # noqa: E402
+
+LINK_TWO = "link2/"
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=110))
+    plt.close(fig)
+    return path
+
+
+def _time_plot(series: TimeSeries, path: Path, columns: np.ndarray, labels: list[str],
+               ylabel: str, title: str, legend_columns: int = 1) -> Path:
+    """One line per column of `columns` against time."""
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    for column, label in zip(columns.T, labels, strict=True):
+        ax.plot(series.t, column, label=label, lw=2 if label.startswith(LINK_TWO) else 1)
+    ax.set(xlabel="t (s)", ylabel=ylabel, title=title)
+    if labels:
+        ax.legend(ncol=legend_columns, fontsize=8)
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def tracking_error(series: TimeSeries, path: Path) -> Path:
+    """Fig. 12: main-task error components and norm (mm)."""
+    norm = np.linalg.norm(series.task_error, axis=1, keepdims=True)
+    return _time_plot(series, path, 1e3 * np.hstack([series.task_error, norm]),
+                      ["e_x", "e_y", "e_z", "|e|"], "tracking error (mm)",
+                      "Main-task error (Fig. 12)", 4)
+
+
+def tracking_error_ablation(runs: Mapping[str, TimeSeries], tolerance: float,
+                            path: Path) -> Path:
+    """|e| of several runs on a log scale, with the paper's Fig. 12 tolerance."""
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    for label, series in runs.items():
+        ax.semilogy(series.t, 1e3 * np.linalg.norm(series.task_error, axis=1), label=label)
+    ax.axhline(1e3 * tolerance, color="r", lw=0.8, ls="--", label="paper: < 0.2 mm after 4 s")
+    ax.set(xlabel="t (s)", ylabel="|e| (mm)", title="Where the tracking error comes from")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    return _save(fig, path)
+
+
+def joint_velocities(series: TimeSeries, path: Path) -> Path:
+    """Fig. 13: joint velocities."""
+    labels = [f"q̇{j + 1}" for j in range(series.qdot.shape[1])]
+    return _time_plot(series, path, series.qdot, labels, "joint velocity (rad/s)",
+                      "Joint velocities (Fig. 13)", 7)
+
+
+def null_space_error(series: TimeSeries, path: Path) -> Path:
+    """Fig. 15: norm of the null-space velocity error ė_N (12)."""
+    norm = np.linalg.norm(series.null_space_error, axis=1, keepdims=True)
+    return _time_plot(series, path, norm, ["|ė_N|"], "|ė_N| (rad/s)",
+                      "Null-space velocity error (Fig. 15)")
+
+
+def distances(series: TimeSeries, path: Path) -> Path:
+    """Per-pair distances over time (Figs 9, 10, 16 style; link two drawn bold)."""
+    return _time_plot(series, path, 1e3 * series.distances, series.pair_keys, "distance (mm)",
+                      "Link-obstacle distances")
+
+
+def tip_path(series: TimeSeries, path: Path) -> Path:
+    """Fig. 11: desired and measured tip position."""
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    for i, axis in enumerate("xyz"):
+        line, = ax.plot(series.t, series.x_desired[:, i], "--", label=f"{axis}_d")
+        ax.plot(series.t, series.tip_position[:, i], color=line.get_color(), lw=1, label=axis)
+    ax.set(xlabel="t (s)", ylabel="tip position (m)", title="Desired task-space path (Fig. 11)")
+    ax.legend(ncol=6, fontsize=8)
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def safety_filter(series: TimeSeries, path: Path) -> Path:
+    """The safety filter's activity: its stage and the least exact distance over time."""
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 4.6), sharex=True)
+    top.step(series.t, series.safety[:, 0], where="post", lw=1)
+    top.set(ylabel="stage", yticks=range(6), title="Safety filter (systems/safety_filter.py)")
+    top.set_yticklabels(["inactive", "null space", "task yields", "no speed rows",
+                         "least violation", "passed on"], fontsize=8)
+    bottom.plot(series.t, 1e3 * series.capsule_distances.min(axis=1), lw=1)
+    bottom.set(xlabel="t (s)", ylabel="least distance (mm)")
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+RUN_FIGURES = {
+    "tip_path.png": tip_path,
+    "tracking_error.png": tracking_error,
+    "joint_velocities.png": joint_velocities,
+    "null_space_error.png": null_space_error,
+    "distances.png": distances,
+}
+
+
+def run_figures(series: TimeSeries, folder: Path,
+                separation: SeparationMonitor | None = None) -> list[Path]:
+    """All single-run figures into `folder` (the filter's only for a run that had it, the
+    separation monitor's for a run with a person)."""
+    drawn = [draw(series, Path(folder) / name) for name, draw in RUN_FIGURES.items()]
+    if series.safety.size and series.capsule_distances.size:
+        drawn.append(safety_filter(series, Path(folder) / "safety_filter.png"))
+    if separation is not None:
+        drawn.append(separation_figure(separation, Path(folder) / "separation.png"))
+    return drawn
+
+
+def link_two_distance(series: TimeSeries, exact: bool = False) -> np.ndarray:
+    """Smallest distance of link two to any obstacle, per sample: in the run's distance
+    model, or on the exact capsules (`exact`, what decides a collision)."""
+    columns = [k for k, key in enumerate(series.pair_keys) if key.startswith(LINK_TWO)]
+    distances = series.capsule_distances if exact else series.distances
+    return distances[:, columns].min(axis=1)
+
+
+def escape_sweep(members: Sequence[tuple[float, TimeSeries]], path: Path,
+                 variant: str = "") -> Path:
+    """Fig. 16: distance of link two to the obstacle over time, one line per v_m."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for value, series in members:
+        ax.plot(series.t, 1e3 * link_two_distance(series), label=f"v_m = {value:g}")
+    ax.axhline(0.0, color="r", lw=0.8)
+    ax.set(xlabel="t (s)", ylabel="link two distance (mm)",
+           title=f"Effect of the escape velocity (Fig. 16{', ' + variant if variant else ''})")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def speed_sweep(members: Sequence[tuple[float, TimeSeries]], path: Path) -> Path:
+    """Fig. 17: distance of link two against the measured tip x, one line per task speed."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for value, series in members:
+        ax.plot(series.tip_position[:, 0], 1e3 * link_two_distance(series),
+                label=f"peak speed {value:g} m/s")
+    ax.invert_xaxis()
+    ax.set(xlabel="measured tip x (m)", ylabel="link two distance (mm)",
+           title="Effect of the task speed at v_m = 5 (Fig. 17)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def link_two_comparison(runs: Mapping[str, TimeSeries], path: Path, columns: int = 2) -> Path:
+    """Link two's distances per run, side by side (Figs 9 and 10; the drawbacks)."""
+    rows = -(-len(runs) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(4.6 * columns, 3.4 * rows), sharey=True,
+                             squeeze=False)
+    for ax, (title, series) in zip(axes.ravel(), runs.items()):
+        for k, key in enumerate(series.pair_keys):
+            if key.startswith(LINK_TWO):
+                ax.plot(series.t, 1e3 * series.distances[:, k], label=key)
+        ax.axhline(0.0, color="r", lw=0.8)
+        ax.set(title=title, xlabel="t (s)", ylabel="link two distance (mm)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    for ax in axes.ravel()[len(runs):]:
+        ax.set_visible(False)
+    return _save(fig, path)
+
+
+def separation_figure(result: SeparationMonitor, path: Path, max_parts: int = 5) -> Path:
+    """ISO/TS 15066 SSM: each part's least separation (solid) and the protective distance
+    it must keep (dashed, `part_protective_distance`), shaded where it is below; with
+    more than `max_parts` parts, the ones with the worst margin d − S_p."""
+    order = np.argsort(result.part_margin.min(axis=0)) if result.t.size else []
+    shown_parts = list(order[:max_parts])
+    fig, ax = plt.subplots(figsize=(7, 4))
+    protective = result.part_protective_distance
+    for n, i in enumerate(shown_parts):
+        colour = f"C{n}"
+        d, s_p = 1e3 * result.part_separation[:, i], 1e3 * protective[:, i]
+        ax.plot(result.t, d, color=colour, lw=1.5, label=result.parts[i])
+        ax.plot(result.t, s_p, color=colour, lw=1, ls="--")
+        ax.fill_between(result.t, d, s_p, where=d < s_p, interpolate=True, color=colour,
+                        alpha=0.25, lw=0)
+    ax.plot([], [], color="k", lw=1.5, label="separation d")
+    ax.plot([], [], color="k", lw=1, ls="--", label="protective distance S_p")
+    ax.axhline(0.0, color="r", lw=0.8)
+    ax.set(xlabel="t (s)", ylabel="distance (mm)",
+           title="ISO/TS 15066 speed-and-separation monitor (not a certified safety function)")
+    ax.title.set_fontsize(10)
+    ax.legend(fontsize=8, ncol=2)
+    ax.grid(alpha=0.3)
+    return _save(fig, path)

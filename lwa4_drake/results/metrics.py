@@ -1,0 +1,221 @@
+"""TimeSeries -> the metrics dict written as metrics.json.
+
+Distances are reported in the scenario's distance model ("min_distance_m",
+"..._by_pair_m"); collision and initial penetration are always judged on the
+exact capsules ("min_capsule_distance_m", "collided", "initial_penetration").
+Joint-limit violations are counted, never clipped (SPEC §1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lwa4_drake.person.separation_monitor import (
+    MonitorParameters,
+    SeparationMonitor,
+    monitor_separation,
+    pair_part,
+    separation_metrics,
+)
+from lwa4_drake.robot.info import drake_version
+from lwa4_drake.robot.lwa4 import JOINT_NAMES, JointLimits
+from lwa4_drake.simulation.scenario import Scenario
+from lwa4_drake.simulation.timeseries import TimeSeries
+
+#: Metrics about "after 4 s" and "below 0.2 mm" follow the paper's Fig. 12 statement.
+SETTLING_TIME_S = 4.0
+TRACKING_TOLERANCE_M = 2e-4
+
+
+def format_mm(value: float | None, digits: int = 2) -> str:
+    """A length in metres, shown in millimetres ("n/a" when not measured)."""
+    return "n/a" if value is None else f"{1e3 * value:.{digits}f} mm"
+
+
+def _by_pair(keys: list[str], values: np.ndarray) -> dict[str, float]:
+    return {key: float(v) for key, v in zip(keys, values, strict=True)}
+
+
+def _violations(values: np.ndarray, lower: np.ndarray, upper: np.ndarray, dt: float) -> dict:
+    """Per joint with any violation: the largest excess and the time spent outside."""
+    excess = np.maximum(values - upper, lower - values)
+    report = {}
+    for j, name in enumerate(JOINT_NAMES):
+        outside = excess[:, j] > 0
+        if outside.any():
+            report[name] = {"max_excess": float(excess[outside, j].max()),
+                            "duration_s": float(outside.sum() * dt)}
+    return report
+
+
+def settling_time(t: np.ndarray, error: np.ndarray, tolerance: float) -> float | None:
+    """The first sample time from which `error` stays below `tolerance` (None: never)."""
+    above = np.flatnonzero(error >= tolerance)
+    if above.size == 0:
+        return float(t[0]) if t.size else None
+    return float(t[above[-1] + 1]) if above[-1] + 1 < t.size else None
+
+
+def compute_metrics(series: TimeSeries, scenario: Scenario, limits: JointLimits,
+                    separation: SeparationMonitor | None = None) -> dict:
+    """The run's metrics; with a person, `separation` is person_separation's result (computed
+    here if not given)."""
+    t = series.t
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    error = np.linalg.norm(series.task_error, axis=1)
+    after = t >= SETTLING_TIME_S
+    has_pairs = series.distances.size > 0
+    capsule = series.capsule_distances
+    collided = bool(has_pairs and (capsule < 0).any())
+    status = series.status if series.status != "ok" else ("collided" if collided else "ok")
+    metrics = {
+        "scenario": scenario.name,
+        "status": status,
+        "message": series.message,
+        "objective": scenario.avoidance.objective,
+        "distance_model": scenario.avoidance.distance_model,
+        "escape_velocity": scenario.avoidance.escape_velocity,
+        "objective_gain": series.objective_gain,
+        "sim_time_s": float(t[-1]) if t.size else 0.0,
+        "wall_time_s": series.wall_time_s,
+        "max_tracking_error_m": float(error.max()) if t.size else None,
+        "max_tracking_error_after_4s_m": float(error[after].max()) if after.any() else None,
+        "final_tracking_error_m": float(error[-1]) if t.size else None,
+        "tracking_settling_time_s": settling_time(t, error, TRACKING_TOLERANCE_M),
+        "min_distance_m": float(series.distances.min()) if has_pairs else None,
+        "min_capsule_distance_m": float(capsule.min()) if has_pairs else None,
+        "min_distance_by_pair_m": _by_pair(series.pair_keys, series.distances.min(axis=0))
+        if has_pairs else {},
+        "time_of_min_distance_by_pair_s": _by_pair(
+            series.pair_keys, t[series.distances.argmin(axis=0)]) if has_pairs else {},
+        "initial_distance_by_pair_m": _by_pair(series.pair_keys, series.distances[0])
+        if has_pairs else {},
+        "final_distance_by_pair_m": _by_pair(series.pair_keys, series.distances[-1])
+        if has_pairs else {},
+        "collided": collided,
+        "initial_penetration": bool(has_pairs and (capsule[0] <= 0).any()),
+        "max_null_space_error": float(np.linalg.norm(series.null_space_error, axis=1).max())
+        if t.size else None,
+        "max_joint_speed_rad_s": float(np.abs(series.qdot).max()) if t.size else None,
+        "max_abs_torque_nm": float(np.abs(series.torque).max()) if t.size else None,
+        "damping_active_s": float((series.damping > 0).sum() * dt),
+        "joint_limit_violations": {
+            "position": _violations(series.q, limits.position_lower, limits.position_upper, dt),
+            "velocity": _violations(series.qdot, -limits.velocity, limits.velocity, dt),
+            "effort": _violations(series.torque, -limits.effort, limits.effort, dt),
+        },
+        "drake_version": drake_version(),
+    }
+    if scenario.safety.enabled:
+        metrics |= safety_metrics(series, error, dt)
+    if has_pairs and series.pair_clearances.size:  # d − d_s: the filter's d_s (DiffIK: its
+        margin = capsule - series.pair_clearances  # safety distance), whether it ran or not
+        metrics["min_clearance_margin_m"] = float(margin.min())
+    if scenario.person.enabled:
+        metrics["person"] = person_metrics(
+            series, dt, separation or person_separation(series, scenario))
+    return metrics
+
+
+def task_yields(safety_log: np.ndarray) -> np.ndarray:
+    """(T,) whether the filter changed the task at each sample: stages 2 and 3, and stage 4
+    where |J Δq̈| > 0 (systems/safety_filter.py's log)."""
+    if not safety_log.size:
+        return np.zeros(0, dtype=bool)
+    stage, task_change = safety_log[:, 0], safety_log[:, 2]
+    return (stage == 2) | (stage == 3) | ((stage == 4) & (task_change > 0))
+
+
+def safety_metrics(series: TimeSeries, error: np.ndarray, dt: float) -> dict:
+    """The safety filter's activity (systems/safety_filter.py log: stage, rows, |JΔq̈|, least h,
+    unreachable rows). An infeasible step is one where no stage held every row, or where a
+    violated row no joint can change was left out.
+
+    max_task_deviation_from_nominal_m is the largest task error |x_d − x| from the
+    first sample where the task yielded on (0 when it never yielded).
+    """
+    stage = series.safety[:, 0] if series.safety.size else np.zeros(0)
+    yielded = np.flatnonzero(task_yields(series.safety))
+    return {
+        "safety_active_s": float((stage > 0).sum() * dt),
+        "safety_rows_max": int(series.safety[:, 1].max()) if stage.size else 0,
+        "safety_task_yield_s": float(yielded.size * dt),
+        "max_task_deviation_from_nominal_m": float(error[yielded[0]:].max())
+        if yielded.size else 0.0,
+        "safety_infeasible_steps": int(((stage >= 4) | (series.safety[:, 4] > 0)).sum())
+        if stage.size else 0,
+    }
+
+
+#: The spoon counts as at its target within this distance (m).
+SPOON_TOLERANCE_M = 2e-3
+
+
+def person_metrics(series: TimeSeries, dt: float, separation: SeparationMonitor) -> dict:
+    """The seated person's run: per body part the least distance to any link and the least
+    margin to its clearance, the spoon at the mouth, and the ISO/TS 15066 monitor.
+
+    The spoon's target is the farthest point of the desired path; its wait is the samples
+    where x_d stays there. If the spoon is not within SPOON_TOLERANCE_M of it at some time
+    of the wait, `spoon.why_not` says what was in the way.
+    """
+    moving, keys = series.body_part_pairs, series.body_part_keys
+    capsule = series.capsule_distances[:, moving]
+    margin = capsule - series.pair_clearances[moving]
+    parts = {}
+    for k, key in enumerate(keys):
+        part = pair_part(key)
+        entry = parts.setdefault(part, {"min_distance_m": np.inf, "min_clearance_margin_m": np.inf,
+                                        "nearest_link": ""})
+        if capsule[:, k].min() < entry["min_distance_m"]:
+            entry["min_distance_m"] = float(capsule[:, k].min())
+            entry["nearest_link"] = key.split("/")[0]
+        entry["min_clearance_margin_m"] = min(entry["min_clearance_margin_m"],
+                                              float(margin[:, k].min()))
+    return {"parts": parts, "spoon": spoon_metrics(series, keys, capsule, dt),
+            "separation_monitor": separation_metrics(separation)}
+
+
+def person_separation(series: TimeSeries, scenario: Scenario) -> SeparationMonitor:
+    """The ISO/TS 15066 monitor over the run's (link, body part) pairs: the robot's directed
+    speed is −û·v_c = −(ḋ + û·v_o), the part's û·v_o."""
+    moving = series.body_part_pairs
+    return monitor_separation(
+        series.t, series.q, series.qdot, series.capsule_distances[:, moving],
+        -(series.distance_rates[:, moving] + series.obstacle_rates[:, moving]),
+        series.obstacle_rates[:, moving], series.body_part_keys, monitor_parameters(scenario))
+
+
+def monitor_parameters(scenario: Scenario) -> MonitorParameters:
+    m = scenario.person.monitor
+    return MonitorParameters(reaction_time=m.reaction_time, human_speed=m.human_speed,
+                             intrusion_distance=m.intrusion_distance,
+                             human_uncertainty=m.human_uncertainty,
+                             robot_uncertainty=m.robot_uncertainty)
+
+
+def spoon_metrics(series: TimeSeries, keys: list[str], capsule: np.ndarray, dt: float) -> dict:
+    """The tip at the far end of its path (the spoon at the mouth), see person_metrics."""
+    if not series.t.size:
+        return {}
+    x_d = series.x_desired
+    target = x_d[np.argmax(np.linalg.norm(x_d - x_d[0], axis=1))]
+    wait = np.flatnonzero(np.linalg.norm(x_d - target, axis=1) < 1e-9)
+    if not wait.size:
+        return {"target": target.tolist(), "reached": False, "why_not": "the run ended before "
+                "the path reached its target"}
+    error = np.linalg.norm(series.tip_position[wait] - target, axis=1)
+    result = {"target": target.tolist(), "arrival_time_s": float(series.t[wait[0]]),
+              "arrival_error_m": float(error[0]), "max_error_during_wait_m": float(error.max()),
+              "time_within_tolerance_s": float((error <= SPOON_TOLERANCE_M).sum() * dt),
+              "reached": bool(error.min() <= SPOON_TOLERANCE_M)}
+    if error.max() > SPOON_TOLERANCE_M:
+        worst = wait[int(np.argmax(error))]
+        k = int(np.argmin(capsule[worst])) if capsule.size else None
+        yielded = series.safety.size and task_yields(series.safety)[worst]
+        result["why_not"] = (
+            f"at t = {series.t[worst]:.2f} s the spoon is {1e3 * error.max():.1f} mm off: "
+            + ("the safety filter made the task yield, " if yielded else "")
+            + (f"{keys[k]} at {1e3 * capsule[worst, k]:.1f} mm" if k is not None else "")
+            + (" (the person is in the way)" if yielded else ""))
+    return result

@@ -1,0 +1,178 @@
+"""A self-contained Meshcat HTML replay of a saved run (no server, no internet).
+
+The arm, obstacles and person come from the scenario's scene; the arm's
+motion from the saved TimeSeries, the person's from their motion source at
+each frame's time (the same prescribed motion the run saw), published frame by
+frame into a Meshcat recording. The desired path (blue, as in the paper's
+Fig. 14) and the tip's trace (red) are lines; each critical-point segment, from
+the obstacle's nearest surface point to the link's, is drawn in the colour of
+its distance band (red < 20 mm, orange < 50 mm, green beyond), animated with
+the arm (for a body part, only while nearer than BODY_SEGMENT_RANGE_M: the
+person has a dozen parts, four links each). Where the run had the safety
+filter, a sphere at the tip shows the ticks where it acts: violet while it
+changes the null-space motion only, red while the task yields, black while no
+stage holds every clearance row. `Meshcat.StaticHtml()` then inlines
+everything into one file.
+"""
+
+from __future__ import annotations
+
+import html
+import logging
+import re
+import threading
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import (
+    Cylinder,
+    Meshcat,
+    MeshcatVisualizer,
+    MeshcatVisualizerParams,
+    Rgba,
+    Role,
+    Sphere,
+)
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.systems.framework import DiagramBuilder
+
+from lwa4_drake.common.atomic import write_text_atomically
+from lwa4_drake.simulation.scenario import Scenario
+from lwa4_drake.simulation.scene import add_scene
+from lwa4_drake.simulation.timeseries import TimeSeries
+
+FRAMES_PER_SECOND = 30
+#: Distance bands of the critical-point segments: (upper bound in m, colour).
+DISTANCE_BANDS = (
+    (0.02, Rgba(0.9, 0.1, 0.1, 1.0)),
+    (0.05, Rgba(1.0, 0.55, 0.0, 1.0)),
+    (np.inf, Rgba(0.1, 0.7, 0.2, 1.0)),
+)
+SEGMENT_RADIUS_M = 0.003
+#: A link–body-part segment is drawn only while the distance is below this (m).
+BODY_SEGMENT_RANGE_M = 0.15
+#: The safety-filter marker: stage of systems/safety_filter.py -> colour (absent: hidden).
+FILTER_MARKERS = {1: Rgba(0.55, 0.2, 0.85, 0.6), 2: Rgba(0.95, 0.1, 0.1, 0.6),
+                  3: Rgba(0.95, 0.1, 0.1, 0.6), 4: Rgba(0.1, 0.1, 0.1, 0.8),
+                  5: Rgba(0.1, 0.1, 0.1, 0.8)}
+FILTER_MARKER_RADIUS_M = 0.03
+#: Every Meshcat path a replay draws under: the visualizer's and ours.
+REPLAY_ROOTS = ("/drake", "/paths", "/critical", "/safety_filter")
+
+
+def _segment_pose(start: np.ndarray, end: np.ndarray) -> tuple[RigidTransform, float]:
+    """Pose of a unit-length z cylinder scaled to run from start to end, and that length."""
+    axis = end - start
+    length = float(np.linalg.norm(axis))
+    if length < 1e-9:
+        return RigidTransform(start), 1e-9
+    z = axis / length
+    helper = np.array([1.0, 0, 0]) if abs(z[0]) < 0.9 else np.array([0, 1.0, 0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    R = RotationMatrix(np.column_stack([x, np.cross(z, x), z]))
+    return RigidTransform(R, (start + end) / 2), length
+
+
+def record_replay(series: TimeSeries, scenario: Scenario, meshcat: Meshcat) -> None:
+    """Draw the scene and record the run's motion into `meshcat`."""
+    builder = DiagramBuilder()
+    scene = add_scene(builder, scenario)
+    visualizer = MeshcatVisualizer.AddToBuilder(
+        builder, scene.scene_graph, meshcat,
+        MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1 / FRAMES_PER_SECOND),
+    )
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = scene.plant.GetMyContextFromRoot(context)
+    visualizer_context = visualizer.GetMyContextFromRoot(context)
+
+    meshcat.SetLine("/paths/desired", series.x_desired.T, 3.0, Rgba(0.1, 0.3, 0.95, 1.0))
+    meshcat.SetLine("/paths/tip_trace", series.tip_position.T, 2.0, Rgba(0.9, 0.15, 0.15, 1.0))
+    segments = [[f"/critical/{key.replace('/', '_')}/band{b}" for b in range(len(DISTANCE_BANDS))]
+                for key in series.pair_keys]
+    for paths in segments:
+        for path, (_, rgba) in zip(paths, DISTANCE_BANDS, strict=True):
+            meshcat.SetObject(path, Cylinder(SEGMENT_RADIUS_M, 1.0), rgba)
+
+    markers = {stage: f"/safety_filter/stage{stage}" for stage in FILTER_MARKERS}
+    filtered = series.safety.size > 0
+    if filtered:
+        for stage, path in markers.items():
+            meshcat.SetObject(path, Sphere(FILTER_MARKER_RADIUS_M), FILTER_MARKERS[stage])
+
+    moving = series.body_part_pairs
+    meshcat.StartRecording(FRAMES_PER_SECOND, set_visualizations_while_recording=False)
+    end = series.t[-1] if series.t.size else 0.0
+    for t in np.arange(0.0, end + 1e-9, 1.0 / FRAMES_PER_SECOND):
+        i = min(int(np.searchsorted(series.t, t)), series.t.size - 1)
+        context.SetTime(t)
+        scene.plant.SetPositions(plant_context, series.q[i])
+        visualizer.ForcedPublish(visualizer_context)
+        for k, paths in enumerate(segments):
+            d, link_point = series.distances[i, k], series.critical_points[i, k]
+            X, length = _segment_pose(link_point - d * series.directions[i, k], link_point)
+            band = next(b for b, (upper, _) in enumerate(DISTANCE_BANDS) if d < upper)
+            for b, path in enumerate(paths):
+                meshcat.SetTransform(path, X, t)
+                meshcat.SetProperty(path, "scale", [1.0, 1.0, length], t)
+                meshcat.SetProperty(path, "visible", b == band and (
+                    d < BODY_SEGMENT_RANGE_M or not moving[k]), t)
+        if filtered:
+            stage = int(series.safety[i, 0])
+            for marker_stage, path in markers.items():
+                meshcat.SetTransform(path, RigidTransform(series.tip_position[i]), t)
+                meshcat.SetProperty(path, "visible", marker_stage == stage, t)
+    meshcat.StopRecording()
+    meshcat.PublishRecording()
+    _frame_the_arm(meshcat, series)
+
+
+def _frame_the_arm(meshcat: Meshcat, series: TimeSeries) -> None:
+    """Camera looking at the workspace from the front-left, arm and obstacles in view (from
+    the side, arm and person both in view, when the run had a person)."""
+    if series.person_pose.size:
+        target = np.array([0.3, 0.0, 0.2])
+        meshcat.SetCameraPose(camera_in_world=target + np.array([-0.2, -1.3, 0.35]),
+                              target_in_world=target)
+        return
+    target = np.array([0.1, 0.0, 0.45])
+    meshcat.SetCameraPose(camera_in_world=target + np.array([0.55, -0.7, 0.3]),
+                          target_in_world=target)
+
+
+@cache
+def replay_meshcat() -> Meshcat:
+    """The process's one Meshcat for replays, made on the main thread, cleared before each.
+
+    A Meshcat must be used and destroyed on the thread that made it (Drake asserts it, and
+    aborts the process). The replay's diagram holds its Meshcat in a reference cycle through
+    the Python systems' callbacks, which only Python's cyclic collector frees, on whatever
+    thread it runs: in a Jupyter kernel, not the main one (notebook 01's kernel died of
+    it). One instance that lives as long as the process is never destroyed that way.
+    """
+    drake_log = logging.getLogger("drake")
+    level = drake_log.level
+    drake_log.setLevel(logging.WARNING)  # not "Meshcat listening at ...": nobody will connect
+    try:
+        return Meshcat()
+    finally:
+        drake_log.setLevel(level)
+
+
+def write_replay(series: TimeSeries, scenario: Scenario, path: Path) -> None:
+    """Write the self-contained replay HTML atomically (on the main thread only: see
+    replay_meshcat; a run folder written from another thread says so in its status)."""
+    if threading.current_thread() is not threading.main_thread():
+        raise RuntimeError("replays are written on the main thread only (Drake's Meshcat is "
+                           "bound to the thread that made it): pass replay=False here")
+    meshcat = replay_meshcat()
+    for root in REPLAY_ROOTS:  # Meshcat.Delete("/") deletes nothing
+        meshcat.Delete(root)
+    meshcat.DeleteRecording()
+    record_replay(series, scenario, meshcat)
+    page = meshcat.StaticHtml()
+    title = html.escape(f"lwa4_drake replay: {scenario.name}")
+    page = re.sub(r"<title>[^<]*</title>", lambda _: f"<title>{title}</title>", page, count=1)
+    write_text_atomically(path, page)

@@ -1,0 +1,210 @@
+"""Scenario -> the wired Drake diagram (plant + scene graph + blocks + loggers).
+
+    TrajectorySource ──[x_d, ẋ_d, ẍ_d]──► TaskSpaceController ──τ──► ZOH ──► plant
+    plant ──state──► NullSpaceObjective ◄──query── scene graph
+    NullSpaceObjective ──objective (g, ġ, …)──► TaskSpaceController
+    plant ──state──► TaskSpaceController (M, N, J, J̇)
+
+With `safety.enabled`, the SafetyFilter sits between the controller and the
+hold (nominal torque and acceleration in, filtered torque out), fed by the
+objective's "clearance" port. With a person, PersonMotion poses the body parts
+in the scene graph and feeds their motion to the objective block:
+
+    PersonMotion ──geometry_pose──► scene graph;  ──body_motion──► NullSpaceObjective
+
+Vector ports only. The controller's (or the filter's) torque is sampled and held every control
+period, as a digital controller would (the paper: 10 ms; our default: 1 ms);
+the plant is continuous (time_step = 0) and exact. Three loggers record the
+plant state, the held torque and the controller's log, which carries the
+objective's vector too (and a fourth the filter's log).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer, SceneGraph
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import (
+    LogVectorOutput,
+    TrajectorySource,
+    VectorLogSink,
+    ZeroOrderHold,
+)
+from pydrake.trajectories import PiecewisePolynomial
+
+from lwa4_drake.control.law.damping import Damping
+from lwa4_drake.control.law.system import (
+    ControllerSettings,
+    NonlinearTerms,
+    NullSpaceLaw,
+    TaskSpaceController,
+)
+from lwa4_drake.control.objective.system import NullSpaceObjective
+from lwa4_drake.control.objective.weights import DistanceWeight, Objective
+from lwa4_drake.control.safety.system import SafetyFilter, SafetySettings
+from lwa4_drake.control.trajectory import trapezoidal_line
+from lwa4_drake.geometry.critical_points import DistanceModel, PairTable
+from lwa4_drake.person.body import POSE_NAMES
+from lwa4_drake.person.motion_source import PersonMotion, seated_body
+from lwa4_drake.robot.kinematics import ChainKinematics
+from lwa4_drake.robot.lwa4 import TOOL_FRAME, TOOL_LINK, joint_limits
+from lwa4_drake.simulation.scenario import AXES, Scenario, TrajectoryTarget
+from lwa4_drake.simulation.scene import add_scene
+
+
+@dataclass
+class Handles:
+    """The systems inside a built diagram, for setting up and reading a run."""
+
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    controller: TaskSpaceController
+    objective: NullSpaceObjective
+    trajectory: TrajectorySource
+    desired_path: PiecewisePolynomial  # what `trajectory` plays: [x_d, ẋ_d, ẍ_d]
+    hold: ZeroOrderHold
+    safety: SafetyFilter | None
+    pair_table: PairTable
+    chain: ChainKinematics
+    loggers: dict[str, VectorLogSink]
+    q0: np.ndarray
+    tip0: np.ndarray
+    person: PersonMotion | None = None
+    pair_clearances: np.ndarray | None = None  # (p,) d_s of each pair
+
+
+def controller_settings(scenario: Scenario) -> ControllerSettings:
+    c = scenario.control
+    return ControllerSettings(
+        kp=c.gains.kp,
+        kv=c.gains.kv,
+        kn=c.gains.kn,
+        nonlinear_terms=NonlinearTerms(c.nonlinear_terms),
+        null_space=NullSpaceLaw(c.null_space),
+        damping=Damping(c.damping_threshold, c.max_damping),
+        active_joints=tuple(sorted(j - 1 for j in c.active_joints)),
+        task_rows=tuple(sorted(AXES.index(a) for a in c.task_axes)),
+        divergence_speed=scenario.divergence_speed,
+    )
+
+
+def pair_clearances(scenario: Scenario, table: PairTable) -> np.ndarray:
+    """d_s of each pair: safety.clearance, but person.tool_head_clearance for the tool's
+    capsule (paper link 4) against the head, which the spoon must come near."""
+    tool_head = [table.links[i].paper_link == TOOL_LINK and table.obstacles[j].name == "head"
+                 and table.obstacles[j].moving
+                 for i, j in zip(table.link_of_pair, table.obstacle_of_pair, strict=True)]
+    return np.where(tool_head, scenario.person.tool_head_clearance, scenario.safety.clearance)
+
+
+def safety_settings(scenario: Scenario, plant: MultibodyPlant, table: PairTable | None = None
+                    ) -> SafetySettings:
+    """The filter's settings; without a `table`, every pair has d_s = safety.clearance."""
+    f, limits = scenario.safety, joint_limits(plant)
+    return SafetySettings(
+        clearances=pair_clearances(scenario, table) if table is not None else
+        np.array(f.clearance), activation_distance=f.activation_distance, k0=f.k0,
+        k1=f.k1 if f.k1 is not None else 2.0 * float(np.sqrt(f.k0)),
+        task_may_yield=f.task_may_yield, yield_weight=f.yield_weight, effort=limits.effort,
+        speed_limits=limits.velocity if f.joint_speed_limits else np.full(
+            plant.num_velocities(), f.speed_bound), speed_gain=f.speed_gain,
+        joint_speed_limits=f.joint_speed_limits, inertia_floor=f.inertia_floor)
+
+
+def distance_weight(scenario: Scenario) -> DistanceWeight:
+    a = scenario.avoidance
+    return DistanceWeight(Objective(a.objective), a.decay_length, a.distance_floor)
+
+
+def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[Diagram, Handles]:
+    """Wire the scenario's diagram; `meshcat` adds a visualizer (for replays)."""
+    builder = DiagramBuilder()
+    scene = add_scene(builder, scenario)
+    plant, scene_graph, model = scene.plant, scene.scene_graph, scene.model
+    table = PairTable.all_pairs(
+        [scene.capsules[link] for link in scenario.avoidance.links], scene.obstacles
+    )
+    chain = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME, model))
+    q0 = np.radians(scenario.q0_deg)
+    n = chain.num_joints
+    tip0 = chain(q0, np.zeros(n)).tip
+
+    t = scenario.trajectory
+    path = trapezoidal_line(tip0, line_displacement(scenario, tip0), t.peak_speed,
+                            t.acceleration, t.start_time, t.return_after)
+    trajectory = builder.AddNamedSystem(
+        "trapezoidal_trajectory", TrajectorySource(path, output_derivative_order=2))
+    objective = builder.AddNamedSystem(
+        f"{scenario.avoidance.objective}_objective (17)",
+        NullSpaceObjective(
+            chain, table, distance_weight(scenario),
+            DistanceModel(scenario.avoidance.distance_model), scenario.avoidance.escape_velocity,
+            with_clearance=scenario.safety.enabled,
+            look_ahead=scenario.avoidance.look_ahead_time,
+        ),
+    )
+    controller = builder.AddNamedSystem(
+        "task_space_controller (11)",
+        TaskSpaceController(plant, chain, q0, controller_settings(scenario),
+                            scenario.control.period, objective.layout.size,
+                            with_model=scenario.safety.enabled),
+    )
+    hold = builder.AddNamedSystem(
+        "zero_order_hold", ZeroOrderHold(scenario.control.period, plant.num_actuators())
+    )
+    state = plant.get_state_output_port(model)
+    builder.Connect(state, objective.state_port)
+    builder.Connect(state, controller.state_port)
+    builder.Connect(scene_graph.get_query_output_port(), objective.query_port)
+    builder.Connect(trajectory.get_output_port(), controller.motion_port)
+    builder.Connect(objective.GetOutputPort("objective"), controller.objective_port)
+    logged = {"state": state, "torque": hold.get_output_port(),
+              "controller": controller.GetOutputPort("controller_log")}
+    if scene.person is not None:
+        builder.Connect(scene.person.GetOutputPort("body_motion"), objective.motion_port)
+        logged["person"] = scene.person.GetOutputPort("pose")
+    torque = controller.GetOutputPort("torque")
+    safety = None
+    if scenario.safety.enabled:
+        safety = builder.AddNamedSystem("safety_filter (CBF)", SafetyFilter(
+            n, table.num_pairs, controller.settings, safety_settings(scenario, plant, table)))
+        builder.Connect(state, safety.state_port)
+        builder.Connect(torque, safety.torque_port)
+        builder.Connect(controller.GetOutputPort("acceleration"), safety.acceleration_port)
+        builder.Connect(controller.GetOutputPort("model"), safety.model_port)
+        builder.Connect(objective.GetOutputPort("clearance"), safety.clearance_port)
+        torque = safety.GetOutputPort("torque")
+        logged["safety"] = safety.GetOutputPort("safety_log")
+    builder.Connect(torque, hold.get_input_port())
+    builder.Connect(hold.get_output_port(), plant.get_actuation_input_port(model))
+
+    loggers = {}
+    for key, port in logged.items():
+        loggers[key] = LogVectorOutput(port, builder, scenario.log_period)
+        loggers[key].set_name(f"log_{key}")
+    if meshcat is not None:
+        MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+    diagram = builder.Build()
+    diagram.set_name(scenario.name)
+    return diagram, Handles(plant, scene_graph, controller, objective, trajectory, path, hold,
+                            safety, table, chain, loggers, q0, tip0, scene.person,
+                            pair_clearances(scenario, table))
+
+
+def line_displacement(scenario: Scenario, tip0: np.ndarray) -> np.ndarray:
+    """The tip's line: trajectory.displacement, or from tip0 to the spoon's stop in front of
+    the person's mouth (trajectory.target: mouth)."""
+    t = scenario.trajectory
+    if t.target == TrajectoryTarget.MOUTH.value:
+        return spoon_target(scenario) - tip0
+    return np.asarray(t.displacement, dtype=float)
+
+
+def spoon_target(scenario: Scenario) -> np.ndarray:
+    """person.spoon_standoff in front of the mouth of the person's neutral pose."""
+    body = seated_body(scenario.person)
+    neutral = np.zeros(len(POSE_NAMES))
+    return body.mouth_point(neutral) + scenario.person.spoon_standoff * body.facing(neutral)

@@ -1,0 +1,97 @@
+"""The Scenario: every setting of one run, one dataclass a section, and the checks that
+span sections."""
+
+from dataclasses import dataclass, field
+
+from lwa4_drake.common.names import checked_name
+from lwa4_drake.geometry.critical_points import DistanceModel
+from lwa4_drake.person.body import PART_NAMES
+from lwa4_drake.robot.lwa4 import NUM_JOINTS, Q0_DEG
+from lwa4_drake.simulation.scenario.checks import MAX_DURATION_S, RangeCheck
+from lwa4_drake.simulation.scenario.control import (
+    AvoidanceSpec,
+    ControllerKind,
+    ControlSpec,
+    DiffIkSpec,
+    SafetySpec,
+    check_avoidance,
+    check_control,
+    check_diffik,
+    check_safety,
+)
+from lwa4_drake.simulation.scenario.person import PersonSpec, check_person
+from lwa4_drake.simulation.scenario.task import (
+    ObstacleSpec,
+    TrajectorySpec,
+    TrajectoryTarget,
+    check_obstacles,
+    check_trajectory,
+)
+
+MAX_LOG_SAMPLES = 1_000_000
+
+
+@dataclass
+class Scenario:
+    name: str = "custom"
+    description: str = ""
+    duration: float = 5.0
+    q0_deg: list[float] = field(default_factory=lambda: list(Q0_DEG))
+    obstacles: list[ObstacleSpec] = field(default_factory=list)
+    trajectory: TrajectorySpec = field(default_factory=TrajectorySpec)
+    control: ControlSpec = field(default_factory=ControlSpec)
+    avoidance: AvoidanceSpec = field(default_factory=AvoidanceSpec)
+    safety: SafetySpec = field(default_factory=SafetySpec)
+    log_period: float = 0.001
+    #: A run whose joint speed exceeds this (rad/s) is stopped as diverged.
+    divergence_speed: float = 100.0
+    controller: str = ControllerKind.TASK_SPACE.value
+    diffik: DiffIkSpec = field(default_factory=DiffIkSpec)
+    person: PersonSpec = field(default_factory=PersonSpec)
+
+
+def check_scenario(s: Scenario, source: str) -> None:
+    """Range checks; the first problem found raises ScenarioError."""
+    check = RangeCheck(source)
+    checked_name(s.name, f"{source}: name")
+    check.positive("duration", s.duration)
+    if s.duration > MAX_DURATION_S:
+        check.fail("duration", f"must be <= {MAX_DURATION_S:g} s, got {s.duration}")
+    check.positive("log_period", s.log_period)
+    if s.duration / s.log_period > MAX_LOG_SAMPLES:
+        check.fail("log_period", f"gives more than {MAX_LOG_SAMPLES} samples over the duration: "
+                                 f"{s.duration / MAX_LOG_SAMPLES:.3g} s at least")
+    check.positive("divergence_speed", s.divergence_speed)
+    check.vector("q0_deg", s.q0_deg, NUM_JOINTS)
+    check_obstacles(s.obstacles, check)
+    check_trajectory(s.trajectory, check)
+    check_control(s.control, check)
+    check_avoidance(s.avoidance, check)
+    check_safety(s.safety, check)
+    if s.log_period < s.control.period:
+        check.fail("log_period", f"must be >= control.period ({s.control.period})")
+    check.choice("controller", s.controller, ControllerKind)
+    if s.controller == ControllerKind.DRAKE_DIFFIK.value and s.trajectory.return_after is not None:
+        check.fail("trajectory.return_after", "drake_diffik plays a single line: leave it empty")
+    check_diffik(s.diffik, check)
+    if s.trajectory.target == TrajectoryTarget.MOUTH.value and not s.person.enabled:
+        check.fail("trajectory.target", "mouth needs a person (person.enabled: true)")
+    if s.person.enabled:
+        check_person_in_scene(s, check)
+
+
+def check_person_in_scene(s: Scenario, check: RangeCheck) -> None:
+    """The `person:` section, and what a person asks of the rest of the scenario."""
+    check_person(s.person, check)
+    if s.person.tool_head_clearance >= s.safety.activation_distance:
+        check.fail("person.tool_head_clearance", f"must be < safety.activation_distance "
+                                                 f"({s.safety.activation_distance})")
+    if s.avoidance.distance_model != DistanceModel.CAPSULE.value:
+        check.fail("avoidance.distance_model", "must be capsule with a person (the line model "
+                                               "is the paper's, for point obstacles)")
+    if s.controller != ControllerKind.TASK_SPACE.value:
+        check.fail("controller", "drake_diffik cannot avoid a person: its CollisionChecker "
+                                 "holds a static scene")
+    names = {ob.name for ob in s.obstacles} & set(PART_NAMES)
+    if names:
+        check.fail("obstacles", f"names {', '.join(sorted(names))} are the person's body parts")

@@ -1,0 +1,63 @@
+"""The scenario's task: the obstacles and the tip's trajectory (Fig. 11, Section 6)."""
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+from lwa4_drake.common.names import checked_name
+from lwa4_drake.simulation.scenario.checks import RangeCheck
+
+
+@dataclass
+class ObstacleSpec:
+    """A sphere obstacle; radius 0 is the paper's point obstacle."""
+
+    name: str = "ob"
+    position: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    radius: float = 0.0
+
+
+class TrajectoryTarget(str, Enum):
+    """Where the tip's line ends: a given displacement, or in front of the person's mouth."""
+
+    DISPLACEMENT = "displacement"
+    MOUTH = "mouth"
+
+
+@dataclass
+class TrajectorySpec:
+    """Straight tip path from the initial tip position, trapezoidal speed (Fig. 11).
+
+    A zero displacement holds the tip where it starts (Section 6.1).
+    """
+
+    displacement: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    peak_speed: float = 0.24
+    acceleration: float = 0.5
+    start_time: float = 0.0
+    #: "displacement", or "mouth": the line ends in front of the person's mouth (their
+    #: neutral pose), person.spoon_standoff along the face's forward direction.
+    target: str = TrajectoryTarget.DISPLACEMENT.value
+    #: Wait this long (s) at the end, then come back along the same line (None: stay).
+    return_after: float | None = None
+
+
+def check_obstacles(obstacles: list[ObstacleSpec], check: RangeCheck) -> None:
+    names = [ob.name for ob in obstacles]
+    for i, ob in enumerate(obstacles):
+        check.vector(f"obstacles[{i}].position", ob.position, 3)
+        check.non_negative(f"obstacles[{i}].radius", ob.radius)
+        checked_name(ob.name, f"{check.source}: obstacles[{i}].name")
+        if names.count(ob.name) > 1:
+            check.fail(f"obstacles[{i}].name", f"must be unique, got {ob.name!r} twice")
+
+
+def check_trajectory(t: TrajectorySpec, check: RangeCheck) -> None:
+    check.vector("trajectory.displacement", t.displacement, 3)
+    check.positive("trajectory.peak_speed", t.peak_speed)
+    check.positive("trajectory.acceleration", t.acceleration)
+    check.non_negative("trajectory.start_time", t.start_time)
+    check.choice("trajectory.target", t.target, TrajectoryTarget)
+    if t.return_after is not None:
+        check.non_negative("trajectory.return_after", t.return_after)
+    check.time("trajectory.start_time", t.start_time)
+    check.time("trajectory.return_after", t.return_after or 0.0)

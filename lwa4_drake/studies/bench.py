@@ -1,0 +1,333 @@
+"""`lwa4-sim bench`: speed, measured honestly.
+
+* benchmark: the benchmark scenario (paper settings, 1 kHz control, avoidance
+  on) as `lwa4-sim run` builds it, against a reference run of the same plant,
+  integrator, control period and duration driven by Drake's C++
+  InverseDynamicsController tracking the joint trajectory our run produced;
+  both in this process, median of `repeats` runs after a warm-up.
+* tick: the controller's per-tick cost (objective with its SceneGraph query,
+  kinematics, the law; a fresh state each time) over states of that run,
+  median and p99, and its parts timed alone on the same states: the Drake calls
+  (M, N; the distance query), the compiled arithmetic, and the rest, which is
+  the systems framework's dispatch and the Python glue.
+* compile: the first-run compile time of the numba kernels (a fresh process
+  with an empty cache, against one with the cache warm); never in the tick.
+* scaling: the tick with 1 ... 32 sphere obstacles near the arm, and the slope
+  in µs per (link, obstacle) pair.
+* sweep: `sweep escape` (all its values) with one process against all cores.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.controllers import InverseDynamicsController
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, ZeroOrderHold
+from pydrake.trajectories import PiecewisePolynomial
+
+from lwa4_drake.control.law.system import model_vector
+from lwa4_drake.control.safety.system import SafetyFilter
+from lwa4_drake.control.trajectory import desired_motion
+from lwa4_drake.geometry.critical_points import PairQuery
+from lwa4_drake.robot.info import drake_version
+from lwa4_drake.robot.kinematics import ChainKinematics
+from lwa4_drake.robot.lwa4 import TOOL_FRAME
+from lwa4_drake.simulation.diagram import (
+    build_diagram,
+    controller_settings,
+    safety_settings,
+)
+from lwa4_drake.simulation.scenario import Scenario, load_scenario
+from lwa4_drake.simulation.scene import add_scene
+from lwa4_drake.simulation.simulate import simulate
+from lwa4_drake.simulation.stepping import simulator_config
+from lwa4_drake.simulation.timeseries import TimeSeries
+from lwa4_drake.studies.experiments import SWEEPS, run_sweep
+
+OBSTACLE_COUNTS = (1, 2, 4, 8, 16, 32)
+
+
+def _median_time(run: Callable[[], object], repeats: int) -> float:
+    run()  # warm-up
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
+def reference_run(scenario: Scenario, series: TimeSeries) -> Callable[[], np.ndarray]:
+    """Same plant, integrator, period and duration; Drake's C++ IDC tracks our q(t).
+
+    The returned function runs it and returns the logged joint positions (T, n)."""
+    builder = DiagramBuilder()
+    scene = add_scene(builder, scenario)
+    plant = scene.plant
+    desired = PiecewisePolynomial.FirstOrderHold(series.t, np.vstack([series.q.T, series.qdot.T]))
+    source = builder.AddSystem(TrajectorySource(desired))
+    n = plant.num_velocities()
+    gains = scenario.control.gains
+    idc = builder.AddSystem(InverseDynamicsController(
+        plant, np.full(n, gains.kp), np.zeros(n), np.full(n, gains.kv), False))
+    hold = builder.AddSystem(ZeroOrderHold(scenario.control.period, n))
+    builder.Connect(plant.get_state_output_port(scene.model), idc.get_input_port_estimated_state())
+    builder.Connect(source.get_output_port(), idc.get_input_port_desired_state())
+    builder.Connect(idc.get_output_port_control(), hold.get_input_port())
+    builder.Connect(hold.get_output_port(), plant.get_actuation_input_port(scene.model))
+    logger = LogVectorOutput(plant.get_state_output_port(scene.model), builder,
+                             scenario.log_period)
+    diagram = builder.Build()
+
+    def run() -> np.ndarray:
+        simulator = Simulator(diagram)
+        ApplySimulatorConfig(simulator_config(scenario), simulator)
+        context = simulator.get_mutable_context()
+        plant.SetPositions(plant.GetMyContextFromRoot(context), series.q[0])
+        simulator.AdvanceTo(scenario.duration)
+        return logger.FindLog(context).data()[:n].T
+
+    return run
+
+
+def benchmark_speed(scenario: Scenario, repeats: int) -> tuple[dict, TimeSeries]:
+    series = simulate(scenario)
+    ours = _median_time(lambda: simulate(scenario), repeats)
+    reference = _median_time(reference_run(scenario, series), repeats)
+    return {
+        "scenario": scenario.name,
+        "sim_time_s": scenario.duration,
+        "control_period_s": scenario.control.period,
+        "repeats": repeats,
+        "wall_time_s": ours,
+        "real_time_factor": scenario.duration / ours,
+        "reference_wall_time_s": reference,
+        "reference": "Drake C++ InverseDynamicsController tracking our q(t), same plant, "
+                     "RK3 step, zero-order hold and duration",
+        "ratio_to_cpp_idc": ours / reference,
+    }, series
+
+
+def _stats(samples: list[float]) -> dict:
+    us = 1e6 * np.asarray(samples)
+    return {"median_us": float(np.median(us)), "p99_us": float(np.percentile(us, 99))}
+
+
+def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
+              parts_too: bool = True) -> dict:
+    """The whole tick (a loop of its own), then its parts, on the given (q, q̇) states."""
+    diagram, h = build_diagram(scenario)
+    root = diagram.CreateDefaultContext()
+    plant = h.plant
+    plant_context = plant.GetMyContextFromRoot(root)
+    controller_context = h.controller.GetMyContextFromRoot(root)
+    objective_context = h.objective.GetMyContextFromRoot(root)
+    h.objective.set_gain(objective_context, scenario.avoidance.escape_velocity)
+    torque = h.controller.GetOutputPort("torque")
+    ticks = []
+    for t, state in zip(times, states, strict=True):
+        root.SetTime(t)
+        plant.SetPositionsAndVelocities(plant_context, state)
+        start = time.perf_counter()
+        torque.Eval(controller_context)
+        ticks.append(time.perf_counter() - start)
+    if not parts_too:
+        return {"tick": _stats(ticks)}
+
+    scratch = plant.CreateDefaultContext()
+    objective, controller = h.objective, h.controller
+    query = PairQuery(h.pair_table)
+    parts: dict[str, list[float]] = {k: [] for k in (
+        "drake_dynamics", "drake_distance_query", "compiled_arithmetic")}
+
+    def timed(name: str, fn: Callable):
+        start = time.perf_counter()
+        result = fn()
+        parts[name].append(time.perf_counter() - start)
+        return result
+
+    for t, state in zip(times, states, strict=True):
+        root.SetTime(t)
+        plant.SetPositionsAndVelocities(plant_context, state)
+
+        def dynamics():
+            plant.SetPositionsAndVelocities(scratch, state)
+            return plant.CalcMassMatrix(scratch), plant.CalcBiasTerm(
+                scratch) - plant.CalcGravityGeneralizedForces(scratch)
+
+        M, N = timed("drake_dynamics", dynamics)
+        query_object = objective.query_port.Eval(objective_context)
+        distance = timed("drake_distance_query", lambda: query(query_object))
+        motion = desired_motion(h.desired_path, t)
+
+        def arithmetic():
+            vector, _ = objective.arithmetic(state, distance, scenario.avoidance.escape_velocity,
+                                            h.pair_table.obstacle_motion())
+            return controller.arithmetic(state, M, N, motion, vector)
+
+        timed("compiled_arithmetic", arithmetic)
+    result = {"tick": _stats(ticks)} | {name: _stats(v) for name, v in parts.items()}
+    result["dispatch_and_glue"] = {key: result["tick"][key] - sum(
+        result[name][key] for name in parts) for key in ("median_us", "p99_us")}
+    return result
+
+
+def compile_time() -> dict:
+    """Seconds for a fresh process to import the package and run a 2-step scenario, with an
+    empty numba cache (first run: compiles) and again with that cache warm."""
+    code = ("import time; t = time.perf_counter(); from lwa4_drake.simulation.scenario import load_scenario;"
+            "from lwa4_drake.simulation.simulate import simulate;"
+            "simulate(load_scenario('benchmark', ['duration=0.002']));"
+            "print(time.perf_counter() - t)")
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        cold, warm = (float(subprocess.run([sys.executable, "-c", code], env=env, check=True,
+                                           capture_output=True, text=True).stdout)
+                      for _ in range(2))
+    return {"cold_s": cold, "warm_s": warm, "compile_s": cold - warm}
+
+
+def safety_filter_cost(states: np.ndarray, active_rows=(1, 4, 8, 16), samples: int = 300) -> dict:
+    """The SafetyFilter block's tick with k clearance rows all active (pairs just inside the
+    clearance and approaching), on benchmark states; median and p99 per k. Its inputs are
+    fixed, as the controller and the objective would give them."""
+    scenario = load_scenario("benchmark", ["safety.enabled=true"])
+    builder = DiagramBuilder()
+    plant = add_scene(builder, scenario).plant
+    chain = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME))
+    scratch = plant.CreateDefaultContext()
+    rng = np.random.default_rng(11)
+    n, result = plant.num_velocities(), {}
+    for k in active_rows:
+        block = SafetyFilter(n, k, controller_settings(scenario),
+                             safety_settings(scenario, plant))
+        context = block.CreateDefaultContext()
+        rows = rng.normal(size=(k, n)) * (np.arange(n) < rng.integers(3, n + 1, (k, 1)))
+        block.clearance_port.FixValue(context, np.concatenate((
+            np.full(k, 0.008), np.full(k, -0.05), rows.ravel(), np.zeros(k))))
+        block.torque_port.FixValue(context, np.zeros(n))
+        block.acceleration_port.FixValue(context, np.zeros(n))
+        times = []
+        for state in states[:samples]:
+            plant.SetPositionsAndVelocities(scratch, state)
+            block.model_port.FixValue(context, model_vector(
+                plant.CalcMassMatrix(scratch), plant.CalcBiasTerm(scratch),
+                chain(state[:n], state[n:]).J))
+            block.state_port.FixValue(context, state)
+            start = time.perf_counter()
+            block.GetOutputPort("torque").Eval(context)
+            times.append(time.perf_counter() - start)
+        result[str(k)] = _stats(times)
+    return result
+
+
+def obstacles_near_the_arm(count: int, rng: np.random.Generator) -> list[str]:
+    """--set override placing `count` spheres of radius 0.02 m around the upper arm."""
+    centres = rng.uniform([-0.3, -0.3, 0.3], [0.4, 0.3, 0.9], size=(count, 3))
+    items = ", ".join(f"{{name: ob{i}, position: [{x:.4f}, {y:.4f}, {z:.4f}], radius: 0.02}}"
+                      for i, (x, y, z) in enumerate(centres))
+    return [f"obstacles=[{items}]"]
+
+
+def scaling(scenario_name: str, states: np.ndarray, times: np.ndarray, rounds: int = 3) -> dict:
+    """Tick cost per obstacle count: the best of `rounds` interleaved rounds, so that a
+    noisy stretch of the machine does not land on one count alone."""
+    rng = np.random.default_rng(7)
+    scenarios = {count: load_scenario(scenario_name, obstacles_near_the_arm(count, rng))
+                 for count in OBSTACLE_COUNTS}
+    best: dict[int, dict] = {}
+    for _ in range(rounds):
+        for count, scenario in scenarios.items():
+            cost = tick_cost(scenario, states, times, parts_too=False)["tick"]
+            if count not in best or cost["median_us"] < best[count]["median_us"]:
+                best[count] = cost
+    rows = [{"obstacles": count, "pairs": 4 * count, **best[count]} for count in OBSTACLE_COUNTS]
+    pairs = np.array([r["pairs"] for r in rows], dtype=float)
+    slope = np.polyfit(pairs, [r["median_us"] for r in rows], 1)[0]
+    return {"rows": rows, "slope_us_per_pair": float(slope)}
+
+
+def sweep_speedup(values: tuple[float, ...]) -> dict:
+    times = {}
+    cores = os.cpu_count() or 1
+    for jobs in sorted({1, cores}):
+        with tempfile.TemporaryDirectory() as out:
+            start = time.perf_counter()
+            run_sweep("escape", Path(out), values, jobs)
+            times[jobs] = time.perf_counter() - start
+    return {"values": list(values), "wall_time_by_jobs_s": {str(k): v for k, v in times.items()},
+            "cores": cores, "speedup": times[1] / times[cores]}
+
+
+def person_scene_speed(name: str = "serve_raise_hand", repeats: int = 2) -> dict:
+    """Wall time of a whole serving run (the person's 48 pairs, the filter on)."""
+    scenario = load_scenario(name)
+    series = simulate(scenario)
+    wall = _median_time(lambda: simulate(scenario), repeats)
+    return {"scenario": name, "pairs": len(series.pair_keys), "sim_time_s": scenario.duration,
+            "wall_time_s": wall, "real_time_factor": scenario.duration / wall}
+
+
+def run_bench(repeats: int = 5, tick_samples: int = 2000,
+              sweep_values: tuple[float, ...] = SWEEPS["escape"].values) -> dict:
+    scenario = load_scenario("benchmark")
+    benchmark, series = benchmark_speed(scenario, repeats)
+    pick = np.linspace(0, series.t.size - 1, tick_samples).astype(int)
+    states, times = np.hstack([series.q, series.qdot])[pick], series.t[pick]
+    return {
+        "machine": {"cpu_count": os.cpu_count(), "processor": platform.processor() or
+                    platform.machine(), "python": platform.python_version(),
+                    "drake": drake_version()},
+        "benchmark": benchmark,
+        "tick": tick_cost(scenario, states, times),
+        "compile": compile_time(),
+        "safety_filter": safety_filter_cost(states),
+        "scaling": scaling("benchmark", states[::4], times[::4]),
+        "sweep": sweep_speedup(sweep_values),
+        "person": person_scene_speed(),
+    }
+
+
+def format_bench(result: dict) -> str:
+    b, tick, s, sw = result["benchmark"], result["tick"], result["scaling"], result["sweep"]
+    lines = [
+        f"benchmark scenario ({b['sim_time_s']:g} s simulated, {1e3 * b['control_period_s']:g} ms "
+        f"control, median of {b['repeats']}):",
+        f"  ours                 {b['wall_time_s']:8.3f} s   real-time factor "
+        f"{b['real_time_factor']:.2f}",
+        f"  C++ IDC reference    {b['reference_wall_time_s']:8.3f} s   ratio "
+        f"{b['ratio_to_cpp_idc']:.2f}",
+        "controller tick (µs):           median      p99",
+    ]
+    lines += [f"  {name:26s} {v['median_us']:9.1f} {v['p99_us']:8.1f}" for name, v in tick.items()]
+    if "compile" in result:
+        c = result["compile"]
+        lines.append(f"first-run compile of the kernels {c['compile_s']:.1f} s (fresh process: "
+                     f"{c['cold_s']:.1f} s with an empty cache, {c['warm_s']:.1f} s warm)")
+    if "safety_filter" in result:
+        lines.append("safety filter block, k clearance rows active (µs):")
+        lines += [f"  {k:>3s} rows {v['median_us']:22.1f} {v['p99_us']:8.1f}"
+                  for k, v in result["safety_filter"].items()]
+    lines.append("scaling with obstacles (tick µs):")
+    lines += [f"  {r['obstacles']:3d} obstacles ({r['pairs']:3d} pairs) {r['median_us']:9.1f} "
+              f"{r['p99_us']:8.1f}" for r in s["rows"]]
+    lines.append(f"  slope {s['slope_us_per_pair']:.2f} µs per (link, obstacle) pair")
+    if "person" in result:
+        h = result["person"]
+        lines.append(f"person scene {h['scenario']} ({h['pairs']} pairs, filter on): "
+                     f"{h['wall_time_s']:.2f} s for {h['sim_time_s']:g} s, real-time factor "
+                     f"{h['real_time_factor']:.2f}")
+    lines.append("sweep escape " + ", ".join(f"jobs={k}: {v:.1f} s"
+                                             for k, v in sw["wall_time_by_jobs_s"].items())
+                 + f"; speed-up {sw['speedup']:.2f}")
+    return "\n".join(lines)

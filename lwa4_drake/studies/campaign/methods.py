@@ -1,0 +1,92 @@
+"""Method presets: one table, a name -> the scenario `--set` overrides that make it.
+
+Every preset but `paper_settings` runs the corrected law with full N (strict,
+full), so the campaign compares objectives and not the paper law's coupling of
+the self-motion into the task; `paper_settings` is exp_vm20 under the paper's
+own law and gravity-only N, to show that cost. The gradient objectives'
+gain k is matched to v_m = 20 on the initially nearest pair (AvoidanceSpec).
+`drake_diffik` is Drake's differential IK with the URDF's joint speed limits
+(DiffIkSpec defaults); `drake_diffik_unlimited` is the same QP without them.
+
+SAFETY_VARIANTS adds "+safety" (the safety filter on) to each avoidance preset.
+A preset whose overrides the current Scenario rejects (a section this version
+of the schema does not have) is left out of the default method list with a note.
+
+PERSON_METHODS are the presets of the "person" family (campaign/person_scenes.py):
+the serving scene's own escape velocity (v_m = 1, λ = 0.1 m) under the static
+law (τ = 0) and with the look-ahead (τ = 0.3 s), each without and with the
+filter, and no avoidance at all. The sphere presets' v_m = 20 belongs to the
+paper's λ = 1 m; DiffIK cannot see a moving person.
+"""
+
+from __future__ import annotations
+
+from lwa4_drake.common.errors import ScenarioError
+from lwa4_drake.simulation.scenario import scenario_from_document
+
+CORRECTED_LAW = ("control.null_space=strict", "control.nonlinear_terms=full")
+_EXPONENTIAL = ("avoidance.objective=exponential",)
+
+BASE_METHODS: dict[str, tuple[str, ...]] = {
+    "none": (*CORRECTED_LAW, "avoidance.escape_velocity=0"),
+    "exp_vm5": (*CORRECTED_LAW, *_EXPONENTIAL, "avoidance.escape_velocity=5"),
+    "exp_vm20": (*CORRECTED_LAW, *_EXPONENTIAL, "avoidance.escape_velocity=20"),
+    "exp_lambda0.02": (*CORRECTED_LAW, *_EXPONENTIAL, "avoidance.escape_velocity=20",
+                       "avoidance.decay_length=0.02"),
+    "reciprocal": (*CORRECTED_LAW, "avoidance.objective=reciprocal",
+                   "avoidance.escape_velocity=20"),
+    "distance_sum": (*CORRECTED_LAW, "avoidance.objective=distance_sum",
+                     "avoidance.escape_velocity=20"),
+    "paper_settings": ("control.null_space=paper", "control.nonlinear_terms=gravity",
+                       *_EXPONENTIAL, "avoidance.escape_velocity=20"),
+    "drake_diffik": ("controller=drake_diffik",),
+    "drake_diffik_unlimited": ("controller=drake_diffik", "diffik.joint_velocity_limits=false"),
+}
+
+#: Avoidance presets that also run with the safety filter, as "<name>+safety".
+SAFETY_BASES = ("exp_vm5", "exp_vm20", "exp_lambda0.02", "reciprocal", "distance_sum")
+SAFETY_VARIANTS: dict[str, tuple[str, ...]] = {
+    f"{name}+safety": (*BASE_METHODS[name], "safety.enabled=true") for name in SAFETY_BASES
+}
+
+_SERVE = (*CORRECTED_LAW, *_EXPONENTIAL)
+PERSON_METHODS: dict[str, tuple[str, ...]] = {
+    "serve_none": (*CORRECTED_LAW, "avoidance.escape_velocity=0", "safety.enabled=false"),
+    "serve_static": (*_SERVE, "avoidance.look_ahead_time=0", "safety.enabled=false"),
+    "serve_look_ahead": (*_SERVE, "avoidance.look_ahead_time=0.3", "safety.enabled=false"),
+    "serve_static+safety": (*_SERVE, "avoidance.look_ahead_time=0", "safety.enabled=true"),
+    "serve_look_ahead+safety": (*_SERVE, "avoidance.look_ahead_time=0.3",
+                                "safety.enabled=true"),
+}
+
+METHODS: dict[str, tuple[str, ...]] = {**BASE_METHODS, **SAFETY_VARIANTS, **PERSON_METHODS}
+#: The presets each scene family runs by default (when they are supported).
+FAMILY_METHODS = {"spheres": [*BASE_METHODS, *SAFETY_VARIANTS], "person": [*PERSON_METHODS]}
+
+
+def unsupported_reason(name: str, family: str = "spheres") -> str | None:
+    """Why the current Scenario rejects preset `name`'s overrides on a scene of `family` (None:
+    it accepts them)."""
+    base = [] if family == "spheres" else ["person.enabled=true"]
+    try:
+        scenario_from_document({}, f"method {name}", base + list(METHODS[name]))
+    except ScenarioError as error:
+        return str(error)
+    return None
+
+
+def default_methods(family: str = "spheres") -> tuple[list[str], dict[str, str]]:
+    """(every preset of `family` the current Scenario supports, {skipped preset: why})."""
+    reasons = {name: unsupported_reason(name, family) for name in FAMILY_METHODS[family]}
+    return ([name for name, why in reasons.items() if why is None],
+            {name: why for name, why in reasons.items() if why is not None})
+
+
+def check_methods(names: list[str], family: str = "spheres") -> None:
+    """Raise ScenarioError (one line) for an unknown or unsupported preset."""
+    for name in names:
+        if name not in METHODS:
+            raise ScenarioError(f"--methods: unknown method {name!r} (known: {', '.join(METHODS)})")
+        why = unsupported_reason(name, family)
+        if why is not None:
+            raise ScenarioError(f"--methods: {name} is not supported here: {why}")

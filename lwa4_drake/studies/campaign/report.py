@@ -1,0 +1,231 @@
+"""campaign.md and its figures, from the rows of results.csv only (redrawable).
+
+Per method: success (no penetration, status ok, max task error < 1 mm), the
+same within the LWA4's limits (also no joint speed or effort beyond the
+URDF's), collision, frozen and failed (error, failed or diverged) rates,
+median and worst min capsule distance and task error, median tick cost.
+Figures: CDF of the min distance per method, success against the number of
+obstacles, task error against min distance.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from lwa4_drake.common.atomic import write_text_atomically
+from lwa4_drake.studies.campaign.methods import METHODS
+from lwa4_drake.studies.campaign.table import FAILED_STATUSES, TASK_ERROR_SUCCESS_M
+
+FIGURES = ("min_distance_cdf.png", "success_vs_obstacles.png", "error_vs_distance.png")
+
+
+def number(text: str) -> float:
+    """A CSV cell as a float (NaN when empty)."""
+    return float(text) if text not in ("", None) else math.nan
+
+
+def _by_method(rows: Sequence[dict]) -> dict[str, list[dict]]:
+    methods = {}
+    for row in rows:
+        methods.setdefault(row["method"], []).append(row)
+    order = list(METHODS)
+    return dict(sorted(methods.items(), key=lambda kv: order.index(kv[0])
+                       if kv[0] in order else len(order)))
+
+
+def _column(rows: Sequence[dict], key: str) -> np.ndarray:
+    return np.array([number(row[key]) for row in rows])
+
+
+def _rate(rows: Sequence[dict], key: str) -> float:
+    return sum(row[key] == "true" for row in rows) / len(rows)
+
+
+def method_summary(rows: Sequence[dict]) -> dict[str, dict[str, float]]:
+    """Per method: rates (0..1), distances and errors (m), tick cost (µs)."""
+    summary = {}
+    for method, group in _by_method(rows).items():
+        distance = _column(group, "min_capsule_distance_m")
+        error = _column(group, "max_task_error_m")
+        tick = _column(group, "tick_cost_us")
+        summary[method] = {
+            "runs": len(group),
+            "success": _rate(group, "success"),
+            "success_within_limits": _rate(group, "success_within_limits"),
+            "collision": _rate(group, "collided"),
+            "frozen": _rate(group, "frozen"),
+            "failed": sum(row["status"] in FAILED_STATUSES for row in group) / len(group),
+            "median_distance": _nan_stat(np.nanmedian, distance),
+            "worst_distance": _nan_stat(np.nanmin, distance),
+            "median_error": _nan_stat(np.nanmedian, error),
+            "worst_error": _nan_stat(np.nanmax, error),
+            "median_tick_us": _nan_stat(np.nanmedian, tick),
+        }
+    return summary
+
+
+def _nan_stat(stat, values: np.ndarray) -> float:
+    return float(stat(values)) if np.isfinite(values).any() else math.nan
+
+
+def _mm(value: float) -> str:
+    return "n/a" if math.isnan(value) else f"{1e3 * value:.2f}"
+
+
+def _pct(value: float) -> str:
+    return f"{100 * value:.0f} %"
+
+
+def summary_table(summary: dict[str, dict[str, float]]) -> str:
+    """The per-method Markdown table."""
+    lines = [
+        "| method | runs | success | success within limits | collision | frozen | failed | "
+        "min distance median / worst (mm) | task error median / worst (mm) | tick (µs) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for method, s in summary.items():
+        tick = "n/a" if math.isnan(s["median_tick_us"]) else f"{s['median_tick_us']:.0f}"
+        lines.append(
+            f"| `{method}` | {s['runs']} | {_pct(s['success'])} | "
+            f"{_pct(s['success_within_limits'])} | {_pct(s['collision'])} | {_pct(s['frozen'])} | "
+            f"{_pct(s['failed'])} | {_mm(s['median_distance'])} / {_mm(s['worst_distance'])} | "
+            f"{_mm(s['median_error'])} / {_mm(s['worst_error'])} | {tick} |")
+    return "\n".join(lines) + "\n"
+
+
+#: The needs a user chooses for: (summary key, higher is better, wording, unit formatter).
+NEEDS = (
+    ("success", True, "succeed (clear of every obstacle and on the path to 1 mm)", "pct"),
+    ("success_within_limits", True, "succeed within the LWA4's joint speed and torque limits",
+     "pct"),
+    ("collision", False, "touch an obstacle in the fewest runs", "pct"),
+    ("median_error", False, "follow the path most closely", "mm"),
+    ("median_tick_us", False, "spend the least compute a tick", "us"),
+)
+PEER = "drake_diffik"
+BASELINE = "none"
+
+
+def _value(value: float, unit: str) -> str:
+    if unit == "pct":
+        return _pct(value)
+    return f"{_mm(value)} mm" if unit == "mm" else f"{value:.0f} µs"
+
+
+def _readings(summary: dict[str, dict[str, float]]) -> list[str]:
+    """What follows from the table: the method for each need, ours against the peer."""
+    lines = []
+    for key, higher, need, unit in NEEDS:
+        values = {m: s[key] for m, s in summary.items() if not math.isnan(s[key])}
+        if not values:
+            continue
+        top = (max if higher else min)(values.values())
+        if higher and top == 0:
+            lines.append(f"- To {need}: no method does, in any scene.")
+            continue
+        chosen = ", ".join(f"`{m}`" for m, v in values.items() if v == top)
+        lines.append(f"- To {need}: {chosen} ({_value(top, unit)}).")
+    peer = summary.get(PEER)
+    ours = {m: s for m, s in summary.items() if not m.startswith(PEER) and m != BASELINE}
+    if peer is None or not ours:
+        return lines
+    for key, higher, need, unit in NEEDS:
+        if math.isnan(peer[key]):
+            continue
+        better = [f"`{m}`" for m, s in ours.items()
+                  if (s[key] > peer[key] if higher else s[key] < peer[key])]
+        worse = [f"`{m}`" for m, s in ours.items()
+                 if (s[key] < peer[key] if higher else s[key] > peer[key])]
+        lines.append(f"- Against `{PEER}` ({_value(peer[key], unit)}) on \"{need}\": ours beat it "
+                     f"with {', '.join(better) or 'none'}; it wins over "
+                     f"{', '.join(worse) or 'none'}.")
+    return lines
+
+
+def write_report(rows: Sequence[dict], out: Path) -> Path:
+    """out/campaign.md and out/figures/*.png from the table rows."""
+    out = Path(out)
+    summary = method_summary(rows)
+    _figures(rows, out / "figures")
+    scenes = len({row["scene"] for row in rows})
+    text = "\n".join([
+        "# Campaign",
+        "",
+        f"{scenes} scenes, {len(rows)} runs (`results.csv`, one row per scene and method). "
+        f"Success: status ok, no penetration of a capsule, max task error below "
+        f"{1e3 * TASK_ERROR_SUCCESS_M:g} mm; within limits: also no joint speed or effort beyond "
+        "the URDF's. Distances are exact capsule distances; tick = simulation wall time / "
+        "control steps (plant integration included).",
+        "",
+        summary_table(summary),
+        *_readings(summary),
+        "",
+        *[f"![{name}](figures/{name})" for name in FIGURES],
+        "",
+        "A row is rerun alone with `lwa4-sim run scenes/SCENE.yaml --set KEY=VALUE ...` and "
+        "the method's overrides (`lwa4_drake/campaign/methods.py`).",
+        "",
+    ])
+    path = out / "campaign.md"
+    write_text_atomically(path, text)
+    return path
+
+
+def _styles(methods: Sequence[str]) -> dict[str, dict]:
+    """One colour per method family, dashed with the safety filter (14 presets, 20 colours)."""
+    from lwa4_drake.results.figures import plt
+
+    bases = list(dict.fromkeys(m.removesuffix("+safety") for m in methods))
+    colours = plt.get_cmap("tab10" if len(bases) <= 10 else "tab20").colors
+    return {m: {"color": colours[bases.index(m.removesuffix("+safety")) % len(colours)],
+                "linestyle": "--" if m.endswith("+safety") else "-"} for m in methods}
+
+
+def _figures(rows: Sequence[dict], folder: Path) -> None:
+    from lwa4_drake.results.figures import plt
+
+    groups = _by_method(rows)
+    style = _styles(list(groups))
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for method, group in groups.items():
+        d = np.sort(_column(group, "min_capsule_distance_m"))
+        d = d[np.isfinite(d)]
+        if d.size:
+            ax.step(1e3 * d, np.arange(1, d.size + 1) / len(group), where="post", label=method,
+                    **style[method])
+    ax.axvline(0, color="k", lw=0.8)
+    _finish(fig, ax, folder / FIGURES[0], xlabel="min capsule distance (mm)",
+            ylabel="fraction of scenes", title="CDF of the min distance")
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for method, group in groups.items():
+        counts = np.nan_to_num(_column(group, "obstacles")).astype(int)
+        ok = np.array([row["success"] == "true" for row in group])
+        present = sorted(set(counts) - {0})
+        ax.plot(present, [ok[counts == k].mean() for k in present], marker="o", label=method,
+                **style[method])
+    _finish(fig, ax, folder / FIGURES[1], xlabel="obstacles in the scene",
+            ylabel="success rate", ylim=(-0.05, 1.05),
+            title="Success against the number of obstacles")
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for method, group in groups.items():
+        ax.scatter(1e3 * _column(group, "min_capsule_distance_m"),
+                   1e3 * _column(group, "max_task_error_m"), s=10, label=method,
+                   color=style[method]["color"],
+                   marker="x" if method.endswith("+safety") else "o")
+    _finish(fig, ax, folder / FIGURES[2], xlabel="min capsule distance (mm)",
+            ylabel="max task error (mm)", yscale="log", title="Task error against min distance")
+
+
+def _finish(fig, ax, path: Path, **labels) -> None:
+    from lwa4_drake.results.figures import _save
+
+    ax.set(**labels)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    _save(fig, path)

@@ -1,0 +1,194 @@
+"""Seeded random scenes: a straight task and sphere obstacles beside the arm's path.
+
+(This is the "spheres" family; the "person" family is campaign/person_scenes.py.)
+
+Scene i of seed S depends on (S, i) only (`numpy.random.default_rng([S, i])`), so a
+campaign of N scenes is the first N of any larger one, and a scene is rebuilt
+exactly from its number. The rule, in order:
+
+1. Task: a straight tip path from the tip at q0, length U(0.2, 0.5) m in a
+   direction uniform on the sphere, trapezoidal at a peak speed U(0.1, 0.3) m/s
+   and ACCELERATION. It must stay in the reachable shell: every point of the
+   path SHELL_INNER..SHELL_OUTER from the shoulder (0, 0, 0.3) and above
+   MIN_HEIGHT, the end point within SHELL_END of the shoulder (the LWA4 reaches
+   0.73 m; the start is already at 0.69). Duration: the motion + SETTLE_S.
+2. The method-free run: the scene without obstacles under the default law
+   (strict, full N). A path whose run does not end "ok" with a task error below
+   1 mm is drawn again.
+3. Obstacles: 1..5, each beside paper link 2 or 3 (equally likely) at a moment
+   t uniform in the motion: at that sample the link's axis runs a → b; the
+   centre is c + (R + r + δ) û with c = a + s (b − a), s ~ U(0.1, 0.9), û a unit
+   vector perpendicular to the axis at a uniform angle, r ~ U(0, 0.03) m the
+   obstacle's radius, R the link's, and the gap δ ~ U(−5, 15) mm. c is then the
+   segment's nearest point, so the method-free run passes the obstacle at
+   exactly δ: within 15 mm, or into it. A placement is rejected when, at q0,
+   the obstacle is within START_CLEARANCE (30 mm) of any link's capsule.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydrake.common.yaml import yaml_dump
+from pydrake.systems.framework import DiagramBuilder
+
+from lwa4_drake.common.atomic import write_text_atomically
+from lwa4_drake.control.trajectory import TrapezoidalProfile
+from lwa4_drake.robot.lwa4 import PAPER_LINK_BODY, TOOL_FRAME
+from lwa4_drake.simulation.scenario import Scenario, scenario_from_document
+from lwa4_drake.simulation.scene import add_scene
+from lwa4_drake.simulation.simulate import simulate
+
+SHOULDER = np.array([0.0, 0.0, 0.3])
+SHELL_INNER, SHELL_OUTER, SHELL_END, MIN_HEIGHT = 0.25, 0.70, 0.65, 0.1
+PATH_LENGTH_M = (0.2, 0.5)
+PEAK_SPEED_M_S = (0.1, 0.3)
+ACCELERATION = 0.5
+SETTLE_S = 1.0
+OBSTACLE_COUNT = (1, 5)
+OBSTACLE_RADIUS_M = (0.0, 0.03)
+GAP_M = (-0.005, 0.015)
+AXIS_FRACTION = (0.1, 0.9)
+PLACEMENT_LINKS = (2, 3)
+START_CLEARANCE = 0.03
+#: The method-free run must track its path to this (m), or the path is drawn again.
+TRACKING_GATE_M = 1e-3
+MAX_DRAWS = 200
+
+
+def scene_name(index: int) -> str:
+    return f"scene_{index:04d}"
+
+
+@dataclass(frozen=True)
+class LinkAxes:
+    """Axis segments of the paper links over a run: start a, end b (T, L, 3), radii (L,)."""
+
+    links: tuple[int, ...]
+    start: np.ndarray
+    end: np.ndarray
+    radius: np.ndarray
+
+    def capsule_distance(self, sample: int, centre: np.ndarray, radius: float) -> np.ndarray:
+        """Exact signed distance of a sphere to each link's capsule at one sample (L,)."""
+        a, b = self.start[sample], self.end[sample]
+        e = b - a
+        s = np.clip(np.einsum("ij,ij->i", centre - a, e) / np.einsum("ij,ij->i", e, e), 0, 1)
+        nearest = a + s[:, None] * e
+        return np.linalg.norm(centre - nearest, axis=1) - self.radius - radius
+
+
+def link_axes(positions: np.ndarray) -> LinkAxes:
+    """The paper links' capsule axes at each row of `positions` (from SceneGraph poses)."""
+    builder = DiagramBuilder()
+    scene = add_scene(builder, Scenario())
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = scene.plant.GetMyMutableContextFromRoot(context)
+    sg_context = scene.scene_graph.GetMyContextFromRoot(context)
+    links = tuple(sorted(PAPER_LINK_BODY))
+    capsules = [scene.capsules[link] for link in links]
+    start = np.zeros((len(positions), len(links), 3))
+    end = np.zeros_like(start)
+    for i, q in enumerate(positions):
+        scene.plant.SetPositions(plant_context, q)
+        query = scene.scene_graph.get_query_output_port().Eval(sg_context)
+        for k, capsule in enumerate(capsules):
+            X = query.GetPoseInWorld(capsule.geometry_id)
+            half = 0.5 * capsule.length * X.rotation().col(2)
+            start[i, k], end[i, k] = X.translation() - half, X.translation() + half
+    return LinkAxes(links, start, end, np.array([c.radius for c in capsules]))
+
+
+def _in_shell(points: np.ndarray) -> bool:
+    r = np.linalg.norm(points - SHOULDER, axis=1)
+    return bool((r >= SHELL_INNER).all() and (r <= SHELL_OUTER).all() and r[-1] <= SHELL_END
+                and (points[:, 2] >= MIN_HEIGHT).all())
+
+
+def _unit(rng: np.random.Generator) -> np.ndarray:
+    v = rng.normal(size=3)
+    return v / np.linalg.norm(v)
+
+
+def _task(rng: np.random.Generator, tip0: np.ndarray) -> dict:
+    """Draw a straight path in the reachable shell (rule 1)."""
+    for _ in range(MAX_DRAWS):
+        displacement = rng.uniform(*PATH_LENGTH_M) * _unit(rng)
+        if _in_shell(tip0 + np.linspace(0, 1, 21)[:, None] * displacement):
+            return {"displacement": [float(x) for x in displacement],
+                    "peak_speed": float(rng.uniform(*PEAK_SPEED_M_S)),
+                    "acceleration": ACCELERATION}
+    raise RuntimeError("no path in the reachable shell")
+
+
+def _obstacle(rng: np.random.Generator, axes: LinkAxes, moving: np.ndarray, name: str) -> dict:
+    """Place one sphere beside link 2 or 3 at a random moment of the motion (rule 3)."""
+    for _ in range(MAX_DRAWS):
+        k = axes.links.index(int(rng.choice(PLACEMENT_LINKS)))
+        sample = int(rng.choice(moving))
+        a, b = axes.start[sample, k], axes.end[sample, k]
+        e_hat = (b - a) / np.linalg.norm(b - a)
+        side = _unit(rng)
+        side -= side.dot(e_hat) * e_hat
+        side /= np.linalg.norm(side)
+        radius = float(rng.uniform(*OBSTACLE_RADIUS_M))
+        gap = float(rng.uniform(*GAP_M))
+        centre = (a + rng.uniform(*AXIS_FRACTION) * (b - a)
+                  + (axes.radius[k] + radius + gap) * side)
+        if (axes.capsule_distance(0, centre, radius) >= START_CLEARANCE).all():
+            return {"name": name, "position": [float(x) for x in centre], "radius": radius}
+    raise RuntimeError("no obstacle placement clear of the arm at the start")
+
+
+def scene_document(seed: int, index: int) -> dict:
+    """Scene `index` of `seed` as a scenario document (rules 1-3 of the module docstring)."""
+    rng = np.random.default_rng([seed, index])
+    tip0 = _tip_at_q0(Scenario())
+    for _ in range(MAX_DRAWS):
+        document = {"name": scene_name(index),
+                    "description": f"campaign scene {index} of seed {seed} (lwa4_drake.studies.campaign)"}
+        task = _task(rng, tip0)
+        motion = TrapezoidalProfile(float(np.linalg.norm(task["displacement"])),
+                                    task["peak_speed"], task["acceleration"])
+        document.update(duration=round(motion.duration + SETTLE_S, 3), trajectory=task)
+        free = simulate(scenario_from_document(document, document["name"]))
+        error = np.linalg.norm(free.task_error, axis=1)
+        if free.status == "ok" and error.max() < TRACKING_GATE_M:
+            break
+    else:
+        raise RuntimeError("no path that the method-free run tracks")
+    axes = link_axes(free.q)
+    moving = np.flatnonzero((free.t > 0) & (free.t <= motion.duration))
+    count = int(rng.integers(OBSTACLE_COUNT[0], OBSTACLE_COUNT[1] + 1))
+    document["obstacles"] = [_obstacle(rng, axes, moving, f"ob{j + 1}") for j in range(count)]
+    return document
+
+
+def _tip_at_q0(scenario: Scenario) -> np.ndarray:
+    builder = DiagramBuilder()
+    scene = add_scene(builder, scenario)
+    context = scene.plant.CreateDefaultContext()
+    scene.plant.SetPositions(context, np.radians(scenario.q0_deg))
+    tool = scene.plant.GetFrameByName(TOOL_FRAME, scene.model)
+    return tool.CalcPoseInWorld(context).translation()
+
+
+#: Scene families: how a campaign draws its scenes.
+FAMILIES = ("spheres", "person")
+
+
+def write_scene(seed: int, index: int, folder: Path, family: str = "spheres") -> Path:
+    """Generate scene `index` of `family` and save it as `folder`/scene_NNNN.yaml; returns
+    the path."""
+    path = Path(folder) / f"{scene_name(index)}.yaml"
+    if family == "person":
+        from lwa4_drake.studies.campaign.person_scenes import person_scene_document
+
+        document = person_scene_document(seed, index, scene_name(index))
+    else:
+        document = scene_document(seed, index)
+    write_text_atomically(path, yaml_dump(document))
+    return path

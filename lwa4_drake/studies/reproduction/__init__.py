@@ -1,0 +1,1 @@
+"""`lwa4-sim reproduce`: the paper's Section 6 claims, measured, and REPORT.md."""

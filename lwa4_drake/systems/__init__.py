@@ -1,1 +1,0 @@
-"""Drake LeafSystems of the paper's control diagram."""
