@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import os
@@ -146,21 +147,37 @@ def test_a_failing_block_ends_the_run_cleanly(tmp_path, capsys):
     assert (tmp_path / "out" / "timeseries.npz").is_file()
 
 
+@contextlib.contextmanager
+def interruptible(command: list[str]):
+    """The command as a child in its own session, with SIGINT at its default disposition:
+    a suite started in the background (`pytest &`) runs with SIGINT ignored, and a child
+    would inherit that and never see the Ctrl-C. Killed on the way out if still running."""
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               start_new_session=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        yield process
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.communicate()
+
+
 def test_interrupting_a_run_swaps_in_the_partial_run_marked_interrupted(tmp_path):
     out = tmp_path / "o"
     assert main(["run", "benchmark", "--set", "duration=0.05", "--out", str(out)]) == 0
     assert (out / "replay.html").is_file()
     command = [sys.executable, "-m", "lwa4_drake.cli", "run", "benchmark", "--no-replay",
                "--set", "duration=60", "--out", str(out)]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               start_new_session=True)
-    deadline = time.time() + 120
-    while time.time() < deadline and not list(tmp_path.glob(".o.partial-*/scenario.yaml")):
-        time.sleep(0.1)  # written just before the simulation starts
-    time.sleep(2.0)  # well into the simulated 60 s
-    assert load_metrics(out)["sim_time_s"] < 0.1  # the previous run, until the swap
-    os.killpg(process.pid, signal.SIGINT)
-    _, err = process.communicate(timeout=60)
+    with interruptible(command) as process:
+        deadline = time.time() + 120
+        while time.time() < deadline and not list(tmp_path.glob(".o.partial-*/scenario.yaml")):
+            assert process.poll() is None, process.communicate()[1]
+            time.sleep(0.1)  # written just before the simulation starts
+        time.sleep(2.0)  # well into the simulated 60 s
+        assert load_metrics(out)["sim_time_s"] < 0.1  # the previous run, until the swap
+        os.killpg(process.pid, signal.SIGINT)
+        _, err = process.communicate(timeout=60)
     assert process.returncode == 130, err
     metrics = load_metrics(out)
     series = load_series(out)
@@ -211,15 +228,15 @@ def test_sweep_member_failure_is_reported_and_others_kept(tmp_path):
 def test_interrupting_a_sweep_keeps_finished_members(tmp_path):
     command = [sys.executable, "-m", "lwa4_drake.cli", "sweep", "escape", "--jobs", "1",
                "--values", "20", "10", "5", "1", "--out", str(tmp_path)]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               start_new_session=True)
     summary = tmp_path / "summary.csv"
-    deadline = time.time() + 240
-    while time.time() < deadline and not (summary.is_file() and
-                                          len(summary.read_text().splitlines()) >= 2):
-        time.sleep(0.2)
-    os.killpg(process.pid, signal.SIGINT)
-    _, err = process.communicate(timeout=60)
+    with interruptible(command) as process:
+        deadline = time.time() + 240
+        while time.time() < deadline and not (summary.is_file() and
+                                              len(summary.read_text().splitlines()) >= 2):
+            assert process.poll() is None, process.communicate()[1]
+            time.sleep(0.2)
+        os.killpg(process.pid, signal.SIGINT)
+        _, err = process.communicate(timeout=60)
     assert process.returncode == 130, err
     assert b"interrupted" in err
     rows = summary.read_text().splitlines()[1:]
@@ -246,3 +263,11 @@ def test_report_cells_escape_scenario_text():
     assert markdown_cell("<img src=x onerror=alert(1)> | next") == \
         "&lt;img src=x onerror=alert(1)&gt; \\| next"
 
+
+
+def test_overrides_leave_the_callers_document_as_it_was():
+    document = {"name": "mine", "avoidance": {"escape_velocity": 5.0}}
+    scenario = scenario_from_document(document, "mine.yaml",
+                                      ["avoidance.escape_velocity=7", "safety.enabled=true"])
+    assert scenario.avoidance.escape_velocity == 7.0 and scenario.safety.enabled
+    assert document == {"name": "mine", "avoidance": {"escape_velocity": 5.0}}

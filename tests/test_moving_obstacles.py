@@ -1,5 +1,5 @@
 """Moving capsule obstacles: Drake's distance, its rate and the CBF's ḧ against hand
-geometry and finite differences (compiled/critical_points.py, SPEC §7)."""
+geometry and finite differences (geometry/critical_points_kernels.py, SPEC §7)."""
 
 from __future__ import annotations
 

@@ -27,6 +27,7 @@ from lwa4_drake.person.motions import (
     MotionKind,
     make_motion,
 )
+from lwa4_drake.simulation.scenario import load_scenario
 
 ZERO = np.zeros(len(POSE_NAMES))
 SEAT = np.array([0.6, 0.0, -0.3])
@@ -445,3 +446,16 @@ def segment_distance(point: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     e = b - a
     s = np.clip((point - a) @ e / (e @ e), 0.0, 1.0) if e @ e > 0 else 0.0
     return float(np.linalg.norm(point - (a + s * e)))
+
+
+def test_the_scenario_check_and_the_diagram_share_one_motion():
+    from pydrake.geometry import SceneGraph
+
+    from lwa4_drake.person.motion_source import person_and_motion, person_motion
+
+    scenario = load_scenario("serve_random")  # the check builds the body and its motion
+    body, motion = person_and_motion(scenario.person)
+    source = person_motion(SceneGraph(), scenario.person)
+    assert source.motion is motion and source.body is body
+    other = load_scenario("serve_random", ["person.seed=1"]).person
+    assert person_and_motion(other)[1] is not motion

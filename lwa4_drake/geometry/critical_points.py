@@ -7,14 +7,14 @@ One computation serves every objective and both distance models:
   table's order). The body parts of a person are capsules that move: their
   segments, velocities and accelerations come each tick from the person's
   motion (PairTable.obstacle_motion), and their distances are the kernel's
-  closed form (compiled/critical_points.py says why).
+  closed form (geometry/critical_points_kernels.py says why).
 * The critical point on the link's axis segment c = a + s·e is the point
   nearest the obstacle's segment (Drake's witness point lies on their common
   normal), and û points from the obstacle's nearest axis point to it: Drake's
   normal n̂ (tests check both). The "line"
   model is the paper's (Section 6.1 numbers, drawback 2): the foot of the
   perpendicular on the infinite line through the link axis. The arithmetic is
-  compiled (compiled/critical_points.py, which states the model in full).
+  compiled (geometry/critical_points_kernels.py, which states the model in full).
 
 The exact capsule distance is kept in either model for collision reporting.
 A point obstacle exactly on a link axis has no direction; then û is a fixed
@@ -177,7 +177,7 @@ class PairQuery:
     so the order is learnt from the ids once and then only the count checked.
     With a person in the scene only the static spheres' pairs are asked for, one
     by one; the body parts' distances are the kernel's closed form
-    (compiled/critical_points.py says why), NaN here.
+    (geometry/critical_points_kernels.py says why), NaN here.
     """
 
     def __init__(self, table: PairTable) -> None:

@@ -3,7 +3,7 @@
 A sphere of radius 0 is the paper's point obstacle. Like the paper's model
 ("there is no collision model in the simulation"), obstacles exert no force:
 in a simulation they are anchored SceneGraph geometry that the plant does not
-own (register_obstacles; robot.py says why), so the plant computes no contact
+own (register_obstacles; robot/lwa4.py says why), so the plant computes no contact
 and a link passes through. For Drake's CollisionChecker (the DiffIK peer) they
 are plant-owned instead (add_obstacles), with a point-contact stiffness so
 small (1e-12 N/m) that contact forces would be nil. Robot-robot and

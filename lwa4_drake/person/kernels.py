@@ -15,7 +15,7 @@ origin's velocity and acceleration (v, a):
 and a point fixed at r in body b is x = o_b + R_b r, with ẋ = v_b + ω_b × (x − o_b)
 and ẍ = a_b + α_b × (x − o_b) + ω_b × (ω_b × (x − o_b)): the exact time
 derivatives along any θ(t) with the given θ̇, θ̈ (no finite differences).
-Written in scalars, as compiled/kinematics.py; the same recursion as there
+Written in scalars, as robot/kinematics_kernels.py; the same recursion as there
 (its screws m_j are o_j × a_w), but for a tree and with accelerations.
 """
 
@@ -49,22 +49,16 @@ def body_states(q, qd, qdd, seat_rotation, seat_translation, parent, coord, axis
         b, p, c = j + 1, parent[j], coord[j]
         th, thd, thdd = q[c], qd[c], qdd[c]
         ux, uy, uz = axis[j, 0], axis[j, 1], axis[j, 2]
-        # the axis and the joint's offset in the world
+        # the axis in the world
         aw0 = R[p, 0, 0] * ux + R[p, 0, 1] * uy + R[p, 0, 2] * uz
         aw1 = R[p, 1, 0] * ux + R[p, 1, 1] * uy + R[p, 1, 2] * uz
         aw2 = R[p, 2, 0] * ux + R[p, 2, 1] * uy + R[p, 2, 2] * uz
-        d0 = R[p, 0, 0] * origin[j, 0] + R[p, 0, 1] * origin[j, 1] + R[p, 0, 2] * origin[j, 2]
-        d1 = R[p, 1, 0] * origin[j, 0] + R[p, 1, 1] * origin[j, 1] + R[p, 1, 2] * origin[j, 2]
-        d2 = R[p, 2, 0] * origin[j, 0] + R[p, 2, 1] * origin[j, 1] + R[p, 2, 2] * origin[j, 2]
+        # the joint's origin: a point fixed in the parent
+        x = transport(R, o, w, al, v, a, p, origin[j])
+        for i in range(3):
+            o[b, i], v[b, i], a[b, i] = x[i], x[3 + i], x[6 + i]
         w0, w1, w2 = w[p, 0], w[p, 1], w[p, 2]
         l0, l1, l2 = al[p, 0], al[p, 1], al[p, 2]
-        # ω × d and ω × (ω × d)
-        c0, c1, c2 = w1 * d2 - w2 * d1, w2 * d0 - w0 * d2, w0 * d1 - w1 * d0
-        o[b, 0], o[b, 1], o[b, 2] = o[p, 0] + d0, o[p, 1] + d1, o[p, 2] + d2
-        v[b, 0], v[b, 1], v[b, 2] = v[p, 0] + c0, v[p, 1] + c1, v[p, 2] + c2
-        a[b, 0] = a[p, 0] + (l1 * d2 - l2 * d1) + (w1 * c2 - w2 * c1)
-        a[b, 1] = a[p, 1] + (l2 * d0 - l0 * d2) + (w2 * c0 - w0 * c2)
-        a[b, 2] = a[p, 2] + (l0 * d1 - l1 * d0) + (w0 * c1 - w1 * c0)
         w[b, 0], w[b, 1], w[b, 2] = w0 + thd * aw0, w1 + thd * aw1, w2 + thd * aw2
         al[b, 0] = l0 + thdd * aw0 + thd * (w1 * aw2 - w2 * aw1)
         al[b, 1] = l1 + thdd * aw1 + thd * (w2 * aw0 - w0 * aw2)
@@ -84,24 +78,29 @@ def body_states(q, qd, qdd, seat_rotation, seat_translation, parent, coord, axis
 
 
 @jit
-def point_state(R, o, w, al, v, a, b, r, out, row, col):
-    """Write the world position, velocity, acceleration of the point r fixed in body b into
-    out[row, col:col+3], out[row, col+3:col+6], out[row, col+6:col+9]."""
+def transport(R, o, w, al, v, a, b, r):
+    """The world position, velocity and acceleration (9 scalars) of the point r fixed in
+    body b: x = o_b + R_b r, ẋ = v_b + ω_b × d, ẍ = a_b + α_b × d + ω_b × (ω_b × d), d = R_b r."""
     d0 = R[b, 0, 0] * r[0] + R[b, 0, 1] * r[1] + R[b, 0, 2] * r[2]
     d1 = R[b, 1, 0] * r[0] + R[b, 1, 1] * r[1] + R[b, 1, 2] * r[2]
     d2 = R[b, 2, 0] * r[0] + R[b, 2, 1] * r[1] + R[b, 2, 2] * r[2]
     w0, w1, w2 = w[b, 0], w[b, 1], w[b, 2]
     l0, l1, l2 = al[b, 0], al[b, 1], al[b, 2]
-    c0, c1, c2 = w1 * d2 - w2 * d1, w2 * d0 - w0 * d2, w0 * d1 - w1 * d0
-    out[row, col + 0] = o[b, 0] + d0
-    out[row, col + 1] = o[b, 1] + d1
-    out[row, col + 2] = o[b, 2] + d2
-    out[row, col + 3] = v[b, 0] + c0
-    out[row, col + 4] = v[b, 1] + c1
-    out[row, col + 5] = v[b, 2] + c2
-    out[row, col + 6] = a[b, 0] + (l1 * d2 - l2 * d1) + (w1 * c2 - w2 * c1)
-    out[row, col + 7] = a[b, 1] + (l2 * d0 - l0 * d2) + (w2 * c0 - w0 * c2)
-    out[row, col + 8] = a[b, 2] + (l0 * d1 - l1 * d0) + (w0 * c1 - w1 * c0)
+    c0, c1, c2 = w1 * d2 - w2 * d1, w2 * d0 - w0 * d2, w0 * d1 - w1 * d0  # ω × d
+    return (o[b, 0] + d0, o[b, 1] + d1, o[b, 2] + d2,
+            v[b, 0] + c0, v[b, 1] + c1, v[b, 2] + c2,
+            a[b, 0] + (l1 * d2 - l2 * d1) + (w1 * c2 - w2 * c1),
+            a[b, 1] + (l2 * d0 - l0 * d2) + (w2 * c0 - w0 * c2),
+            a[b, 2] + (l0 * d1 - l1 * d0) + (w0 * c1 - w1 * c0))
+
+
+@jit
+def point_state(R, o, w, al, v, a, b, r, out, row, col):
+    """Write the world position, velocity, acceleration of the point r fixed in body b into
+    out[row, col:col+3], out[row, col+3:col+6], out[row, col+6:col+9]."""
+    x = transport(R, o, w, al, v, a, b, r)
+    for i in range(STATE_SIZE):
+        out[row, col + i] = x[i]
 
 
 @jit

@@ -8,7 +8,7 @@ SceneGraph and outputs their poses (a FramePoseVector on "geometry_pose",
 connected to SceneGraph's source pose port). A model in the MultibodyPlant
 would add the person's joints to the arm's state and integrate them as
 dynamics, and the plant would then want their contacts; here the plant does
-not see the person at all (robot.py) and SceneGraph's distance queries do.
+not see the person at all (robot/lwa4.py) and SceneGraph's distance queries do.
 
 Outputs (each a function of time only):
   geometry_pose  the parts' frames, for SceneGraph (and Meshcat through it);
@@ -20,6 +20,7 @@ Outputs (each a function of time only):
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -106,9 +107,23 @@ def seated_body(spec) -> SeatedBody:
                       np.radians(spec.seat_yaw_deg))
 
 
+def person_and_motion(spec) -> tuple[SeatedBody, KeyframeMotion]:
+    """The body and the motion of a PersonSpec. Built once for each distinct section: the
+    scenario's check and the diagram share them (a random motion takes some 30 ms)."""
+    return _person_and_motion(spec.percentile, tuple(spec.seat_position), spec.seat_yaw_deg,
+                              spec.motion, spec.motion_start, spec.seed, spec.max_speed)
+
+
+@functools.lru_cache(maxsize=16)
+def _person_and_motion(percentile: str, seat_position: tuple[float, ...], seat_yaw_deg: float,
+                       motion: str, motion_start: float, seed: int,
+                       max_speed: float) -> tuple[SeatedBody, KeyframeMotion]:
+    body = SeatedBody(dimensions(Percentile(percentile)), np.asarray(seat_position, dtype=float),
+                      np.radians(seat_yaw_deg))
+    return body, make_motion(MotionKind(motion), motion_start, seed, max_speed, body)
+
+
 def person_motion(scene_graph: SceneGraph, spec) -> PersonMotion:
     """The motion source of a scenario's `person:` section (a PersonSpec)."""
-    body = seated_body(spec)
-    motion = make_motion(MotionKind(spec.motion), spec.motion_start, spec.seed, spec.max_speed,
-                         body)
+    body, motion = person_and_motion(spec)
     return PersonMotion(scene_graph, body, motion, spec.parts)

@@ -98,7 +98,7 @@ def safety_filter(series: TimeSeries, path: Path) -> Path:
     """The safety filter's activity: its stage and the least exact distance over time."""
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 4.6), sharex=True)
     top.step(series.t, series.safety[:, 0], where="post", lw=1)
-    top.set(ylabel="stage", yticks=range(6), title="Safety filter (systems/safety_filter.py)")
+    top.set(ylabel="stage", yticks=range(6), title="Safety filter (control/safety/system.py)")
     top.set_yticklabels(["inactive", "null space", "task yields", "no speed rows",
                          "least violation", "passed on"], fontsize=8)
     bottom.plot(series.t, 1e3 * series.capsule_distances.min(axis=1), lw=1)

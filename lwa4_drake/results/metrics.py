@@ -119,7 +119,7 @@ def compute_metrics(series: TimeSeries, scenario: Scenario, limits: JointLimits,
 
 def task_yields(safety_log: np.ndarray) -> np.ndarray:
     """(T,) whether the filter changed the task at each sample: stages 2 and 3, and stage 4
-    where |J Δq̈| > 0 (systems/safety_filter.py's log)."""
+    where |J Δq̈| > 0 (control/safety/system.py's log)."""
     if not safety_log.size:
         return np.zeros(0, dtype=bool)
     stage, task_change = safety_log[:, 0], safety_log[:, 2]
@@ -127,7 +127,7 @@ def task_yields(safety_log: np.ndarray) -> np.ndarray:
 
 
 def safety_metrics(series: TimeSeries, error: np.ndarray, dt: float) -> dict:
-    """The safety filter's activity (systems/safety_filter.py log: stage, rows, |JΔq̈|, least h,
+    """The safety filter's activity (control/safety/system.py log: stage, rows, |JΔq̈|, least h,
     unreachable rows). An infeasible step is one where no stage held every row, or where a
     violated row no joint can change was left out.
 

@@ -52,7 +52,7 @@ DISTANCE_BANDS = (
 SEGMENT_RADIUS_M = 0.003
 #: A link–body-part segment is drawn only while the distance is below this (m).
 BODY_SEGMENT_RANGE_M = 0.15
-#: The safety-filter marker: stage of systems/safety_filter.py -> colour (absent: hidden).
+#: The safety-filter marker: stage of control/safety/system.py -> colour (absent: hidden).
 FILTER_MARKERS = {1: Rgba(0.55, 0.2, 0.85, 0.6), 2: Rgba(0.95, 0.1, 0.1, 0.6),
                   3: Rgba(0.95, 0.1, 0.1, 0.6), 4: Rgba(0.1, 0.1, 0.1, 0.8),
                   5: Rgba(0.1, 0.1, 0.1, 0.8)}

@@ -3,7 +3,7 @@
 ChainKinematics keeps the constant data of the serial revolute chain (the
 base pose, each joint's frame on its parent body, the tool point in the last
 body) and evaluates the compiled forward kinematics
-(compiled.kinematics.chain_kinematics) at [q; q̇]: joint screws and their
+(robot/kinematics_kernels.chain_kinematics) at [q; q̇]: joint screws and their
 rates, body twists, the tool point, its Jacobian J and J̇. No plant Context
 is touched per tick; tests hold the result to Drake's own kinematics.
 """

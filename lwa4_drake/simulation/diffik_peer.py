@@ -5,7 +5,7 @@
     ZOH(Δt) ──► plant (continuous, the same RK3 steps as `simulate`)
 
 The differential IK system (SPEC §8) solves one OSQP QP a control period; its
-recipe is `DiffIkSpec` (scenario.py). Its velocity is integrated by Drake's
+recipe is `DiffIkSpec` (simulation/scenario/control.py). Its velocity is integrated by Drake's
 controller (set_initial_position to q0), held, and tracked by Drake's C++
 InverseDynamicsController with the scenario's kp, kv. The collision checker has
 its own model of the same scene, with robot–robot pairs filtered before

@@ -1,6 +1,6 @@
 """The physical scene of a scenario: the LWA4, its obstacles and the person, in plant + scene graph.
 
-In a simulation the plant owns no collision geometry (robot.py says why): the
+In a simulation the plant owns no collision geometry (robot/lwa4.py says why): the
 link capsules are registered on its body frames directly, the obstacle spheres
 are anchored, and the person's body parts belong to the PersonMotion block,
 which poses them. Drake's CollisionChecker (the DiffIK peer) needs plant-owned

@@ -33,7 +33,7 @@ class TimeSeries:
     critical_points: np.ndarray  # (T, p, 3)
     directions: np.ndarray  # (T, p, 3)
     obstacle_centres: np.ndarray  # (p, 3) of static obstacles; NaN for a moving body part
-    #: (T, 5) the safety filter's log (systems/safety_filter.py); (T, 0) without the filter.
+    #: (T, 5) the safety filter's log (control/safety/system.py); (T, 0) without the filter.
     safety: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     distance_rates: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (T, p) ḋ
     #: (T, p) û·v_o: the speed at which the obstacle's critical point approaches the link.

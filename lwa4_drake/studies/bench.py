@@ -160,10 +160,9 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
         root.SetTime(t)
         plant.SetPositionsAndVelocities(plant_context, state)
 
-        def dynamics():
+        def dynamics():  # what the controller's tick calls, no more
             plant.SetPositionsAndVelocities(scratch, state)
-            return plant.CalcMassMatrix(scratch), plant.CalcBiasTerm(
-                scratch) - plant.CalcGravityGeneralizedForces(scratch)
+            return controller.model_terms(scratch)[:2]
 
         M, N = timed("drake_dynamics", dynamics)
         query_object = objective.query_port.Eval(objective_context)

@@ -5,7 +5,7 @@ when the smallest singular value σ_min of J falls below the threshold σ_0,
 and μ = 0 otherwise. The rate J̇⁺ treats μ as constant, exact for μ = 0
 (SPEC §3). With damping on, the identities (19)-(25) hold only approximately;
 the controller reports when that happens. The arithmetic is compiled
-(compiled/law.py: pseudo_inverse, pseudo_inverse_rate).
+(control/law/kernels.py: pseudo_inverse, pseudo_inverse_rate).
 """
 
 from __future__ import annotations

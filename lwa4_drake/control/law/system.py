@@ -14,7 +14,7 @@ joints 1, 3, 5, 7 and the tip's x–z position. Held joints follow
 q̈ = K_p (q_hold − q) − K_v q̇, and the task uses the active joints only.
 
 Inputs: plant_state [q; q̇], desired_motion [x_d, ẋ_d, ẍ_d], objective (g, ġ
-first; systems/objective.py). Outputs: torque (τ of eq. 11), acceleration (the
+first; control/objective/system.py). Outputs: torque (τ of eq. 11), acceleration (the
 commanded q̈), controller_log [tip (3), e (3), ė_N (n, zero at held joints),
 μ² of the damped pseudo-inverse (1, 0 when undamped), x_d (3), and the
 objective vector it used], one log for both blocks.
@@ -80,7 +80,7 @@ class ControllerTick(NamedTuple):
     qddot: np.ndarray
     log: np.ndarray  # controller_log
     model: np.ndarray | None  # the "model" port's vector, when declared
-    status: int  # compiled.law's OK, NOT_FINITE or TOO_FAST
+    status: int  # control.law.kernels's OK, NOT_FINITE or TOO_FAST
 
 
 #: controller_log holds tip (3), e (3), μ² (1), x_d (3) beside ė_N (n), then the objective.
@@ -125,15 +125,21 @@ class TaskSpaceController(LeafSystem):
         def compute(context) -> ControllerTick:
             state, pc = self.state_port.Eval(context), scratch.Eval(context)
             plant.SetPositionsAndVelocities(pc, state)
-            M, N = plant.CalcMassMatrix(pc), -plant.CalcGravityGeneralizedForces(pc)
-            bias = plant.CalcBiasTerm(pc) if full or with_model else None
-            if full:
-                N = N + bias
+            M, N, bias = self.model_terms(pc)
             torque, qddot, log, J, status = arithmetic(
                 state, M, N, self.motion_port.Eval(context), self.objective_port.Eval(context))
             model = model_vector(M, bias, J) if with_model else None
             return ControllerTick(torque, qddot, log, model, status)
 
+        def model_terms(plant_context) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+            M, N = plant.CalcMassMatrix(plant_context), -plant.CalcGravityGeneralizedForces(
+                plant_context)
+            bias = plant.CalcBiasTerm(plant_context) if full or with_model else None
+            return M, (N + bias if full else N), bias
+
+        #: The Drake part of a tick: a plant context at the state -> (M, N, C(q, q̇)q̇ or None;
+        #: the bias term only where N is full or the model port needs it).
+        self.model_terms = model_terms
         #: The compiled part of a tick: (state, M, N, [x_d, ẋ_d, ẍ_d], objective) -> the tick.
         self.arithmetic = arithmetic
 
@@ -178,7 +184,7 @@ def model_vector(M: np.ndarray, bias: np.ndarray, J: np.ndarray) -> np.ndarray:
 
 def unpack_log(values: np.ndarray, n: int) -> dict[str, np.ndarray]:
     """Named arrays of a controller_log vector or log (T, size); "objective" is the
-    objective vector it carries (systems/objective.py ObjectiveLayout)."""
+    objective vector it carries (control/objective/system.py ObjectiveLayout)."""
     tip, e, e_null, damping, x_d, objective = np.split(
         values, np.cumsum([3, 3, n, 1, 3]), axis=-1)
     return {"tip_position": tip, "task_error": e, "null_space_error": e_null,

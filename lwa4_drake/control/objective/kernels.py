@@ -9,7 +9,7 @@ The weight φ of each objective (codes of objectives.Objective, in order):
   with d replaced by max(d, floor) where it would make φ vanish or blow up.
 
 ġ = Σ φ'(d) ḋ J_cᵀû + φ d/dt(J_cᵀû), ḋ and d/dt(J_cᵀû) including a moving
-obstacle's motion (compiled/critical_points.py).
+obstacle's motion (geometry/critical_points_kernels.py).
 
 A moving obstacle raises the response before it arrives (the look-ahead τ):
 φ is evaluated at the distance it would have after τ seconds of its own

@@ -89,7 +89,7 @@ class NullSpaceObjective(LeafSystem):
         look_ahead: float = 0.0,
     ) -> None:
         """`with_clearance`: also compute the "clearance" port (for the safety filter);
-        `look_ahead`: τ (s) of a moving obstacle's approach (compiled/objective.py)."""
+        `look_ahead`: τ (s) of a moving obstacle's approach (control/objective/kernels.py)."""
         super().__init__()
         self.table, self.weight, self.model = table, weight, model
         n, p = chain.num_joints, table.num_pairs

@@ -17,7 +17,7 @@ with a scalar weight φ of the distance:
 û points from the obstacle to the critical point: the link is pushed away
 (the paper's text says the opposite, which would pull it in; SPEC §4). The
 rate ġ = Σ φ'(d) ḋ J_cᵀû + φ d/dt(J_cᵀû) follows by the product rule (g
-depends on q only). The arithmetic is compiled (compiled/objective.py).
+depends on q only). The arithmetic is compiled (control/objective/kernels.py).
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ class Objective(str, Enum):
 
     @property
     def code(self) -> int:
-        """The kernel's code for this objective (compiled/objective.py)."""
+        """The kernel's code for this objective (control/objective/kernels.py)."""
         return {Objective.EXPONENTIAL: kernels.EXPONENTIAL, Objective.RECIPROCAL:
                 kernels.RECIPROCAL, Objective.DISTANCE_SUM: kernels.DISTANCE_SUM,
                 Objective.DISTANCE_SQUARED: kernels.DISTANCE_SQUARED}[self]

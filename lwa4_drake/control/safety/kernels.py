@@ -10,7 +10,7 @@ the efforts.
   exact capsules: h = d − d_s (d_s per pair), ḣ = n̂ᵀ(J_c q̇ − v_o),
   ḧ = (J_cᵀn̂)·q̈ + d/dt(J_cᵀn̂)·q̇ − n̂ᵀ(a_o + ṫḟ) − ṅᵀv_o (the normal's and the sliding
   points' rates included; v_o, a_o of a moving obstacle's critical point, zero for
-  a static one: compiled/critical_points.py), and the exponential CBF
+  a static one: geometry/critical_points_kernels.py), and the exponential CBF
   ḧ + k₁ḣ + k₀h >= 0. A row no joint can
   change (|J_cᵀn̂| ~ 0, e.g. the vertical link 1 against joint 1) is left out
   of the QP; if it is violated, it is counted as unreachable.

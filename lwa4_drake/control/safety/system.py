@@ -4,7 +4,7 @@ Between the controller and the zero-order hold: it takes the torque and the
 acceleration that eq. (11) commands and returns the torque of the nearest
 acceleration (in the metric of M) that keeps every link outside the clearance
 d_s, changing the null-space motion first and the task only when it must
-(compiled/safety.py states the rows, the stages and the guarantees).
+(control/safety/kernels.py states the rows, the stages and the guarantees).
 
 Inputs: plant_state [q; q̇], nominal_torque, nominal_acceleration and model
 [M, C(q, q̇)q̇, J] (from the controller), clearance (from the objective block:

@@ -42,7 +42,7 @@ class AvoidanceSpec:
     distance_model: str = DistanceModel.CAPSULE.value
     links: list[int] = field(default_factory=lambda: [1, 2, 3, 4])
     #: τ (s): a moving obstacle (a body part) is met at the distance it will have after τ
-    #: seconds of its own approach (compiled/objective.py); 0 is the static law (18).
+    #: seconds of its own approach (control/objective/kernels.py); 0 is the static law (18).
     look_ahead_time: float = 0.0
 
 
@@ -98,7 +98,7 @@ class DiffIkSpec:
 
 @dataclass
 class SafetySpec:
-    """The safety filter (systems/safety_filter.py), off by default: the paper has none.
+    """The safety filter (control/safety/system.py), off by default: the paper has none.
 
     Exponential CBF on h = d − clearance per (link, obstacle) pair within
     activation_distance (m): ḧ + k1 ḣ + k0 h >= 0, with k0 (1/s²) and k1 (1/s);

@@ -6,12 +6,11 @@ from dataclasses import dataclass, field
 from lwa4_drake.common.errors import one_line
 from lwa4_drake.person.anthropometry import Percentile
 from lwa4_drake.person.body import PART_NAMES
-from lwa4_drake.person.motion_source import seated_body
+from lwa4_drake.person.motion_source import person_and_motion
 from lwa4_drake.person.motions import (
     DEFAULT_MAX_SPEED_M_S,
     ISO_13855_APPROACH_SPEED_M_S,
     MotionKind,
-    make_motion,
 )
 from lwa4_drake.simulation.scenario.checks import RangeCheck
 
@@ -23,7 +22,7 @@ MIN_PERSON_SPEED_M_S = 0.05
 
 @dataclass
 class MonitorSpec:
-    """The ISO/TS 15066 speed-and-separation monitor's parameters (separation_monitor.py).
+    """The ISO/TS 15066 speed-and-separation monitor's parameters (person/separation_monitor.py).
 
     reaction_time T_r (s); human_speed (m/s) replaces every body part's directed speed
     when set (ISO 13855's 1.6 m/s; empty: the prescribed motion's own); intrusion
@@ -39,7 +38,7 @@ class MonitorSpec:
 
 @dataclass
 class PersonSpec:
-    """A seated person in the arm's workspace (person/, systems/person_motion.py); off by
+    """A seated person in the arm's workspace (person/, person/motion_source.py); off by
     default.
 
     seat_position (m) and seat_yaw_deg place the seat frame (person/body.py) relative to
@@ -91,6 +90,6 @@ def check_person(h: PersonSpec, check: RangeCheck) -> None:
     for name in ("intrusion_distance", "human_uncertainty", "robot_uncertainty"):
         check.non_negative(f"person.monitor.{name}", getattr(m, name))
     try:  # the body and its motion, as the diagram will build them (milliseconds)
-        make_motion(MotionKind(h.motion), h.motion_start, h.seed, h.max_speed, seated_body(h))
+        person_and_motion(h)
     except (ValueError, RuntimeError) as error:
         check.fail("person.motion", one_line(error))
