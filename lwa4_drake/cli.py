@@ -93,7 +93,7 @@ def _sweep(args) -> int:
 
     out = Path(args.out or f"runs/sweep_{args.name}")
     batch = run_sweep(args.name, out, args.values, args.jobs, args.replay, _print_row,
-                      args.force)
+                      args.force, args.set)
     failed = [row for row in batch.ordered_rows() if row["status"] == "error"]
     print(f"sweep {args.name}: {len(batch.rows) - len(failed)} of {len(batch.jobs)} members ran; "
           f"wrote {out}/summary.csv and {out}/{args.name}_sweep.png")
@@ -217,6 +217,8 @@ def build_parser() -> argparse.ArgumentParser:
     sweep = commands.add_parser("sweep", help="Fig. 16 (escape) or Fig. 17 (speed) sweep")
     sweep.add_argument("name", choices=["escape", "speed"])
     sweep.add_argument("--values", type=float, nargs="+", help="values to sweep")
+    sweep.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                       help="override a scenario key in every member (repeatable)")
     sweep.add_argument("--jobs", type=_positive_int, help="parallel processes (default: cores)")
     sweep.add_argument("--out", help="output folder (default runs/sweep_NAME)")
     sweep.add_argument("--replay", action="store_true", help="also write each member's replay")

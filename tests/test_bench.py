@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from lwa4_drake.simulation.scenario import load_scenario
 from lwa4_drake.simulation.simulate import simulate
 from lwa4_drake.studies.bench import (
+    LIMITS_FILTER,
     format_bench,
     reference_run,
     safety_filter_cost,
@@ -45,9 +47,10 @@ def test_tick_parts_and_scaling_report_every_field():
     assert "ratio 8.00" in report and "speed-up 2.00" in report
 
 
-def test_safety_filter_cost_reports_each_row_count():
+@pytest.mark.parametrize("overrides", [(), LIMITS_FILTER])
+def test_safety_filter_cost_reports_each_row_count(overrides):
     series = simulate(load_scenario("benchmark", ["duration=0.05"]))
     cost = safety_filter_cost(
-        np.hstack([series.q, series.qdot]), active_rows=(1, 4), samples=5)
+        np.hstack([series.q, series.qdot]), active_rows=(1, 4), samples=5, overrides=overrides)
     assert set(cost) == {"1", "4"} and all(0 < v["median_us"] <= v["p99_us"]
                                             for v in cost.values())

@@ -98,7 +98,7 @@ def safety_filter(series: TimeSeries, path: Path) -> Path:
     """The safety filter's activity: its stage and the least exact distance over time."""
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 4.6), sharex=True)
     top.step(series.t, series.safety[:, 0], where="post", lw=1)
-    top.set(ylabel="stage", yticks=range(6), title="Safety filter (control/safety/system.py)")
+    top.set(ylabel="stage", yticks=range(7), title="Safety filter (control/safety/system.py)")
     top.set_yticklabels(["inactive", "null space", "task yields", "no speed rows",
                          "least violation", "passed on"], fontsize=8)
     bottom.plot(series.t, 1e3 * series.capsule_distances.min(axis=1), lw=1)
@@ -117,13 +117,33 @@ RUN_FIGURES = {
 }
 
 
+def path_progress(series: TimeSeries, nominal: np.ndarray, path: Path) -> Path:
+    """s(t) of a scaled path against the nominal schedule's, and the path speed: where the
+    filter slowed, stopped or backed off the task (control/path_scaling.py)."""
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    top.plot(series.t, nominal, "--", color="0.5", label="nominal schedule")
+    top.plot(series.t, series.path[:, 0], label="scaled path")
+    top.set(ylabel="s (m)", title="Path-speed scaling")
+    top.legend(fontsize=8)
+    bottom.plot(series.t, series.path[:, 1])
+    bottom.axhline(0.0, color="r", lw=0.8)
+    bottom.set(xlabel="t (s)", ylabel="ṡ (m/s)")
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
 def run_figures(series: TimeSeries, folder: Path,
-                separation: SeparationMonitor | None = None) -> list[Path]:
+                separation: SeparationMonitor | None = None,
+                nominal_path: np.ndarray | None = None) -> list[Path]:
     """All single-run figures into `folder` (the filter's only for a run that had it, the
-    separation monitor's for a run with a person)."""
+    separation monitor's for a run with a person, the path's for a scaled path, given the
+    nominal schedule's s at the series' times)."""
     drawn = [draw(series, Path(folder) / name) for name, draw in RUN_FIGURES.items()]
     if series.safety.size and series.capsule_distances.size:
         drawn.append(safety_filter(series, Path(folder) / "safety_filter.png"))
+    if series.path.size and nominal_path is not None:
+        drawn.append(path_progress(series, nominal_path, Path(folder) / "path_progress.png"))
     if separation is not None:
         drawn.append(separation_figure(separation, Path(folder) / "separation.png"))
     return drawn

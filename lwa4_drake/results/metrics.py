@@ -17,8 +17,11 @@ from lwa4_drake.person.separation_monitor import (
     pair_part,
     separation_metrics,
 )
+from lwa4_drake.results.limit_metrics import limit_metrics
+from lwa4_drake.results.path_metrics import path_metrics
 from lwa4_drake.robot.info import drake_version
 from lwa4_drake.robot.lwa4 import JOINT_NAMES, JointLimits
+from lwa4_drake.simulation.diagram import line_displacement
 from lwa4_drake.simulation.scenario import Scenario
 from lwa4_drake.simulation.timeseries import TimeSeries
 
@@ -106,6 +109,9 @@ def compute_metrics(series: TimeSeries, scenario: Scenario, limits: JointLimits,
         },
         "drake_version": drake_version(),
     }
+    metrics |= limit_metrics(series, limits)
+    metrics |= path_metrics(series, scenario, line_displacement(scenario, series.x_desired[0])
+                            if t.size else np.zeros(3))
     if scenario.safety.enabled:
         metrics |= safety_metrics(series, error, dt)
     if has_pairs and series.pair_clearances.size:  # d − d_s: the filter's d_s (DiffIK: its

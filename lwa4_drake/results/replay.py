@@ -11,7 +11,9 @@ the arm (for a body part, only while nearer than BODY_SEGMENT_RANGE_M: the
 person has a dozen parts, four links each). Where the run had the safety
 filter, a sphere at the tip shows the ticks where it acts: violet while it
 changes the null-space motion only, red while the task yields, black while no
-stage holds every clearance row. `Meshcat.StaticHtml()` then inlines
+stage holds every clearance row. Where the path's speed was scaled, a cube at
+the reference point x_d shows how: yellow while slowed below the schedule's speed,
+orange while stopped, red while backing off. `Meshcat.StaticHtml()` then inlines
 everything into one file.
 """
 
@@ -26,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.geometry import (
+    Box,
     Cylinder,
     Meshcat,
     MeshcatVisualizer,
@@ -38,6 +41,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
 
 from lwa4_drake.common.atomic import write_text_atomically
+from lwa4_drake.results.path_metrics import nominal_speed
 from lwa4_drake.simulation.scenario import Scenario
 from lwa4_drake.simulation.scene import add_scene
 from lwa4_drake.simulation.timeseries import TimeSeries
@@ -55,7 +59,14 @@ BODY_SEGMENT_RANGE_M = 0.15
 #: The safety-filter marker: stage of control/safety/system.py -> colour (absent: hidden).
 FILTER_MARKERS = {1: Rgba(0.55, 0.2, 0.85, 0.6), 2: Rgba(0.95, 0.1, 0.1, 0.6),
                   3: Rgba(0.95, 0.1, 0.1, 0.6), 4: Rgba(0.1, 0.1, 0.1, 0.8),
-                  5: Rgba(0.1, 0.1, 0.1, 0.8)}
+                  5: Rgba(0.1, 0.1, 0.1, 0.8), 6: Rgba(0.1, 0.1, 0.1, 0.8)}
+#: The scaled path's marker at x_d: how the path moves against its schedule -> colour.
+PATH_MARKERS = {"slowed": Rgba(0.95, 0.85, 0.1, 0.8), "stopped": Rgba(1.0, 0.5, 0.0, 0.8),
+                "backing_off": Rgba(0.9, 0.1, 0.1, 0.8)}
+PATH_MARKER_SIZE_M = 0.025
+#: Path speeds (m/s) below this count as stopped; below 0.95 of the schedule's, slowed.
+STOPPED_SPEED_M_S = 1e-3
+SLOWED_FRACTION = 0.95
 FILTER_MARKER_RADIUS_M = 0.03
 #: Every Meshcat path a replay draws under: the visualizer's and ours.
 REPLAY_ROOTS = ("/drake", "/paths", "/critical", "/safety_filter")
@@ -102,6 +113,11 @@ def record_replay(series: TimeSeries, scenario: Scenario, meshcat: Meshcat) -> N
         for stage, path in markers.items():
             meshcat.SetObject(path, Sphere(FILTER_MARKER_RADIUS_M), FILTER_MARKERS[stage])
 
+    path_state = path_states(series, scenario)
+    for name, rgba in PATH_MARKERS.items():
+        if path_state is not None:
+            meshcat.SetObject(f"/paths/{name}", Box(*3 * [PATH_MARKER_SIZE_M]), rgba)
+
     moving = series.body_part_pairs
     meshcat.StartRecording(FRAMES_PER_SECOND, set_visualizations_while_recording=False)
     end = series.t[-1] if series.t.size else 0.0
@@ -124,9 +140,28 @@ def record_replay(series: TimeSeries, scenario: Scenario, meshcat: Meshcat) -> N
             for marker_stage, path in markers.items():
                 meshcat.SetTransform(path, RigidTransform(series.tip_position[i]), t)
                 meshcat.SetProperty(path, "visible", marker_stage == stage, t)
+        if path_state is not None:
+            for name in PATH_MARKERS:
+                meshcat.SetTransform(f"/paths/{name}", RigidTransform(series.x_desired[i]), t)
+                meshcat.SetProperty(f"/paths/{name}", "visible", path_state[i] == name, t)
     meshcat.StopRecording()
     meshcat.PublishRecording()
     _frame_the_arm(meshcat, series)
+
+
+def path_states(series: TimeSeries, scenario: Scenario) -> np.ndarray | None:
+    """Per sample, how a scaled path moved: "slowed", "stopped", "backing_off" or "" (on
+    schedule); None without path-speed scaling."""
+    if not series.path.size:
+        return None
+    t = scenario.trajectory
+    length = series.path[0, 3] / (1.0 if t.return_after is None else 2.0)
+    s, s_dot = series.path[:, 0], series.path[:, 1]
+    schedule = nominal_speed(s, length, t.peak_speed, t.acceleration)
+    return np.select([s_dot < -STOPPED_SPEED_M_S,
+                      (np.abs(s_dot) <= STOPPED_SPEED_M_S) & (schedule > STOPPED_SPEED_M_S),
+                      s_dot < SLOWED_FRACTION * schedule],
+                     ["backing_off", "stopped", "slowed"], "")
 
 
 def _frame_the_arm(meshcat: Meshcat, series: TimeSeries) -> None:

@@ -7,7 +7,11 @@
 
 With `safety.enabled`, the SafetyFilter sits between the controller and the
 hold (nominal torque and acceleration in, filtered torque out), fed by the
-objective's "clearance" port. With a person, PersonMotion poses the body parts
+objective's "clearance" port. With `trajectory.time_scaling`, PathScaling plays the
+path in place of the TrajectorySource, and the filter chooses its acceleration:
+
+    PathScaling ──desired_motion──► controller;  ──path_state──► SafetyFilter
+    SafetyFilter ──path_acceleration──► PathScaling (its discrete update) With a person, PersonMotion poses the body parts
 in the scene graph and feeds their motion to the objective block:
 
     PersonMotion ──geometry_pose──► scene graph;  ──body_motion──► NullSpaceObjective
@@ -44,6 +48,8 @@ from lwa4_drake.control.law.system import (
 )
 from lwa4_drake.control.objective.system import NullSpaceObjective
 from lwa4_drake.control.objective.weights import DistanceWeight, Objective
+from lwa4_drake.control.path_scaling import PathScaling, ScaledPath
+from lwa4_drake.control.safety.kernels import SPEED_TARGET
 from lwa4_drake.control.safety.system import SafetyFilter, SafetySettings
 from lwa4_drake.control.trajectory import trapezoidal_line
 from lwa4_drake.geometry.critical_points import DistanceModel, PairTable
@@ -63,8 +69,8 @@ class Handles:
     scene_graph: SceneGraph
     controller: TaskSpaceController
     objective: NullSpaceObjective
-    trajectory: TrajectorySource
-    desired_path: PiecewisePolynomial  # what `trajectory` plays: [x_d, ẋ_d, ẍ_d]
+    trajectory: TrajectorySource | PathScaling  # the latter with trajectory.time_scaling
+    desired_path: PiecewisePolynomial  # the nominal [x_d, ẋ_d, ẍ_d]: what `trajectory` plays
     hold: ZeroOrderHold
     safety: SafetyFilter | None
     pair_table: PairTable
@@ -76,7 +82,10 @@ class Handles:
     pair_clearances: np.ndarray | None = None  # (p,) d_s of each pair
 
 
-def controller_settings(scenario: Scenario) -> ControllerSettings:
+def controller_settings(scenario: Scenario, plant: MultibodyPlant | None = None
+                        ) -> ControllerSettings:
+    """The law's settings; with the safety filter's joint limits (and the `plant` they come
+    from), the null-space velocity target saturated at the speed rows' target."""
     c = scenario.control
     return ControllerSettings(
         kp=c.gains.kp,
@@ -88,6 +97,9 @@ def controller_settings(scenario: Scenario) -> ControllerSettings:
         active_joints=tuple(sorted(j - 1 for j in c.active_joints)),
         task_rows=tuple(sorted(AXES.index(a) for a in c.task_axes)),
         divergence_speed=scenario.divergence_speed,
+        null_space_speed_limits=tuple(SPEED_TARGET * joint_limits(plant).velocity)
+        if scenario.safety.enabled and scenario.safety.joint_limits and plant is not None
+        else None,
     )
 
 
@@ -104,14 +116,19 @@ def safety_settings(scenario: Scenario, plant: MultibodyPlant, table: PairTable 
                     ) -> SafetySettings:
     """The filter's settings; without a `table`, every pair has d_s = safety.clearance."""
     f, limits = scenario.safety, joint_limits(plant)
+    urdf_speeds = f.joint_speed_limits or f.joint_limits
     return SafetySettings(
         clearances=pair_clearances(scenario, table) if table is not None else
         np.array(f.clearance), activation_distance=f.activation_distance, k0=f.k0,
         k1=f.k1 if f.k1 is not None else 2.0 * float(np.sqrt(f.k0)),
         task_may_yield=f.task_may_yield, yield_weight=f.yield_weight, effort=limits.effort,
-        speed_limits=limits.velocity if f.joint_speed_limits else np.full(
+        speed_limits=limits.velocity if urdf_speeds else np.full(
             plant.num_velocities(), f.speed_bound), speed_gain=f.speed_gain,
-        joint_speed_limits=f.joint_speed_limits, inertia_floor=f.inertia_floor)
+        joint_speed_limits=urdf_speeds, inertia_floor=f.inertia_floor,
+        hard_limits=f.joint_limits, position_lower=limits.position_lower,
+        position_upper=limits.position_upper, position_k0=f.position_k0,
+        position_k1=f.position_k1, scaled_path=scenario.trajectory.time_scaling,
+        path_weight=f.path_weight)
 
 
 def distance_weight(scenario: Scenario) -> DistanceWeight:
@@ -133,10 +150,17 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     tip0 = chain(q0, np.zeros(n)).tip
 
     t = scenario.trajectory
-    path = trapezoidal_line(tip0, line_displacement(scenario, tip0), t.peak_speed,
-                            t.acceleration, t.start_time, t.return_after)
-    trajectory = builder.AddNamedSystem(
-        "trapezoidal_trajectory", TrajectorySource(path, output_derivative_order=2))
+    displacement = line_displacement(scenario, tip0)
+    path = trapezoidal_line(tip0, displacement, t.peak_speed, t.acceleration, t.start_time,
+                            t.return_after)
+    if t.time_scaling:
+        trajectory = builder.AddNamedSystem("scaled_path", PathScaling(
+            scaled_path(scenario, tip0), path, scenario.control.period))
+        motion_port = trajectory.GetOutputPort("desired_motion")
+    else:
+        trajectory = builder.AddNamedSystem(
+            "trapezoidal_trajectory", TrajectorySource(path, output_derivative_order=2))
+        motion_port = trajectory.get_output_port()
     objective = builder.AddNamedSystem(
         f"{scenario.avoidance.objective}_objective (17)",
         NullSpaceObjective(
@@ -148,7 +172,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     )
     controller = builder.AddNamedSystem(
         "task_space_controller (11)",
-        TaskSpaceController(plant, chain, q0, controller_settings(scenario),
+        TaskSpaceController(plant, chain, q0, controller_settings(scenario, plant),
                             scenario.control.period, objective.layout.size,
                             with_model=scenario.safety.enabled),
     )
@@ -159,7 +183,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     builder.Connect(state, objective.state_port)
     builder.Connect(state, controller.state_port)
     builder.Connect(scene_graph.get_query_output_port(), objective.query_port)
-    builder.Connect(trajectory.get_output_port(), controller.motion_port)
+    builder.Connect(motion_port, controller.motion_port)
     builder.Connect(objective.GetOutputPort("objective"), controller.objective_port)
     logged = {"state": state, "torque": hold.get_output_port(),
               "controller": controller.GetOutputPort("controller_log")}
@@ -170,7 +194,8 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     safety = None
     if scenario.safety.enabled:
         safety = builder.AddNamedSystem("safety_filter (CBF)", SafetyFilter(
-            n, table.num_pairs, controller.settings, safety_settings(scenario, plant, table)))
+            n, table.num_pairs, controller.settings, safety_settings(scenario, plant, table),
+            scenario.control.period))
         builder.Connect(state, safety.state_port)
         builder.Connect(torque, safety.torque_port)
         builder.Connect(controller.GetOutputPort("acceleration"), safety.acceleration_port)
@@ -178,6 +203,11 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
         builder.Connect(objective.GetOutputPort("clearance"), safety.clearance_port)
         torque = safety.GetOutputPort("torque")
         logged["safety"] = safety.GetOutputPort("safety_log")
+        if t.time_scaling:
+            builder.Connect(trajectory.GetOutputPort("path_state"), safety.path_port)
+            builder.Connect(safety.GetOutputPort("path_acceleration"),
+                            trajectory.acceleration_port)
+            logged["path"] = trajectory.GetOutputPort("path_state")
     builder.Connect(torque, hold.get_input_port())
     builder.Connect(hold.get_output_port(), plant.get_actuation_input_port(model))
 
@@ -201,6 +231,13 @@ def line_displacement(scenario: Scenario, tip0: np.ndarray) -> np.ndarray:
     if t.target == TrajectoryTarget.MOUTH.value:
         return spoon_target(scenario) - tip0
     return np.asarray(t.displacement, dtype=float)
+
+
+def scaled_path(scenario: Scenario, tip0: np.ndarray) -> ScaledPath:
+    """The scenario's line from tip0 (and back) as a path with its nominal trapezoid."""
+    t = scenario.trajectory
+    return ScaledPath(tip0, line_displacement(scenario, tip0), t.peak_speed, t.acceleration,
+                      t.start_time, t.return_after)
 
 
 def spoon_target(scenario: Scenario) -> np.ndarray:

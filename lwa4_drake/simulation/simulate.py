@@ -63,13 +63,13 @@ def simulate(
     outcome = {"status": "ok", "message": ""}
     if progress is not None:
         def monitor(context):
-            progress(context.get_time(), scenario.duration)
+            progress(context.get_time(), scenario.run_duration)
             return EventStatus.DidNothing()
 
         simulator.set_monitor(monitor)
     start = time.perf_counter()
     try:
-        status = simulator.AdvanceTo(scenario.duration)
+        status = simulator.AdvanceTo(scenario.run_duration)
         if status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition:
             outcome.update(status="diverged", message=status.message())
     except (KeyboardInterrupt, Exception) as error:  # noqa: BLE001 - any failure ends the run
@@ -103,6 +103,7 @@ def _collect(handles: Handles, root, gain: float) -> TimeSeries:
             controller_log["objective"]).items() if key != "g_dot"},
         safety=data.get("safety", np.zeros((count, 0))),
         person_pose=data.get("person", np.zeros((count, 0))),
+        path=data.get("path", np.zeros((count, 0))),
         obstacle_centres=np.array([np.full(3, np.nan) if table.obstacles[j].moving
                                    else table.obstacles[j].centre
                                    for j in table.obstacle_of_pair]).reshape(p, 3),

@@ -196,11 +196,17 @@ def compile_time() -> dict:
     return {"cold_s": cold, "warm_s": warm, "compile_s": cold - warm}
 
 
-def safety_filter_cost(states: np.ndarray, active_rows=(1, 4, 8, 16), samples: int = 300) -> dict:
+#: The filter with the arm's limits as hard rows and the path variable (issue 19).
+LIMITS_FILTER = ("safety.joint_limits=true", "trajectory.time_scaling=true")
+
+
+def safety_filter_cost(states: np.ndarray, active_rows=(1, 4, 8, 16), samples: int = 300,
+                       overrides: tuple[str, ...] = ()) -> dict:
     """The SafetyFilter block's tick with k clearance rows all active (pairs just inside the
     clearance and approaching), on benchmark states; median and p99 per k. Its inputs are
-    fixed, as the controller and the objective would give them."""
-    scenario = load_scenario("benchmark", ["safety.enabled=true"])
+    fixed, as the controller and the objective would give them (a scaled path: mid-way at
+    cruise speed)."""
+    scenario = load_scenario("benchmark", ["safety.enabled=true", *overrides])
     builder = DiagramBuilder()
     plant = add_scene(builder, scenario).plant
     chain = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME))
@@ -208,9 +214,11 @@ def safety_filter_cost(states: np.ndarray, active_rows=(1, 4, 8, 16), samples: i
     rng = np.random.default_rng(11)
     n, result = plant.num_velocities(), {}
     for k in active_rows:
-        block = SafetyFilter(n, k, controller_settings(scenario),
+        block = SafetyFilter(n, k, controller_settings(scenario, plant),
                              safety_settings(scenario, plant))
         context = block.CreateDefaultContext()
+        if block.path_port is not None:
+            block.path_port.FixValue(context, [0.3, 0.24, 0.0, 0.6, -1.0, 0.0, 0.0])
         rows = rng.normal(size=(k, n)) * (np.arange(n) < rng.integers(3, n + 1, (k, 1)))
         block.clearance_port.FixValue(context, np.concatenate((
             np.full(k, 0.008), np.full(k, -0.05), rows.ravel(), np.zeros(k))))
@@ -291,6 +299,7 @@ def run_bench(repeats: int = 5, tick_samples: int = 2000,
         "tick": tick_cost(scenario, states, times),
         "compile": compile_time(),
         "safety_filter": safety_filter_cost(states),
+        "safety_filter_limits": safety_filter_cost(states, overrides=LIMITS_FILTER),
         "scaling": scaling("benchmark", states[::4], times[::4]),
         "sweep": sweep_speedup(sweep_values),
         "person": person_scene_speed(),
@@ -313,10 +322,13 @@ def format_bench(result: dict) -> str:
         c = result["compile"]
         lines.append(f"first-run compile of the kernels {c['compile_s']:.1f} s (fresh process: "
                      f"{c['cold_s']:.1f} s with an empty cache, {c['warm_s']:.1f} s warm)")
-    if "safety_filter" in result:
-        lines.append("safety filter block, k clearance rows active (µs):")
-        lines += [f"  {k:>3s} rows {v['median_us']:22.1f} {v['p99_us']:8.1f}"
-                  for k, v in result["safety_filter"].items()]
+    for key, title in (("safety_filter", "safety filter block, k clearance rows active (µs):"),
+                       ("safety_filter_limits", "the same with the joint limit rows and the "
+                                                "path variable (µs):")):
+        if key in result:
+            lines.append(title)
+            lines += [f"  {k:>3s} rows {v['median_us']:22.1f} {v['p99_us']:8.1f}"
+                      for k, v in result[key].items()]
     lines.append("scaling with obstacles (tick µs):")
     lines += [f"  {r['obstacles']:3d} obstacles ({r['pairs']:3d} pairs) {r['median_us']:9.1f} "
               f"{r['p99_us']:8.1f}" for r in s["rows"]]

@@ -62,11 +62,14 @@ class Sweep:
     values: tuple[float, ...]
     fit_duration: bool = False
 
-    def jobs(self, values: Sequence[float] | None = None, replay: bool = False) -> list[Job]:
+    def jobs(self, values: Sequence[float] | None = None, replay: bool = False,
+             overrides: Sequence[str] = ()) -> list[Job]:
+        """One job a value; `overrides` (`key=value`) apply to every member."""
         leaf = self.key.rsplit(".", 1)[-1]
         return [
             Job(f"{leaf}_{format(value, 'g').replace('+', '')}", self.scenario,
-                (f"{self.key}={yaml_number(value)}",), self.fit_duration, replay, float(value))
+                (f"{self.key}={yaml_number(value)}", *overrides), self.fit_duration, replay,
+                float(value))
             for value in (values or self.values)
         ]
 
@@ -79,8 +82,9 @@ SWEEPS = {
 }
 
 SUMMARY_COLUMNS = ("folder", "value", "status", "min_distance_m", "min_distance_link2_m",
-                   "max_tracking_error_m", "max_tracking_error_after_4s_m", "wall_time_s",
-                   "error")
+                   "max_tracking_error_m", "max_tracking_error_after_4s_m",
+                   "min_clearance_margin_m", "within_limits", "max_joint_speed_ratio",
+                   "max_path_error_m", "completed", "delay_s", "wall_time_s", "error")
 
 
 def job_scenario(job: Job) -> Scenario:
@@ -111,6 +115,9 @@ def run_job(job: Job, out: str, force: bool = False) -> dict:
         min_distance_link2_m=min(link_two) if link_two else None,
         max_tracking_error_m=metrics.get("max_tracking_error_m"),
         max_tracking_error_after_4s_m=metrics.get("max_tracking_error_after_4s_m"),
+        **{key: metrics.get(key) for key in ("min_clearance_margin_m", "within_limits",
+                                             "max_joint_speed_ratio", "max_path_error_m",
+                                             "completed", "delay_s")},
         wall_time_s=metrics.get("wall_time_s"),
         error=metrics["message"],
     )
@@ -189,15 +196,17 @@ def run_jobs(
 def run_sweep(name: str, out: Path, values: Sequence[float] | None = None,
               workers: int | None = None, replay: bool = False,
               on_done: Callable[[dict, int, int], None] | None = None,
-              force: bool = False) -> Batch:
-    """`lwa4-sim sweep`: members, summary.csv and the sweep figure (Fig. 16 or 17)."""
+              force: bool = False, overrides: Sequence[str] = ()) -> Batch:
+    """`lwa4-sim sweep`: members, summary.csv and the sweep figure (Fig. 16 or 17);
+    `overrides` apply to every member."""
     from lwa4_drake.results.figures import escape_sweep, speed_sweep
     from lwa4_drake.results.run_folder import load_series
 
     sweep = SWEEPS[name]
+    load_scenario(sweep.scenario, list(overrides))  # a bad override: one error, not N members
     out = Path(out)
-    batch = run_jobs(sweep.jobs(values, replay), out, workers, out / "summary.csv", on_done,
-                     force)
+    batch = run_jobs(sweep.jobs(values, replay, overrides), out, workers, out / "summary.csv",
+                     on_done, force)
     members = [(row["value"], load_series(out / row["folder"])) for row in batch.ordered_rows()
                if row["status"] != "error"]
     draw = escape_sweep if name == "escape" else speed_sweep

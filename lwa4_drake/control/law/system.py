@@ -66,6 +66,10 @@ class ControllerSettings:
     task_rows: tuple[int, ...] = (0, 1, 2)
     num_joints: int = 7
     divergence_speed: float = 100.0
+    #: If set (rad/s, per joint), the null-space velocity target g is saturated there (and
+    #: its rate zeroed where it is): the escape velocity (18) may ask for any speed, the
+    #: drives cannot give it (issue 19).
+    null_space_speed_limits: tuple[float, ...] | None = None
 
     @cached_property
     def selection(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -117,7 +121,12 @@ class TaskSpaceController(LeafSystem):
         strict = settings.null_space is NullSpaceLaw.STRICT
         selection = settings.selection
 
+        limits = (None if settings.null_space_speed_limits is None
+                  else np.asarray(settings.null_space_speed_limits, dtype=float))
+
         def arithmetic(state, M, N, motion, objective) -> tuple:
+            if limits is not None:
+                objective = saturated_objective(objective, limits)
             return controller_tick(state[:n], state[n:], M, N, motion, objective, q_hold,
                                    *chain.constants, gains, strict, damping, *selection,
                                    settings.divergence_speed)
@@ -175,6 +184,16 @@ class TaskSpaceController(LeafSystem):
     def log(self, context) -> dict[str, np.ndarray]:
         """The controller_log vector at `context`, unpacked."""
         return unpack_log(self._tick.Eval(context).log, self.settings.num_joints)
+
+
+def saturated_objective(objective: np.ndarray, limits: np.ndarray) -> np.ndarray:
+    """The objective vector with g clipped to ±limits and ġ zero where g is clipped."""
+    n = limits.size
+    g, g_dot = objective[:n], objective[n:2 * n]
+    out = objective.copy()
+    out[:n] = np.clip(g, -limits, limits)
+    out[n:2 * n] = np.where(np.abs(g) < limits, g_dot, 0.0)
+    return out
 
 
 def model_vector(M: np.ndarray, bias: np.ndarray, J: np.ndarray) -> np.ndarray:

@@ -49,9 +49,19 @@ import numpy as np
 
 from lwa4_drake.common.jit import jit
 from lwa4_drake.common.linalg import dot, mm, mv
+from lwa4_drake.control.safety.limits import (
+    joint_position_rows,
+    joint_speed_rows,
+    path_rows,
+)
 from lwa4_drake.control.safety.qp import OPTIMAL, solve_qp
 
-INACTIVE, NULL_SPACE, TASK_YIELDS, WITHOUT_SPEED_ROWS, LEAST_VIOLATION, PASSED_ON = range(6)
+(INACTIVE, NULL_SPACE, TASK_YIELDS, WITHOUT_SPEED_ROWS, LEAST_VIOLATION, PASSED_ON,
+ LIMITS_SOFTENED) = range(7)
+#: Stage 6 softens the joint limit rows too, at this many times the clearance rows' weight.
+LIMIT_WEIGHT_FACTOR = 1e2
+#: The joint speed the hard speed rows aim at, as a fraction of the URDF's (SPEC §10).
+SPEED_TARGET = 0.98
 #: w of stage 4, tried in turn: a clearance row's violation (m/s²)² against the change's
 #: kinetic metric. The stiffest holds the clearance best (on the person campaign, 1e4 alone
 #: let two runs diverge that 1e6 kept), but can leave the dual active set's iterate drifting
@@ -90,47 +100,54 @@ def _attempt(H, C, d, keep):
 
 
 @jit
-def _least_violation(H, C, d, clearance_rows):
-    """(solved, y) of stage 4: min ½yᵀHy + ½w|σ|² with the clearance rows (the first
-    `clearance_rows` of C) C y + σ >= d, σ >= 0, and the other rows (torque, speed) held;
-    the weights of VIOLATION_WEIGHTS in turn."""
-    na, rc = H.shape[0], clearance_rows
-    held = C.shape[0] - rc
-    rows = 2 * rc + held
-    C_s = np.zeros((rows, na + rc))
+def _least_violation(H, C, d, soft, scale):
+    """(solved, y) of stages 4 and 6: min ½yᵀHy + ½w Σ scale_i σ_i² with the `soft` rows
+    C y + σ >= d, σ >= 0, and the other rows held; the weights w of VIOLATION_WEIGHTS in
+    turn."""
+    nx = H.shape[0]
+    index = np.flatnonzero(soft)
+    rc = index.size
+    held = np.flatnonzero(~soft)
+    rows = 2 * rc + held.size
+    C_s = np.zeros((rows, nx + rc))
     d_s = np.zeros(rows)
     for i in range(rc):
-        C_s[i, :na] = C[i]
-        C_s[i, na + i] = 1.0  # C y + σ >= d
-        d_s[i] = d[i]
-        C_s[rc + i, na + i] = 1.0  # σ >= 0
-    C_s[2 * rc:, :na] = C[rc:]
-    d_s[2 * rc:] = d[rc:]
-    H_s = np.zeros((na + rc, na + rc))
-    H_s[:na, :na] = H
+        C_s[i, :nx] = C[index[i]]
+        C_s[i, nx + i] = 1.0  # C y + σ >= d
+        d_s[i] = d[index[i]]
+        C_s[rc + i, nx + i] = 1.0  # σ >= 0
+    for i in range(held.size):
+        C_s[2 * rc + i, :nx] = C[held[i]]
+        d_s[2 * rc + i] = d[held[i]]
+    H_s = np.zeros((nx + rc, nx + rc))
+    H_s[:nx, :nx] = H
     for weight in VIOLATION_WEIGHTS:
         for i in range(rc):
-            H_s[na + i, na + i] = weight
+            H_s[nx + i, nx + i] = weight * scale[index[i]]
         x, status, _ = solve_qp(H_s, C_s, d_s)
         if status == OPTIMAL:
-            return True, x[:na]
-    return False, np.zeros(na)
+            return True, x[:nx]
+    return False, np.zeros(nx)
 
 
 @jit
 def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances, gravity_only,
                   active, task_rows, gains, task_may_yield, effort, speed_limits,
-                  use_speed_limits):
-    """(τ, q̈, stage, clearance rows, |J Δ|, least h = d − d_s over the pairs, unreachable
-    rows: violated clearance rows that no joint can change).
+                  use_speed_limits, hard_limits, position_lower, position_upper, path):
+    """(τ, q̈, stage, clearance rows, |J Δ| (the task's change, the path's own excluded),
+    least h = d − d_s over the pairs, unreachable rows: violated clearance rows that no
+    joint can change, limit rows that made the filter act, δs).
 
     state = [q; q̇]; model = [M (n²), C(q, q̇)q̇ (n), J (3n)] of the tool; clearance_terms
     = [d (p), ḋ (p), J_cᵀn̂ (p·n), ḧ − (J_cᵀn̂)·q̈ (p)] on the exact capsules; clearances
     = d_s of each pair (p); gains = [activation distance, k₀, k₁, yield weight, k_v,
-    inertia floor]. See the module docstring.
+    inertia floor, position k₀, position k₁, path weight, control period]. `hard_limits`: the joint speed
+    and position rows (limits.py) outrank the clearance. `path` = [s, ṡ, s̈_nom, s_end,
+    p′(s) (3)] of a scaled path (control/path_scaling.py), or empty. See the module
+    docstring.
     """
     n = state.size // 2
-    qdot = state[n:]
+    q, qdot = state[:n], state[n:]
     M = model[:n * n].reshape(n, n)
     bias = model[n * n:n * n + n]
     J_full = model[n * n + n:].reshape(3, n)
@@ -153,13 +170,16 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
         for c in range(active.size):
             J_task[r, c] = J_full[task_rows[r], active[c]]
     na = active.size
+    scaled = path.size > 0
+    nx = na + 1 if scaled else na  # [Δ; δs]
     acc = qddot_nom + delta  # what the plant does at Δ = 0
-    num_rows = p + 2 * n + 2 * na
-    C = np.zeros((num_rows, na))
+    num_rows = p + 2 * n + 2 * na + (2 * na + 2 if hard_limits or scaled else 0)
+    C = np.zeros((num_rows, nx))
     d = np.zeros(num_rows)
     is_speed = np.zeros(num_rows, dtype=np.bool_)
+    is_limit = np.zeros(num_rows, dtype=np.bool_)
     triggered = False
-    count = unreachable = 0
+    count = unreachable = limit_triggers = 0
     # the least h = d − d_s of any pair (the activation distance without pairs)
     min_h = activation - (clearances.max() if p else 0.0)
     grip = np.empty(p)  # |J_cᵀn̂| of each pair
@@ -188,58 +208,92 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
             C[r, c], C[r + 1, c] = M[i, active[c]], -M[i, active[c]]
         d[r], d[r + 1] = -effort[i] - tau_nom[i], tau_nom[i] - effort[i]
         r += 2
-    for c in range(na):  # |q̇| <= v_max as first-order barriers
-        j = active[c]
-        C[r, c], C[r + 1, c] = -1.0, 1.0
-        d[r] = acc[j] - speed_gain * (speed_limits[j] - qdot[j])
-        d[r + 1] = -acc[j] - speed_gain * (speed_limits[j] + qdot[j])
-        is_speed[r] = is_speed[r + 1] = True
+    first = r  # |q̇| <= v_max as first-order barriers
+    target = SPEED_TARGET * speed_limits if hard_limits else speed_limits
+    r = joint_speed_rows(C, d, r, acc, qdot, active, target, speed_gain)
+    if hard_limits:
+        r = joint_position_rows(C, d, r, acc, q, qdot, active, position_lower,
+                                position_upper, gains[6], gains[7])
+        is_limit[first:r] = True
+        for i in range(first, r):  # a limit row violated at Δ = 0 is a reason to act
+            limit_triggers += d[i] > 0.0
+        triggered = triggered or limit_triggers > 0
+    else:
+        is_speed[first:r] = True
         if use_speed_limits:  # the URDF's limits are a reason to act; the bound is not
-            triggered = triggered or d[r] > 0.0 or d[r + 1] > 0.0
-        r += 2
+            for i in range(first, r):
+                triggered = triggered or d[i] > 0.0
+    if scaled:
+        r = path_rows(C, d, r, na, path[0], path[1], path[2], gains[6], gains[7], count > 0,
+                      gains[9])
     C, d, no_speed = C[:r], d[:r], ~is_speed[:r]
     if not triggered:
-        return tau_nom, qddot_nom, INACTIVE, count, 0.0, min_h, unreachable
+        return tau_nom, qddot_nom, INACTIVE, count, 0.0, min_h, unreachable, 0, 0.0
 
-    M_a = np.empty((na, na))  # the metric: kinetic energy of the change
+    H_x = np.zeros((nx, nx))  # the metric: kinetic energy of the change (and δs's weight)
     for a in range(na):
         for b in range(na):
-            M_a[a, b] = M[active[a], active[b]]
-        M_a[a, a] += inertia_floor
+            H_x[a, b] = M[active[a], active[b]]
+        H_x[a, a] += inertia_floor
+    A = np.zeros((task_rows.size, nx))  # task consistency: A x = J Δ − p′(s) δs = 0
+    A[:, :na] = J_task
+    if scaled:
+        H_x[na, na] = gains[8]
+        for i in range(task_rows.size):
+            A[i, na] = -path[4 + task_rows[i]]
     everything = np.ones(r, dtype=np.bool_)
-    _, _, Vt = np.linalg.svd(J_task)
-    Z = Vt[J_task.shape[0]:].T.copy()  # null(J): J Z = 0
-    H_null, C_null = mm(mm(Z.T, M_a), Z), mm(C, Z)  # the problem in null(J): Δ = Z y
-    H = M_a  # the yield stages' metric, formed once stage 1 fails and the task may yield
-    stage, delta_a = PASSED_ON, np.zeros(na)
+    _, _, Vt = np.linalg.svd(A)
+    Z = Vt[task_rows.size:].T.copy()  # null(A): A Z = 0
+    H_null, C_null = mm(mm(Z.T, H_x), Z), mm(C, Z)  # the problem in null(A): x = Z y
+    H = H_x  # the yield stages' metric, formed once stage 1 fails and the task may yield
+    stage, x = PASSED_ON, np.zeros(nx)
     ok, y = _attempt(H_null, C_null, d, everything)
     if ok:
-        stage, delta_a = NULL_SPACE, mv(Z, y)
+        stage, x = NULL_SPACE, mv(Z, y)
     elif task_may_yield:
-        H = M_a + yield_weight * mm(J_task.T, J_task)
+        H = H_x + yield_weight * mm(A.T, A)
         ok, y = _attempt(H, C, d, everything)
         if ok:
-            stage, delta_a = TASK_YIELDS, y
-        else:
+            stage, x = TASK_YIELDS, y
+        elif not hard_limits:
             ok, y = _attempt(H, C, d, no_speed)
             if ok:
-                stage, delta_a = WITHOUT_SPEED_ROWS, y
-    else:
+                stage, x = WITHOUT_SPEED_ROWS, y
+    elif not hard_limits:
         ok, y = _attempt(H_null, C_null, d, no_speed)
         if ok:
-            stage, delta_a = WITHOUT_SPEED_ROWS, mv(Z, y)
+            stage, x = WITHOUT_SPEED_ROWS, mv(Z, y)
     if stage == PASSED_ON:  # the least violation; in the null space unless the task may yield
-        if task_may_yield:
-            ok, y = _least_violation(H, C, d, count)
-        else:
-            ok, y = _least_violation(H_null, C_null, d, count)
-            y = mv(Z, y)
+        clearance_rows = np.zeros(r, dtype=np.bool_)
+        clearance_rows[:count] = True
+        scale = np.ones(r)
+        ok, x = _least_violation_in(H, H_null, C, C_null, Z, d, clearance_rows, scale,
+                                    task_may_yield)
+        if ok:
+            stage = LEAST_VIOLATION
+        elif hard_limits:  # the limits at odds with the efforts: soften them too, above all
+            soft = clearance_rows | is_limit[:r]
+            scale[is_limit[:r]] = LIMIT_WEIGHT_FACTOR
+            ok, x = _least_violation_in(H, H_null, C, C_null, Z, d, soft, scale,
+                                        task_may_yield)
+            if ok:
+                stage = LIMITS_SOFTENED
         if not ok:
-            return tau_nom, qddot_nom, PASSED_ON, count, 0.0, min_h, unreachable
-        stage, delta_a = LEAST_VIOLATION, y
+            return tau_nom, qddot_nom, PASSED_ON, count, 0.0, min_h, unreachable, \
+                limit_triggers, 0.0
     step = np.zeros(n)
     for c in range(na):
-        step[active[c]] = delta_a[c]
-    task_change = mv(J_task, delta_a)
+        step[active[c]] = x[c]
+    task_change = mv(A, x)
     return (tau_nom + mv(M, step), qddot_nom + step, stage, count,
-            np.sqrt(dot(task_change, task_change)), min_h, unreachable)
+            np.sqrt(dot(task_change, task_change)), min_h, unreachable, limit_triggers,
+            x[na] if scaled else 0.0)
+
+
+@jit
+def _least_violation_in(H, H_null, C, C_null, Z, d, soft, scale, task_may_yield):
+    """_least_violation over the whole change if the task may yield, else in null(A)."""
+    if task_may_yield:
+        return _least_violation(H, C, d, soft, scale)
+    ok, y = _least_violation(H_null, C_null, d, soft, scale)
+    return ok, mv(Z, y)

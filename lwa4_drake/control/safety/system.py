@@ -14,28 +14,38 @@ the speed rows, 4 least violation: no stage holds every row, 5 passed on: not ev
 that solved),
 clearance rows, |J Δq̈| (m/s²), the least h = d − d_s over all pairs (m; the
 activation distance − d_s without obstacles), unreachable rows (violated
-clearance rows no joint can change)].
+clearance rows no joint can change)]; stage 6 is "limits softened": with hard limits,
+not even the least clearance violation kept the joint limits within the efforts.
+
+With hard joint limits or a scaled path the log has two more entries: the limit rows
+that made the filter act, and δs (m/s²), the change of the path acceleration. A scaled
+path adds the input path_state (control/path_scaling.py) and the output
+path_acceleration, s̈ = s̈_nom + δs, which the path block integrates.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from lwa4_drake.common.caching import declare_result_cache
 from lwa4_drake.control.law.system import ControllerSettings, NonlinearTerms
+from lwa4_drake.control.path_scaling import PATH_STATE_SIZE
 from lwa4_drake.control.safety.kernels import safety_filter
 
 LOG_SIZE = 5
+#: With hard limits or a scaled path: + [limit rows that triggered, δs].
+LIMITS_LOG_SIZE = LOG_SIZE + 2
 
 
 @dataclass(frozen=True)
 class SafetySettings:
     """d_s (m) of each pair, activation distance (m), CBF gains k₀ (1/s²) and k₁ (1/s), the
-    yield weight, the joint-speed barrier (gain k_v, 1/s) with its limits (rad/s), and the
-    metric's inertia floor ρ (kg·m²)."""
+    yield weight, the joint-speed barrier (gain k_v, 1/s) with its limits (rad/s), the
+    metric's inertia floor ρ (kg·m²); with `hard_limits`, the joint position range (rad)
+    and its barrier's gains; with `scaled_path`, δs's weight (control/safety/limits.py)."""
 
     clearances: np.ndarray
     activation_distance: float
@@ -48,11 +58,19 @@ class SafetySettings:
     speed_gain: float
     joint_speed_limits: bool
     inertia_floor: float
+    hard_limits: bool = False
+    position_lower: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    position_upper: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    position_k0: float = 16.0
+    position_k1: float = 8.0
+    scaled_path: bool = False
+    path_weight: float = 1e3
 
 
 class SafetyFilter(LeafSystem):
     def __init__(self, num_joints: int, num_pairs: int, control: ControllerSettings,
-                 safety: SafetySettings) -> None:
+                 safety: SafetySettings, period: float = 1e-3) -> None:
+        """`period`: the control period (s), over which a scaled path integrates s̈."""
         super().__init__()
         n, p, s = num_joints, num_pairs, safety
         self.state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
@@ -60,22 +78,41 @@ class SafetyFilter(LeafSystem):
         self.acceleration_port = self.DeclareVectorInputPort("nominal_acceleration", n)
         self.model_port = self.DeclareVectorInputPort("model", n * n + 4 * n)
         self.clearance_port = self.DeclareVectorInputPort("clearance", p * (n + 3))
+        self.path_port = (self.DeclareVectorInputPort("path_state", PATH_STATE_SIZE)
+                          if s.scaled_path else None)
         active, _, rows = control.selection
         gravity_only = control.nonlinear_terms is NonlinearTerms.GRAVITY
         gains = np.array([s.activation_distance, s.k0, s.k1, s.yield_weight, s.speed_gain,
-                          s.inertia_floor])
+                          s.inertia_floor, s.position_k0, s.position_k1, s.path_weight,
+                          period])
         clearances = np.broadcast_to(np.asarray(s.clearances, dtype=float), (p,)).copy()
+        lower, upper = (np.asarray(s.position_lower, dtype=float),
+                        np.asarray(s.position_upper, dtype=float))
+        no_path = np.zeros(0)
+        extended = s.hard_limits or s.scaled_path
 
         def compute(context):
-            tau, _, stage, count, task_change, min_h, unreachable = safety_filter(
-                self.state_port.Eval(context), self.model_port.Eval(context),
-                self.acceleration_port.Eval(context), self.torque_port.Eval(context),
-                self.clearance_port.Eval(context), clearances, gravity_only, active, rows, gains,
-                s.task_may_yield, s.effort, s.speed_limits, s.joint_speed_limits)
-            return tau, np.array([stage, count, task_change, min_h, unreachable])
+            path = no_path if self.path_port is None else self.path_port.Eval(context)
+            tau, _, stage, count, task_change, min_h, unreachable, limit_rows, delta_s = \
+                safety_filter(
+                    self.state_port.Eval(context), self.model_port.Eval(context),
+                    self.acceleration_port.Eval(context), self.torque_port.Eval(context),
+                    self.clearance_port.Eval(context), clearances, gravity_only, active, rows,
+                    gains, s.task_may_yield, s.effort, s.speed_limits, s.joint_speed_limits,
+                    s.hard_limits, lower, upper, path)
+            log = [stage, count, task_change, min_h, unreachable]
+            if extended:
+                log += [limit_rows, delta_s]
+            s_ddot = path[2] + delta_s if path.size else 0.0
+            return tau, np.array(log), np.array([s_ddot])
 
         self._result = declare_result_cache(self, "filtered", compute)
         self.DeclareVectorOutputPort(
             "torque", n, lambda c, out: out.SetFromVector(self._result.Eval(c)[0]))
         self.DeclareVectorOutputPort(
-            "safety_log", LOG_SIZE, lambda c, out: out.SetFromVector(self._result.Eval(c)[1]))
+            "safety_log", LIMITS_LOG_SIZE if extended else LOG_SIZE,
+            lambda c, out: out.SetFromVector(self._result.Eval(c)[1]))
+        if s.scaled_path:
+            self.DeclareVectorOutputPort(
+                "path_acceleration", 1,
+                lambda c, out: out.SetFromVector(self._result.Eval(c)[2]))

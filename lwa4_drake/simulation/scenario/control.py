@@ -116,6 +116,15 @@ class SafetySpec:
     part. The filter changes q̈ as little as possible in the metric
     M + inertia_floor·I (kg·m²): without the floor the LWA4's wrist roll
     (9e-5 kg·m²) is the cheapest joint to move and is spun up.
+
+    joint_limits makes the arm's real limits hard rows that outrank the clearance
+    (issue 19; control/safety/limits.py): the URDF's joint speeds (never dropped;
+    joint_speed_limits is then implied) and its position range as a second-order
+    barrier with position_k0 (1/s²) and position_k1 (1/s), both triggering the filter.
+    With trajectory.time_scaling the filter also chooses the path acceleration, at
+    path_weight on its change (s⁻⁴ against the kinetic metric); SPEC §10 gives soft
+    clearance gains (k0 = 25, k1 = 10) for that case, since braking along the path must
+    start ṡ²/2a before the boundary.
     """
 
     enabled: bool = False
@@ -129,6 +138,10 @@ class SafetySpec:
     speed_gain: float = 20.0
     speed_bound: float = 10.0
     inertia_floor: float = 0.01
+    joint_limits: bool = False
+    position_k0: float = 16.0
+    position_k1: float = 8.0
+    path_weight: float = 1e3
 
 
 def check_control(c: ControlSpec, check: RangeCheck) -> None:
@@ -175,6 +188,12 @@ def check_safety(f: SafetySpec, check: RangeCheck) -> None:
     check.positive("safety.speed_gain", f.speed_gain)
     check.non_negative("safety.inertia_floor", f.inertia_floor)
     check.positive("safety.speed_bound", f.speed_bound)
+    check.positive("safety.position_k0", f.position_k0)
+    check.positive("safety.position_k1", f.position_k1)
+    if f.position_k1 > f.speed_gain:
+        check.fail("safety.position_k1", f"must be <= safety.speed_gain ({f.speed_gain}): a "
+                                         "stiffer position barrier fights the speed rows")
+    check.positive("safety.path_weight", f.path_weight)
 
 
 def check_diffik(k: DiffIkSpec, check: RangeCheck) -> None:

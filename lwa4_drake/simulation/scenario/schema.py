@@ -49,6 +49,13 @@ class Scenario:
     diffik: DiffIkSpec = field(default_factory=DiffIkSpec)
     person: PersonSpec = field(default_factory=PersonSpec)
 
+    @property
+    def run_duration(self) -> float:
+        """How long the run is simulated (s): the duration, and the allowed delay of a task
+        whose path speed the filter may scale."""
+        t = self.trajectory
+        return self.duration + (t.allowed_delay if t.time_scaling else 0.0)
+
 
 def check_scenario(s: Scenario, source: str) -> None:
     """Range checks; the first problem found raises ScenarioError."""
@@ -74,6 +81,12 @@ def check_scenario(s: Scenario, source: str) -> None:
     if s.controller == ControllerKind.DRAKE_DIFFIK.value and s.trajectory.return_after is not None:
         check.fail("trajectory.return_after", "drake_diffik plays a single line: leave it empty")
     check_diffik(s.diffik, check)
+    if s.trajectory.time_scaling and not s.safety.enabled:
+        check.fail("trajectory.time_scaling", "the safety filter scales the path: it needs "
+                                              "safety.enabled: true")
+    if s.safety.joint_limits and not s.safety.enabled:
+        check.fail("safety.joint_limits", "the limits are rows of the safety filter: they "
+                                          "need safety.enabled: true")
     if s.trajectory.target == TrajectoryTarget.MOUTH.value and not s.person.enabled:
         check.fail("trajectory.target", "mouth needs a person (person.enabled: true)")
     if s.person.enabled:

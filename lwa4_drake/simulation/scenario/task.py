@@ -39,6 +39,12 @@ class TrajectorySpec:
     target: str = TrajectoryTarget.DISPLACEMENT.value
     #: Wait this long (s) at the end, then come back along the same line (None: stay).
     return_after: float | None = None
+    #: The path speed becomes the safety filter's to slow, stop or reverse (issue 19,
+    #: control/path_scaling.py): needs safety.enabled.
+    time_scaling: bool = False
+    #: With time_scaling, the run lasts this much longer (s) than `duration`, so that a
+    #: slowed task can still finish.
+    allowed_delay: float = 0.0
 
 
 def check_obstacles(obstacles: list[ObstacleSpec], check: RangeCheck) -> None:
@@ -61,3 +67,4 @@ def check_trajectory(t: TrajectorySpec, check: RangeCheck) -> None:
         check.non_negative("trajectory.return_after", t.return_after)
     check.time("trajectory.start_time", t.start_time)
     check.time("trajectory.return_after", t.return_after or 0.0)
+    check.time("trajectory.allowed_delay", t.allowed_delay)

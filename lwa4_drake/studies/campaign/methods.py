@@ -8,7 +8,9 @@ gain k is matched to v_m = 20 on the initially nearest pair (AvoidanceSpec).
 `drake_diffik` is Drake's differential IK with the URDF's joint speed limits
 (DiffIkSpec defaults); `drake_diffik_unlimited` is the same QP without them.
 
-SAFETY_VARIANTS adds "+safety" (the safety filter on) to each avoidance preset.
+SAFETY_VARIANTS adds "+safety" (the safety filter on) to each avoidance preset;
+LIMITS_VARIANTS "+safety+limits": the filter with the joint limits as hard rows and the
+path speed scaled (issue 19).
 A preset whose overrides the current Scenario rejects (a section this version
 of the schema does not have) is left out of the default method list with a note.
 
@@ -49,6 +51,17 @@ SAFETY_VARIANTS: dict[str, tuple[str, ...]] = {
     f"{name}+safety": (*BASE_METHODS[name], "safety.enabled=true") for name in SAFETY_BASES
 }
 
+#: The arm's real limits as hard filter rows, and the path speed the filter's to scale (issue
+#: 19): soft clearance gains, since braking along the path must start early (SPEC §10), and
+#: ALLOWED_DELAY_S more run time for a slowed task to finish.
+ALLOWED_DELAY_S = 10.0
+LIMITS = ("safety.enabled=true", "safety.joint_limits=true", "trajectory.time_scaling=true",
+          f"trajectory.allowed_delay={ALLOWED_DELAY_S}", "safety.k0=25", "safety.k1=10")
+LIMITS_BASES = ("exp_vm20", "distance_sum", "none")
+LIMITS_VARIANTS: dict[str, tuple[str, ...]] = {
+    f"{name}+safety+limits": (*BASE_METHODS[name], *LIMITS) for name in LIMITS_BASES
+}
+
 _SERVE = (*CORRECTED_LAW, *_EXPONENTIAL)
 PERSON_METHODS: dict[str, tuple[str, ...]] = {
     "serve_none": (*CORRECTED_LAW, "avoidance.escape_velocity=0", "safety.enabled=false"),
@@ -59,9 +72,11 @@ PERSON_METHODS: dict[str, tuple[str, ...]] = {
                                 "safety.enabled=true"),
 }
 
-METHODS: dict[str, tuple[str, ...]] = {**BASE_METHODS, **SAFETY_VARIANTS, **PERSON_METHODS}
+METHODS: dict[str, tuple[str, ...]] = {**BASE_METHODS, **SAFETY_VARIANTS, **LIMITS_VARIANTS,
+                                       **PERSON_METHODS}
 #: The presets each scene family runs by default (when they are supported).
-FAMILY_METHODS = {"spheres": [*BASE_METHODS, *SAFETY_VARIANTS], "person": [*PERSON_METHODS]}
+FAMILY_METHODS = {"spheres": [*BASE_METHODS, *SAFETY_VARIANTS, *LIMITS_VARIANTS],
+                  "person": [*PERSON_METHODS]}
 
 
 def unsupported_reason(name: str, family: str = "spheres") -> str | None:

@@ -1,9 +1,12 @@
 """campaign.md and its figures, from the rows of results.csv only (redrawable).
 
-Per method: success (no penetration, status ok, max task error < 1 mm), the
-same within the LWA4's limits (also no joint speed or effort beyond the
-URDF's), collision, frozen and failed (error, failed or diverged) rates,
-median and worst min capsule distance and task error, median tick cost.
+Per method: success (no penetration, status ok, max task error < 1 mm), success
+within the LWA4's limits (issue 19: clearance >= d_s − 1 mm, no joint beyond its URDF
+speed by 1 % or its range by 0.01 rad, no torque beyond its effort, the tip within 1 mm
+of the path curve and arrived; table.success_within_limits), collision, frozen and
+failed (error, failed or diverged) rates, median and worst min capsule distance and
+task error, the median delay against the nominal schedule of the runs that arrived,
+median tick cost.
 Figures: CDF of the min distance per method, success against the number of
 obstacles, task error against min distance.
 """
@@ -18,7 +21,11 @@ import numpy as np
 
 from lwa4_drake.common.atomic import write_text_atomically
 from lwa4_drake.studies.campaign.methods import METHODS
-from lwa4_drake.studies.campaign.table import FAILED_STATUSES, TASK_ERROR_SUCCESS_M
+from lwa4_drake.studies.campaign.table import (
+    CLEARANCE_TOLERANCE_M,
+    FAILED_STATUSES,
+    TASK_ERROR_SUCCESS_M,
+)
 
 FIGURES = ("min_distance_cdf.png", "success_vs_obstacles.png", "error_vs_distance.png")
 
@@ -52,6 +59,8 @@ def method_summary(rows: Sequence[dict]) -> dict[str, dict[str, float]]:
         distance = _column(group, "min_capsule_distance_m")
         error = _column(group, "max_task_error_m")
         tick = _column(group, "tick_cost_us")
+        delay = _column(group, "delay_s") if "delay_s" in group[0] else np.full(len(group),
+                                                                                 math.nan)
         summary[method] = {
             "runs": len(group),
             "success": _rate(group, "success"),
@@ -64,6 +73,8 @@ def method_summary(rows: Sequence[dict]) -> dict[str, dict[str, float]]:
             "median_error": _nan_stat(np.nanmedian, error),
             "worst_error": _nan_stat(np.nanmax, error),
             "median_tick_us": _nan_stat(np.nanmedian, tick),
+            "median_delay_s": _nan_stat(np.nanmedian, delay),
+            "worst_delay_s": _nan_stat(np.nanmax, delay),
         }
     return summary
 
@@ -76,6 +87,10 @@ def _mm(value: float) -> str:
     return "n/a" if math.isnan(value) else f"{1e3 * value:.2f}"
 
 
+def _seconds(value: float) -> str:
+    return "n/a" if math.isnan(value) else f"{value:.2f}"
+
+
 def _pct(value: float) -> str:
     return f"{100 * value:.0f} %"
 
@@ -84,8 +99,9 @@ def summary_table(summary: dict[str, dict[str, float]]) -> str:
     """The per-method Markdown table."""
     lines = [
         "| method | runs | success | success within limits | collision | frozen | failed | "
-        "min distance median / worst (mm) | task error median / worst (mm) | tick (µs) |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "min distance median / worst (mm) | task error median / worst (mm) | "
+        "delay median / worst (s) | tick (µs) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for method, s in summary.items():
         tick = "n/a" if math.isnan(s["median_tick_us"]) else f"{s['median_tick_us']:.0f}"
@@ -93,15 +109,16 @@ def summary_table(summary: dict[str, dict[str, float]]) -> str:
             f"| `{method}` | {s['runs']} | {_pct(s['success'])} | "
             f"{_pct(s['success_within_limits'])} | {_pct(s['collision'])} | {_pct(s['frozen'])} | "
             f"{_pct(s['failed'])} | {_mm(s['median_distance'])} / {_mm(s['worst_distance'])} | "
-            f"{_mm(s['median_error'])} / {_mm(s['worst_error'])} | {tick} |")
+            f"{_mm(s['median_error'])} / {_mm(s['worst_error'])} | "
+            f"{_seconds(s['median_delay_s'])} / {_seconds(s['worst_delay_s'])} | {tick} |")
     return "\n".join(lines) + "\n"
 
 
 #: The needs a user chooses for: (summary key, higher is better, wording, unit formatter).
 NEEDS = (
     ("success", True, "succeed (clear of every obstacle and on the path to 1 mm)", "pct"),
-    ("success_within_limits", True, "succeed within the LWA4's joint speed and torque limits",
-     "pct"),
+    ("success_within_limits", True, "succeed within the LWA4's limits (clearance to 1 mm, "
+     "joint limits, on the path, arrived)", "pct"),
     ("collision", False, "touch an obstacle in the fewest runs", "pct"),
     ("median_error", False, "follow the path most closely", "mm"),
     ("median_tick_us", False, "spend the least compute a tick", "us"),
@@ -114,6 +131,47 @@ def _value(value: float, unit: str) -> str:
     if unit == "pct":
         return _pct(value)
     return f"{_mm(value)} mm" if unit == "mm" else f"{value:.0f} µs"
+
+
+#: Why a run did not succeed within limits, in the order a run is judged: (kind, test).
+FAILURE_KINDS = (
+    ("failed or diverged", lambda r: r["status"] in FAILED_STATUSES),
+    ("clearance lost (below d_s − 1 mm)",
+     lambda r: number(r["min_clearance_margin_m"]) < -CLEARANCE_TOLERANCE_M),
+    ("beyond the joint limits", lambda r: r["within_limits"] != "true"),
+    ("off the path (1 mm or more)",
+     lambda r: not number(r["max_path_error_m"]) < TASK_ERROR_SUCCESS_M),
+    ("stopped short, geometrically blocked (no posture along the path keeps d_s)",
+     lambda r: r["completed"] != "true" and r.get("path_blocked") == "true"),
+    ("stopped short, not blocked (postures exist; the arm did not find its way there)",
+     lambda r: r["completed"] != "true" and r.get("path_blocked") == "false"),
+    ("stopped short, not checked", lambda r: r["completed"] != "true"),
+)
+
+
+def failure_kinds(rows: Sequence[dict]) -> list[str]:
+    """Per method measured with the limit metrics: its failures within limits by kind, and
+    its success rate over the scenes that are not geometrically blocked."""
+    lines = []
+    for method, group in _by_method(rows).items():
+        if not group[0].get("within_limits"):
+            continue  # rows from before the limit metrics
+        failed = [r for r in group if r["success_within_limits"] != "true"]
+        kinds = {}
+        for row in failed:
+            kind = next((k for k, test in FAILURE_KINDS if test(row)), "other")
+            kinds.setdefault(kind, []).append(row["scene"])
+        blocked = sum(r.get("path_blocked") == "true" for r in group)
+        free = len(group) - blocked
+        successes = len(group) - len(failed)
+        lines.append(f"- `{method}`: {successes} of {len(group)} succeed within limits; of the "
+                     f"{free} scenes not geometrically blocked, "
+                     f"{_pct(successes / free) if free else 'n/a'}.")
+        lines += [f"  - {kind}: {len(scenes)} ({', '.join(scenes)})"
+                  for kind, scenes in kinds.items()]
+    if lines:
+        lines = ["## Where the limits presets fail, by kind", "", *lines, ""]
+    return lines
 
 
 def _readings(summary: dict[str, dict[str, float]]) -> list[str]:
@@ -157,13 +215,19 @@ def write_report(rows: Sequence[dict], out: Path) -> Path:
         "",
         f"{scenes} scenes, {len(rows)} runs (`results.csv`, one row per scene and method). "
         f"Success: status ok, no penetration of a capsule, max task error below "
-        f"{1e3 * TASK_ERROR_SUCCESS_M:g} mm; within limits: also no joint speed or effort beyond "
-        "the URDF's. Distances are exact capsule distances; tick = simulation wall time / "
-        "control steps (plant integration included).",
+        f"{1e3 * TASK_ERROR_SUCCESS_M:g} mm. Success within limits: clearance at least d_s − "
+        f"{1e3 * CLEARANCE_TOLERANCE_M:g} mm, no joint beyond its URDF speed by 1 % or its range "
+        "by 0.01 rad, no torque beyond its effort, the tip within "
+        f"{1e3 * TASK_ERROR_SUCCESS_M:g} mm of the path curve and arrived before the run ended "
+        "(rows written before those metrics existed keep the definition they were written "
+        "with: no joint speed or effort beyond the URDF's). Delay: arrival against the "
+        "nominal schedule, of the runs that arrived. Distances are exact capsule distances; "
+        "tick = simulation wall time / control steps (plant integration included).",
         "",
         summary_table(summary),
         *_readings(summary),
         "",
+        *failure_kinds(rows),
         *[f"![{name}](figures/{name})" for name in FIGURES],
         "",
         "A row is rerun alone with `lwa4-sim run scenes/SCENE.yaml --set KEY=VALUE ...` and "

@@ -19,10 +19,15 @@ from pathlib import Path
 import numpy as np
 
 from lwa4_drake.results.run_folder import SCENARIO_FILE, load_metrics, load_series
-from lwa4_drake.simulation.scenario import load_scenario
+from lwa4_drake.simulation.scenario import Scenario, load_scenario
+from lwa4_drake.studies.path_feasibility import path_feasibility
 
 #: Success: no penetration and the task error below this (m).
 TASK_ERROR_SUCCESS_M = 1e-3
+#: Success within limits (issue 19): clearance >= d_s − this (m), within the URDF's limits
+#: (results/limit_metrics.py), the tip within TASK_ERROR_SUCCESS_M of the path curve, and
+#: arrived before the run ends.
+CLEARANCE_TOLERANCE_M = 1e-3
 #: Statuses of a run that did not finish its duration, or raised.
 FAILED_STATUSES = ("error", "failed", "diverged")
 #: Columns that measure the machine, not the method: left out when runs are compared.
@@ -32,8 +37,11 @@ COLUMNS = (
     "frozen", "min_capsule_distance_m", "max_task_error_m", "after_motion_task_error_m",
     "velocity_violation_s", "velocity_violation_max_rad_s", "effort_violation_s",
     "effort_violation_max_nm", "position_violation_s", "position_violation_max_rad",
-    "max_joint_speed_rad_s", "max_abs_torque_nm", "tick_cost_us", "wall_time_s", "run_time_s",
-    "error", "finished_utc",
+    "max_joint_speed_rad_s", "max_abs_torque_nm", "within_limits", "max_joint_speed_ratio",
+    "min_position_limit_margin_rad", "min_clearance_margin_m", "max_path_error_m", "completed",
+    "delay_s", "time_scaling_active_s", "max_back_off_m", "path_blocked", "tick_cost_us",
+    "wall_time_s",
+    "run_time_s", "error", "finished_utc",
 )
 
 
@@ -65,7 +73,7 @@ def row_from_folder(scene: str, method: str, folder: Path) -> dict:
     return {
         "scene": scene, "method": method, "obstacles": len(scenario.obstacles),
         "status": metrics["status"], "success": success,
-        "success_within_limits": success and velocity[1] is None and effort[1] is None,
+        "success_within_limits": success_within_limits(metrics),
         "collided": metrics["collided"], "frozen": metrics["status"] == "frozen",
         "min_capsule_distance_m": distance,
         "max_task_error_m": metrics["max_tracking_error_m"],
@@ -75,10 +83,35 @@ def row_from_folder(scene: str, method: str, folder: Path) -> dict:
         "position_violation_s": position[0], "position_violation_max_rad": position[1],
         "max_joint_speed_rad_s": metrics["max_joint_speed_rad_s"],
         "max_abs_torque_nm": metrics["max_abs_torque_nm"],
+        **{key: metrics.get(key) for key in (
+            "within_limits", "max_joint_speed_ratio", "min_position_limit_margin_rad",
+            "min_clearance_margin_m", "max_path_error_m", "completed", "delay_s",
+            "time_scaling_active_s", "max_back_off_m")},
+        "path_blocked": path_blocked(scenario, metrics),
         "tick_cost_us": 1e6 * metrics["wall_time_s"] / steps if steps else None,
         "wall_time_s": metrics["wall_time_s"],
         "error": metrics["message"],
     }
+
+
+def path_blocked(scenario: Scenario, metrics: dict) -> bool | None:
+    """For a scaled path that stopped short within its clearance: whether a static IK check
+    finds no posture along the path that keeps d_s (studies/path_feasibility.py); None for
+    every other run (not checked)."""
+    if not scenario.trajectory.time_scaling or metrics.get("completed") or \
+            metrics["status"] != "ok":
+        return None
+    return path_feasibility(scenario).blocked
+
+
+def success_within_limits(metrics: dict) -> bool:
+    """The run kept its clearance to 1 mm, stayed within the URDF's limits, stayed within
+    1 mm of the path and arrived (issue 19)."""
+    margin, path_error = metrics.get("min_clearance_margin_m"), metrics.get("max_path_error_m")
+    return bool(metrics["status"] == "ok" and metrics.get("within_limits")
+                and margin is not None and margin >= -CLEARANCE_TOLERANCE_M
+                and path_error is not None and path_error < TASK_ERROR_SUCCESS_M
+                and metrics.get("completed"))
 
 
 def failed_row(scene: str, method: str, error: str) -> dict:
@@ -144,7 +177,8 @@ def read_rows(path: Path) -> list[dict[str, str]]:
 #: Parquet column types other than float64 (typed, so an all-empty column keeps its type).
 _ARROW_TYPES = {
     **{key: "string" for key in ("scene", "method", "status", "error", "finished_utc")},
-    **{key: "bool" for key in ("success", "success_within_limits", "collided", "frozen")},
+    **{key: "bool" for key in ("success", "success_within_limits", "collided", "frozen",
+                               "within_limits", "completed", "path_blocked")},
     "obstacles": "int64",
 }
 

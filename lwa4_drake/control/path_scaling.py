@@ -1,0 +1,195 @@
+"""Path-speed scaling: the task as a path p(s) whose speed the safety filter may change.
+
+The tip's straight line (and, for the serving task, the way back along it) becomes a path
+p(s), s ∈ [0, s_end], with p′(s) = ±û and p″(s) = 0 (s_end = L, or 2L with the return).
+The path state (s, ṡ) is discrete state of the PathScaling block; its outputs come from
+that state and the time only, so the loop through the filter has no algebraic cycle. At
+each control tick the filter chooses s̈ = s̈_nom + δs (control/safety/kernels.py, with
+task consistency J Δq̈ = p′(s) δs), and the block integrates it over the tick the hold
+keeps its torque:
+
+    s⁺ = s + ṡ h + ½ s̈ h²,    ṡ⁺ = ṡ + s̈ h,
+
+and [x_d, ẋ_d, ẍ_d] = [p(s), p′(s) ṡ, p′(s) s̈_nom + p″(s) ṡ²] (SPEC §10).
+
+The nominal schedule is the scenario's trapezoid. While the filter has never changed the
+path acceleration the block plays the trapezoid's exact piecewise polynomial, so a run in
+which nothing intervenes is bit for bit the run without scaling. From the first change on,
+the trapezoid is state feedback towards the leg's goal g: +a up to the peak speed, then
+the braking −ṡ²/(2(g − s)) that stops exactly at g; after a stop or a back-off it resumes
+within the nominal acceleration. The spoon waits `return_after` at the far end after it
+last arrived there, then comes back.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.trajectories import PiecewisePolynomial
+
+from lwa4_drake.control.trajectory import TrapezoidalProfile
+
+#: Path state layout: [s, ṡ, mode (0 on schedule, 1 scaled), the earliest return time].
+STATE_SIZE = 4
+#: path_state port: [s, ṡ, s̈_nom, s_end, p′(s) (3)].
+PATH_STATE_SIZE = 7
+#: Arc length (m) within which the path counts as arrived at a goal.
+ARRIVAL_TOLERANCE_M = 1e-9
+
+
+@dataclass(frozen=True)
+class ScaledPath:
+    """The straight path from `start` along `displacement`, and back after `return_after`
+    (s) if given, under the trapezoid (peak speed, acceleration, start time)."""
+
+    start: np.ndarray
+    displacement: np.ndarray
+    peak_speed: float
+    acceleration: float
+    start_time: float = 0.0
+    return_after: float | None = None
+
+    @property
+    def length(self) -> float:
+        return float(np.linalg.norm(self.displacement))
+
+    @property
+    def direction(self) -> np.ndarray:
+        return self.displacement / self.length if self.length > 0 else np.zeros(3)
+
+    @property
+    def end(self) -> float:
+        """s_end: L, or 2L with the way back."""
+        return self.length * (1.0 if self.return_after is None else 2.0)
+
+    @property
+    def nominal_arrival(self) -> float:
+        """When the trapezoid reaches the far end (s)."""
+        return self.start_time + self._profile(self.start_time).duration
+
+    @property
+    def nominal_return(self) -> float:
+        """When the trapezoid starts back (s; inf without a return)."""
+        return math.inf if self.return_after is None else self.nominal_arrival + self.return_after
+
+    def _profile(self, start_time: float) -> TrapezoidalProfile:
+        return TrapezoidalProfile(self.length, self.peak_speed, self.acceleration, start_time)
+
+    def scheduled(self, t: float) -> tuple[float, float]:
+        """(s, ṡ) of the nominal trapezoid at t."""
+        if t < self.nominal_return:
+            s, s_dot, _ = self._profile(self.start_time)(t)
+            return s, s_dot
+        s, s_dot, _ = self._profile(self.nominal_return)(t)
+        return self.length + s, s_dot
+
+    def tangent(self, s: float) -> np.ndarray:
+        """p′(s)."""
+        return self.direction if s < self.length else -self.direction
+
+    def point(self, s: float) -> np.ndarray:
+        """p(s)."""
+        return self.start + (self.length - abs(self.length - s)) * self.direction
+
+    def goal(self, s: float, t: float, return_time: float) -> float:
+        """The arc length the schedule heads for at (s, t): the far end, then, once it has
+        waited there until `return_time`, the start again."""
+        L = self.length
+        if self.return_after is None or s < L - ARRIVAL_TOLERANCE_M or t < return_time:
+            return L
+        return 2.0 * L
+
+    def nominal_acceleration(self, s: float, s_dot: float, t: float, return_time: float,
+                             period: float) -> float:
+        """s̈_nom: the trapezoid as state feedback towards the current goal."""
+        if t < self.start_time or self.length == 0.0:
+            return -s_dot / period
+        a, v = self.acceleration, self.peak_speed
+        remaining = self.goal(s, t, return_time) - s
+        if remaining <= ARRIVAL_TOLERANCE_M:
+            return -s_dot / period
+        if s_dot > 0.0 and s_dot * s_dot / (2.0 * remaining) >= a:
+            return -s_dot * s_dot / (2.0 * remaining)
+        return min(a, (v - s_dot) / period) if s_dot < v else max(-a, (v - s_dot) / period)
+
+
+def path_state(path: ScaledPath, polynomial: PiecewisePolynomial, state: np.ndarray, t: float,
+               period: float) -> tuple[np.ndarray, np.ndarray]:
+    """([x_d, ẋ_d, ẍ_d], [s, ṡ, s̈_nom, s_end, p′(s)]) at `state` and t: the trapezoid's own
+    polynomial while on schedule, the state feedback once scaled."""
+    s, s_dot, mode, return_time = state
+    if mode == 0.0:
+        s, s_dot = path.scheduled(t)
+        tangent = path.direction if t < path.nominal_return else -path.direction
+        motion = np.concatenate([polynomial.EvalDerivative(t, k).ravel() for k in range(3)])
+        s_ddot = float(motion[6:] @ tangent)
+    else:
+        tangent = path.tangent(s)
+        s_ddot = path.nominal_acceleration(s, s_dot, t, return_time, period)
+        motion = np.concatenate([path.point(s), tangent * s_dot, tangent * s_ddot])
+    return motion, np.concatenate([[s, s_dot, s_ddot, path.end], tangent])
+
+
+def advance(path: ScaledPath, state: np.ndarray, nominal_s_ddot: float, s_ddot: float,
+            t: float, period: float) -> np.ndarray:
+    """The path state one tick on, under the s̈ the filter chose: on schedule until the first
+    tick it differs from s̈_nom, then integrated; within [0, s_end], and held at the far end
+    until the return."""
+    s, s_dot, mode, return_time = state
+    if mode == 0.0:
+        if s_ddot == nominal_s_ddot:
+            return state.copy()
+        (s, s_dot), mode = path.scheduled(t), 1.0
+    s_next = s + s_dot * period + 0.5 * s_ddot * period * period
+    s_dot_next = s_dot + s_ddot * period
+    L = path.length
+    far = path.goal(s, t, return_time) == L  # heading out (or waiting at the far end)
+    if far and s < L - ARRIVAL_TOLERANCE_M <= s_next and path.return_after is not None:
+        return_time = max(return_time, t + period + path.return_after)
+    ceiling = L if far else path.end
+    if s_next >= ceiling:
+        s_next, s_dot_next = ceiling, 0.0
+    if s_next <= 0.0:
+        s_next, s_dot_next = 0.0, max(s_dot_next, 0.0)
+    return np.array([s_next, s_dot_next, mode, return_time])
+
+
+class PathScaling(LeafSystem):
+    """The scaled path as a block: discrete state [s, ṡ, mode, return time], updated every
+    control period from the input `path_acceleration` (the filter's s̈); outputs
+    `desired_motion` [x_d, ẋ_d, ẍ_d] (9) and `path_state` [s, ṡ, s̈_nom, s_end, p′(s)] (7),
+    from the state and the time only (no direct feedthrough)."""
+
+    def __init__(self, path: ScaledPath, polynomial: PiecewisePolynomial,
+                 period: float) -> None:
+        super().__init__()
+        self.path, self.period = path, period
+        return_time = path.nominal_return
+        self._state = self.DeclareDiscreteState(BasicVector([0.0, 0.0, 0.0, return_time]))
+        self.acceleration_port = self.DeclareVectorInputPort("path_acceleration", 1)
+
+        def outputs(context) -> tuple[np.ndarray, np.ndarray]:
+            return path_state(path, polynomial, context.get_discrete_state_vector().value(),
+                              context.get_time(), period)
+
+        ticket = {self.xd_ticket()}
+        self.DeclareVectorOutputPort(
+            "desired_motion", 9, lambda c, out: out.SetFromVector(outputs(c)[0]),
+            prerequisites_of_calc=ticket | {self.time_ticket()})
+        self.DeclareVectorOutputPort(
+            "path_state", PATH_STATE_SIZE, lambda c, out: out.SetFromVector(outputs(c)[1]),
+            prerequisites_of_calc=ticket | {self.time_ticket()})
+
+        def update(context, discrete_state) -> None:
+            state = context.get_discrete_state_vector().value()
+            t = context.get_time()
+            nominal = path_state(path, polynomial, state, t, period)[1][2]
+            s_ddot = float(self.acceleration_port.Eval(context)[0])
+            if not math.isfinite(s_ddot):
+                s_ddot = nominal
+            discrete_state.set_value(advance(path, state, nominal, s_ddot, t, period))
+
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, update)
