@@ -76,22 +76,26 @@ def test_joint_rows_are_their_barriers_by_finite_differences():
 
 @pytest.mark.parametrize("may_reverse", [True, False])
 def test_path_rows_are_the_start_barrier_and_brake_only(may_reverse):
-    s, s_dot, nominal, k0, k1 = 0.05, -0.2, 0.3, 16.0, 8.0
+    s, s_dot, nominal, k0, k1 = 0.2, 0.001, 0.3, 16.0, 8.0
     C, d = np.zeros((2, 1)), np.zeros(2)
     path_rows(C, d, 0, 0, s, s_dot, nominal, k0, k1, may_reverse, PERIOD)
-    for delta_s in np.linspace(-500.0, 500.0, 2001):
+    grid = np.linspace(-5.0, 2.0, 7001)
+    holds, physical = [], []
+    for delta_s in grid:
         s_ddot = nominal + delta_s
         value, rate, curvature = derivatives(lambda t: s + s_dot * t + 0.5 * s_ddot * t * t)
-        barrier = curvature + k1 * rate + k0 * value >= -1e-6
-        keeps_forward = s_dot + s_ddot * PERIOD >= -1e-12
-        holds = bool((residual(C, d, np.array([delta_s])) >= -1e-9).all())
-        least = -k1 * s_dot - k0 * s - nominal
-        if not may_reverse:
-            least = max(least, -s_dot / PERIOD - nominal)
-        # the rows hold exactly where the barrier (and the no-reverse rule) does and the
-        # path is braked, never hurried, beyond what those ask for
-        expected = barrier and (may_reverse or keeps_forward) and delta_s <= max(0.0, least)
-        assert holds == expected or abs(delta_s - least) < 1e-6 or abs(delta_s) < 1e-6
+        start_barrier = curvature + k1 * rate + k0 * value >= 0.0
+        forward = s_dot + s_ddot * PERIOD >= 0.0  # no reverse within the tick
+        physical.append(start_barrier and (may_reverse or forward) and delta_s <= 0.0)
+        holds.append(bool((residual(C, d, np.array([delta_s])) >= 0.0).all()))
+    holds, physical = np.array(holds), np.array(physical)
+    assert holds.any() and not holds.all()
+    disagree = grid[holds != physical]  # only at the interval's ends, to the differences' error
+    assert all(min(abs(x - grid[physical].min()), abs(x - grid[physical].max())) < 1e-3
+               for x in disagree)
+    lowest = grid[holds].min()  # the stop within a tick binds first unless reversing is allowed
+    assert lowest == pytest.approx(-k1 * s_dot - k0 * s - nominal if may_reverse
+                                   else -s_dot / PERIOD - nominal, abs=2e-3)
 
 
 class Echo(LeafSystem):
@@ -246,3 +250,13 @@ def test_a_path_through_an_obstacle_is_blocked_and_a_free_one_is_not():
         "radius: 0.02}]"])
     verdict = path_feasibility(blocked, points=9, restarts=2)
     assert verdict.blocked and 0.2 <= verdict.first_blocked_s <= 0.4
+
+
+def test_at_the_far_end_the_path_may_still_back_off_until_it_heads_back():
+    path = ScaledPath(np.zeros(3), np.array([0.3, 0.0, 0.0]), 0.1, 0.3, 0.0, 2.0)
+    u = path.direction
+    assert np.array_equal(path.tangent(0.1, 1.0, 5.0), u)
+    assert np.array_equal(path.tangent(path.length, 4.0, 5.0), u)  # waiting: back off along −u
+    assert np.array_equal(path.tangent(path.length, 5.0, 5.0), -u)  # the way back has begun
+    assert np.array_equal(path.tangent(0.4, 6.0, 5.0), -u)
+    assert path.point(0.4) == pytest.approx([0.2, 0.0, 0.0])

@@ -86,9 +86,11 @@ class ScaledPath:
         s, s_dot, _ = self._profile(self.nominal_return)(t)
         return self.length + s, s_dot
 
-    def tangent(self, s: float) -> np.ndarray:
-        """p′(s)."""
-        return self.direction if s < self.length else -self.direction
+    def tangent(self, s: float, t: float, return_time: float) -> np.ndarray:
+        """p′(s): along the line on the way out and while waiting at the far end (where the
+        path may still back off), against it once the way back has begun."""
+        back = s > self.length or self.goal(s, t, return_time) > self.length
+        return -self.direction if back else self.direction
 
     def point(self, s: float) -> np.ndarray:
         """p(s)."""
@@ -127,7 +129,7 @@ def path_state(path: ScaledPath, polynomial: PiecewisePolynomial, state: np.ndar
         motion = np.concatenate([polynomial.EvalDerivative(t, k).ravel() for k in range(3)])
         s_ddot = float(motion[6:] @ tangent)
     else:
-        tangent = path.tangent(s)
+        tangent = path.tangent(s, t, return_time)
         s_ddot = path.nominal_acceleration(s, s_dot, t, return_time, period)
         motion = np.concatenate([path.point(s), tangent * s_dot, tangent * s_ddot])
     return motion, np.concatenate([[s, s_dot, s_ddot, path.end], tangent])

@@ -100,7 +100,7 @@ def safety_filter(series: TimeSeries, path: Path) -> Path:
     top.step(series.t, series.safety[:, 0], where="post", lw=1)
     top.set(ylabel="stage", yticks=range(7), title="Safety filter (control/safety/system.py)")
     top.set_yticklabels(["inactive", "null space", "task yields", "no speed rows",
-                         "least violation", "passed on"], fontsize=8)
+                         "least violation", "passed on", "limits softened"], fontsize=8)
     bottom.plot(series.t, 1e3 * series.capsule_distances.min(axis=1), lw=1)
     bottom.set(xlabel="t (s)", ylabel="least distance (mm)")
     for ax in (top, bottom):

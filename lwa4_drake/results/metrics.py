@@ -124,12 +124,12 @@ def compute_metrics(series: TimeSeries, scenario: Scenario, limits: JointLimits,
 
 
 def task_yields(safety_log: np.ndarray) -> np.ndarray:
-    """(T,) whether the filter changed the task at each sample: stages 2 and 3, and stage 4
-    where |J Δq̈| > 0 (control/safety/system.py's log)."""
+    """(T,) whether the filter changed the task at each sample: stages 2 and 3, and stages 4
+    and 6 where |J Δq̈| > 0 (control/safety/system.py's log)."""
     if not safety_log.size:
         return np.zeros(0, dtype=bool)
     stage, task_change = safety_log[:, 0], safety_log[:, 2]
-    return (stage == 2) | (stage == 3) | ((stage == 4) & (task_change > 0))
+    return (stage == 2) | (stage == 3) | (((stage == 4) | (stage == 6)) & (task_change > 0))
 
 
 def safety_metrics(series: TimeSeries, error: np.ndarray, dt: float) -> dict:

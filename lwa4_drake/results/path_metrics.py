@@ -51,9 +51,14 @@ def path_metrics(series: TimeSeries, scenario: Scenario, displacement: np.ndarra
     start = series.x_desired[0]
     far = start + displacement
     length = float(np.linalg.norm(displacement))
-    leg = TrapezoidalProfile(length, traj.peak_speed, traj.acceleration).duration
+    profile = TrapezoidalProfile(length, traj.peak_speed, traj.acceleration)
+    leg = profile.duration
     returns = traj.return_after is not None and length > 0
-    nominal_end = traj.start_time + leg + ((traj.return_after + leg) if returns else 0.0)
+    # the schedule's own arrival by the same test: within the tolerance of the end
+    within = 0.0 if length <= COMPLETION_TOLERANCE_M else float(
+        np.sqrt(2.0 * COMPLETION_TOLERANCE_M / traj.acceleration))
+    nominal_end = traj.start_time + leg + ((traj.return_after + leg) if returns else 0.0) \
+        - min(within, profile.ramp_time)
     final = start if returns else far
     completion = arrival_time(t, np.linalg.norm(tip - final, axis=1), COMPLETION_TOLERANCE_M)
     if returns and completion is not None:  # it must have been to the far end first

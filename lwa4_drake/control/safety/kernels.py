@@ -22,7 +22,9 @@ the efforts.
   two obstacles that the self-motion can only escape by spinning a light
   wrist joint is "feasible" at 30 rad/s and more; with it, the task yields.
 
-Priority: clearance, then the task, then the null-space objective.
+Priority: clearance, then the task, then the null-space objective; with hard joint
+limits (limits.py) the limits come first, and with a scaled path the task's schedule
+gives way (δs) before the task leaves its path.
 Stage 1 holds the task exactly (J Δ = 0: Δ = Z y, Z a basis of null(J)) and
 changes the null-space motion as little as possible in the metric M + ρI (the
 kinetic energy of the change, with an inertia floor ρ so that a light distal
@@ -40,7 +42,9 @@ should not flail beside the person either), in the null space unless the task
 may yield.
 Passing τ_nom there, as before, let the arm run on into the person. Only if that
 QP fails too (the speed and torque rows at odds) does τ_nom pass (stage 5).
-Stages 4 and 5 are reported.
+With hard limits there is no stage 3 (the URDF's speeds are never dropped), and if stage
+4 fails the limit rows are softened too, at LIMIT_WEIGHT_FACTOR times the clearance's
+weight (stage 6). Stages 4 to 6 are reported.
 """
 
 from __future__ import annotations
@@ -215,8 +219,8 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
         r = joint_position_rows(C, d, r, acc, q, qdot, active, position_lower,
                                 position_upper, gains[6], gains[7])
         is_limit[first:r] = True
-        for i in range(first, r):  # a limit row violated at Δ = 0 is a reason to act
-            limit_triggers += d[i] > 0.0
+        for i in range(first, r):  # a limit row that τ_nom, clipped, violates: a reason to act
+            limit_triggers += d[i] - dot(C[i, :na], saturation[active]) > 0.0
         triggered = triggered or limit_triggers > 0
     else:
         is_speed[first:r] = True
@@ -278,7 +282,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
                                         task_may_yield)
             if ok:
                 stage = LIMITS_SOFTENED
-        if not ok:
+        if not ok:  # τ_nom (the plant clips it at the efforts) and its own path, δs = 0
             return tau_nom, qddot_nom, PASSED_ON, count, 0.0, min_h, unreachable, \
                 limit_triggers, 0.0
     step = np.zeros(n)

@@ -13,8 +13,9 @@ function writes its rows from row r on and returns the next free row.
 * Path: s >= 0 as ṡ's own exponential CBF (the path may back off to its start, not
   past it), and δs <= 0 unless that barrier needs more: the filter may brake the
   path, never hurry it; the schedule (control/path_scaling.py) resumes on its own.
-  Only a clearance row is a reason to back off: without one, the path may slow and
-  stop (ṡ + s̈h >= 0) but not reverse. (Otherwise a path at rest at its end "backs off"
+  Only a clearance row is a reason to back off: without one, a path going forward may
+  slow and stop (ṡ + s̈h >= 0) but not reverse, and one backing off may not back off
+  faster (s̈ >= 0; the schedule brings it forward again at its own acceleration). (Otherwise a path at rest at its end "backs off"
   to cancel the law's last correction along it, when a joint limit makes that cheaper.)
 """
 
@@ -49,11 +50,11 @@ def joint_position_rows(C, d, r, acc, q, qdot, active, lower, upper, k0, k1):
 
 @jit
 def path_rows(C, d, r, column, s, s_dot, s_ddot_nominal, k0, k1, may_reverse, period):
-    """s >= 0 (and ṡ⁺ >= 0 unless `may_reverse`) and δs <= max(0, the least δs those ask
-    for), on x[column] = δs."""
+    """s >= 0 (and, unless `may_reverse`, no new or faster reverse) and δs <= max(0, the
+    least δs those ask for), on x[column] = δs."""
     least = -k1 * s_dot - k0 * s - s_ddot_nominal
-    if not may_reverse:
-        least = max(least, -s_dot / period - s_ddot_nominal)
+    if not may_reverse:  # forward: it may stop, not turn; backing off: not any faster
+        least = max(least, (-s_dot / period if s_dot >= 0.0 else 0.0) - s_ddot_nominal)
     C[r, column], d[r] = 1.0, least
     C[r + 1, column], d[r + 1] = -1.0, -max(0.0, least)
     return r + 2

@@ -88,6 +88,9 @@ class SafetyFilter(LeafSystem):
         clearances = np.broadcast_to(np.asarray(s.clearances, dtype=float), (p,)).copy()
         lower, upper = (np.asarray(s.position_lower, dtype=float),
                         np.asarray(s.position_upper, dtype=float))
+        if s.hard_limits and not (lower.shape == upper.shape == (n,)):
+            raise ValueError(f"hard joint limits need the {n} joints' position range, got "
+                             f"{lower.shape} and {upper.shape}")
         no_path = np.zeros(0)
         extended = s.hard_limits or s.scaled_path
 

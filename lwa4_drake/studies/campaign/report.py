@@ -154,7 +154,7 @@ def failure_kinds(rows: Sequence[dict]) -> list[str]:
     its success rate over the scenes that are not geometrically blocked."""
     lines = []
     for method, group in _by_method(rows).items():
-        if not group[0].get("within_limits"):
+        if not any(row.get("within_limits") for row in group):
             continue  # rows from before the limit metrics
         failed = [r for r in group if r["success_within_limits"] != "true"]
         kinds = {}
