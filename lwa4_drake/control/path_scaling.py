@@ -115,7 +115,10 @@ class ScaledPath:
             return -s_dot / period
         if s_dot > 0.0 and s_dot * s_dot / (2.0 * remaining) >= a:
             return -s_dot * s_dot / (2.0 * remaining)
-        return min(a, (v - s_dot) / period) if s_dot < v else max(-a, (v - s_dot) / period)
+        accelerate = min(a, (v - s_dot) / period) if s_dot < v else max(-a, (v - s_dot) / period)
+        # never past the goal within the tick: the law feeds this forward, and the block
+        # would clamp at the goal what the law had been told to expect
+        return min(accelerate, 2.0 * (remaining - s_dot * period) / (period * period))
 
 
 def path_state(path: ScaledPath, polynomial: PiecewisePolynomial, state: np.ndarray, t: float,
