@@ -102,7 +102,7 @@ def scenario_documents(draw) -> dict:
 def safety_sections(draw) -> dict:
     """The safety filter's section: on or off, any gains and clearances in range."""
     clearance = draw(st.floats(0.0, 0.05))
-    return draw(st.fixed_dictionaries({
+    section = draw(st.fixed_dictionaries({
         "enabled": st.booleans(),
         "clearance": st.just(clearance),
         "activation_distance": st.floats(clearance + 0.01, 0.3),
@@ -114,6 +114,10 @@ def safety_sections(draw) -> dict:
         "joint_speed_limits": st.booleans(),
         "speed_gain": st.floats(1.0, 100.0),
     }))
+    if section["enabled"] and draw(st.booleans()):  # the arm's limits as hard rows
+        section["joint_limits"] = True
+        section["position_k1"] = draw(st.floats(0.5, section.get("speed_gain", 20.0)))
+    return section
 
 
 # ---- invalid mutations of the shipped files --------------------------------------------

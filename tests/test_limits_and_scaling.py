@@ -201,7 +201,9 @@ def test_scaling_and_limits_need_the_filter():
     with pytest.raises(ScenarioError, match="safety.joint_limits"):
         load_scenario("benchmark", ["safety.joint_limits=true"])
     with pytest.raises(ScenarioError, match="safety.position_k1"):
-        load_scenario("benchmark", ["safety.enabled=true", "safety.position_k1=30"])
+        load_scenario("benchmark", ["safety.enabled=true", "safety.joint_limits=true",
+                                    "safety.position_k1=30"])
+    load_scenario("benchmark", ["safety.enabled=true", "safety.position_k1=30"])  # unused: ok
 
 
 LIMITS = ["safety.enabled=true", "safety.joint_limits=true", "trajectory.time_scaling=true",

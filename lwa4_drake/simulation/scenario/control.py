@@ -190,7 +190,7 @@ def check_safety(f: SafetySpec, check: RangeCheck) -> None:
     check.positive("safety.speed_bound", f.speed_bound)
     check.positive("safety.position_k0", f.position_k0)
     check.positive("safety.position_k1", f.position_k1)
-    if f.position_k1 > f.speed_gain:
+    if f.joint_limits and f.position_k1 > f.speed_gain:
         check.fail("safety.position_k1", f"must be <= safety.speed_gain ({f.speed_gain}): a "
                                          "stiffer position barrier fights the speed rows")
     check.positive("safety.path_weight", f.path_weight)
