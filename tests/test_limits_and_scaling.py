@@ -15,7 +15,7 @@ from pydrake.systems.primitives import (
 )
 
 from lwa4_drake.common.errors import ScenarioError
-from lwa4_drake.control.path_scaling import PathScaling, ScaledPath
+from lwa4_drake.control.path_scaling import PATH_STATE_SIZE, PathScaling, ScaledPath
 from lwa4_drake.control.safety.limits import (
     joint_position_rows,
     joint_speed_rows,
@@ -105,7 +105,7 @@ class Echo(LeafSystem):
 
     def __init__(self, nudge: float = 0.0):
         super().__init__()
-        port = self.DeclareVectorInputPort("path_state", 7)
+        port = self.DeclareVectorInputPort("path_state", PATH_STATE_SIZE)
         self.DeclareVectorOutputPort("s_ddot", 1, lambda c, out: out.SetFromVector(
             [port.Eval(c)[2] + (nudge if c.get_time() == 0.0 else 0.0)]))
 

@@ -34,8 +34,8 @@ from lwa4_drake.control.trajectory import TrapezoidalProfile
 
 #: Path state layout: [s, ṡ, mode (0 on schedule, 1 scaled), the earliest return time].
 STATE_SIZE = 4
-#: path_state port: [s, ṡ, s̈_nom, s_end, p′(s) (3)].
-PATH_STATE_SIZE = 7
+#: path_state port: [s, ṡ, s̈_nom, s_end, p′(s) (3), the nominal schedule's s at t].
+PATH_STATE_SIZE = 8
 #: Arc length (m) within which the path counts as arrived at a goal.
 ARRIVAL_TOLERANCE_M = 1e-9
 
@@ -123,8 +123,8 @@ class ScaledPath:
 
 def path_state(path: ScaledPath, polynomial: PiecewisePolynomial, state: np.ndarray, t: float,
                period: float) -> tuple[np.ndarray, np.ndarray]:
-    """([x_d, ẋ_d, ẍ_d], [s, ṡ, s̈_nom, s_end, p′(s)]) at `state` and t: the trapezoid's own
-    polynomial while on schedule, the state feedback once scaled."""
+    """([x_d, ẋ_d, ẍ_d], [s, ṡ, s̈_nom, s_end, p′(s), scheduled s]) at `state` and t: the
+    trapezoid's own polynomial while on schedule, the state feedback once scaled."""
     s, s_dot, mode, return_time = state
     if mode == 0.0:
         s, s_dot = path.scheduled(t)
@@ -135,7 +135,8 @@ def path_state(path: ScaledPath, polynomial: PiecewisePolynomial, state: np.ndar
         tangent = path.tangent(s, t, return_time)
         s_ddot = path.nominal_acceleration(s, s_dot, t, return_time, period)
         motion = np.concatenate([path.point(s), tangent * s_dot, tangent * s_ddot])
-    return motion, np.concatenate([[s, s_dot, s_ddot, path.end], tangent])
+    return motion, np.concatenate([[s, s_dot, s_ddot, path.end], tangent,
+                                   [path.scheduled(t)[0]]])
 
 
 def advance(path: ScaledPath, state: np.ndarray, nominal_s_ddot: float, s_ddot: float,
@@ -165,7 +166,8 @@ def advance(path: ScaledPath, state: np.ndarray, nominal_s_ddot: float, s_ddot: 
 class PathScaling(LeafSystem):
     """The scaled path as a block: discrete state [s, ṡ, mode, return time], updated every
     control period from the input `path_acceleration` (the filter's s̈); outputs
-    `desired_motion` [x_d, ẋ_d, ẍ_d] (9) and `path_state` [s, ṡ, s̈_nom, s_end, p′(s)] (7),
+    `desired_motion` [x_d, ẋ_d, ẍ_d] (9) and `path_state` [s, ṡ, s̈_nom, s_end, p′(s),
+    the nominal schedule's s] (PATH_STATE_SIZE),
     from the state and the time only (no direct feedthrough)."""
 
     def __init__(self, path: ScaledPath, polynomial: PiecewisePolynomial,

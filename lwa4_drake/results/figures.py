@@ -117,11 +117,11 @@ RUN_FIGURES = {
 }
 
 
-def path_progress(series: TimeSeries, nominal: np.ndarray, path: Path) -> Path:
+def path_progress(series: TimeSeries, path: Path) -> Path:
     """s(t) of a scaled path against the nominal schedule's, and the path speed: where the
     filter slowed, stopped or backed off the task (control/path_scaling.py)."""
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
-    top.plot(series.t, nominal, "--", color="0.5", label="nominal schedule")
+    top.plot(series.t, series.path[:, 7], "--", color="0.5", label="nominal schedule")
     top.plot(series.t, series.path[:, 0], label="scaled path")
     top.set(ylabel="s (m)", title="Path-speed scaling")
     top.legend(fontsize=8)
@@ -134,16 +134,14 @@ def path_progress(series: TimeSeries, nominal: np.ndarray, path: Path) -> Path:
 
 
 def run_figures(series: TimeSeries, folder: Path,
-                separation: SeparationMonitor | None = None,
-                nominal_path: np.ndarray | None = None) -> list[Path]:
+                separation: SeparationMonitor | None = None) -> list[Path]:
     """All single-run figures into `folder` (the filter's only for a run that had it, the
-    separation monitor's for a run with a person, the path's for a scaled path, given the
-    nominal schedule's s at the series' times)."""
+    separation monitor's for a run with a person, the path's for a scaled path)."""
     drawn = [draw(series, Path(folder) / name) for name, draw in RUN_FIGURES.items()]
     if series.safety.size and series.capsule_distances.size:
         drawn.append(safety_filter(series, Path(folder) / "safety_filter.png"))
-    if series.path.size and nominal_path is not None:
-        drawn.append(path_progress(series, nominal_path, Path(folder) / "path_progress.png"))
+    if series.path.size:
+        drawn.append(path_progress(series, Path(folder) / "path_progress.png"))
     if separation is not None:
         drawn.append(separation_figure(separation, Path(folder) / "separation.png"))
     return drawn

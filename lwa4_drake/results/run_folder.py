@@ -15,15 +15,12 @@ import traceback
 from collections.abc import Callable
 from pathlib import Path
 
-import numpy as np
-
 from lwa4_drake.common.atomic import write_text_atomically
 from lwa4_drake.common.errors import ScenarioError, is_interrupt, one_line
 from lwa4_drake.results.figures import run_figures
 from lwa4_drake.results.metrics import compute_metrics, person_separation
 from lwa4_drake.results.output_folder import replaced
 from lwa4_drake.robot.lwa4 import default_joint_limits
-from lwa4_drake.simulation.diagram import scaled_path
 from lwa4_drake.simulation.scenario import Scenario, scenario_yaml
 from lwa4_drake.simulation.simulate import simulate
 from lwa4_drake.simulation.timeseries import TimeSeries
@@ -81,8 +78,7 @@ def run_to_folder(
             if series.status != "interrupted":
                 if figures:
                     step = "drawing the figures"
-                    run_figures(series, folder / FIGURES_FOLDER, separation,
-                                nominal_path_of(series, scenario))
+                    run_figures(series, folder / FIGURES_FOLDER, separation)
                 if replay:
                     from lwa4_drake.results.replay import write_replay
 
@@ -92,14 +88,6 @@ def run_to_folder(
             metrics = metrics | _stop_status(error, step)
             write_json(folder / METRICS_FILE, metrics)
     return metrics
-
-
-def nominal_path_of(series: TimeSeries, scenario: Scenario) -> np.ndarray | None:
-    """The nominal schedule's s at the series' times, for a scaled path (else None)."""
-    if not series.path.size:
-        return None
-    path = scaled_path(scenario, series.x_desired[0])
-    return np.array([path.scheduled(t)[0] for t in series.t])
 
 
 def write_error_folder(folder: Path, force: bool = False) -> None:

@@ -40,7 +40,8 @@ class TimeSeries:
     obstacle_rates: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     #: (T, 2·len(POSE_NAMES)) the person's [θ, θ̇] (person/body.py); (T, 0) without one.
     person_pose: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
-    #: (T, 7) the scaled path's [s, ṡ, s̈_nom, s_end, p′(s)] (control/path_scaling.py);
+    #: (T, 8) the scaled path's [s, ṡ, s̈_nom, s_end, p′(s), the schedule's s]
+    #: (control/path_scaling.py);
     #: (T, 0) without trajectory.time_scaling.
     path: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     #: (p,) the safety clearance d_s each pair is held to (diagram.pair_clearances).
