@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from lwa4_drake.control.trajectory import TrapezoidalProfile
-from lwa4_drake.simulation.scenario import Scenario
+from lwa4_drake.simulation.scenario import AXES, Scenario
 from lwa4_drake.simulation.timeseries import TimeSeries
 
 #: The tip has arrived when it is this close to the path's end (m) and stays.
@@ -42,14 +42,16 @@ def nominal_speed(s: np.ndarray, length: float, peak_speed: float, acceleration:
 
 
 def path_metrics(series: TimeSeries, scenario: Scenario, displacement: np.ndarray) -> dict:
-    """max_path_error_m, completed, completion_time_s, delay_s; with a scaled path also
-    time_scaling_active_s, min_path_speed_ratio and max_back_off_m."""
-    t, tip, traj = series.t, series.tip_position, scenario.trajectory
+    """max_path_error_m, completed, completion_time_s, delay_s (on the task's axes); with a
+    scaled path also time_scaling_active_s, min_path_speed_ratio and max_back_off_m."""
+    # the task's own axes only (control.task_axes): an axis the law leaves free is no error
+    axes = [AXES.index(axis) for axis in sorted(scenario.control.task_axes, key=AXES.index)]
+    t, tip, traj = series.t, series.tip_position[:, axes], scenario.trajectory
     if t.size == 0:
         return {"max_path_error_m": None, "completed": False, "completion_time_s": None,
                 "delay_s": None}
-    start = series.x_desired[0]
-    far = start + displacement
+    start = series.x_desired[0, axes]
+    far = start + displacement[axes]
     length = float(np.linalg.norm(displacement))
     profile = TrapezoidalProfile(length, traj.peak_speed, traj.acceleration)
     leg = profile.duration
