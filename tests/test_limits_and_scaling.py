@@ -114,7 +114,7 @@ def run_path(path: ScaledPath, duration: float, source):
     builder = DiagramBuilder()
     polynomial = trapezoidal_line(path.start, path.displacement, path.peak_speed,
                                   path.acceleration, path.start_time, path.return_after)
-    block = builder.AddSystem(PathScaling(path, polynomial, PERIOD))
+    block = builder.AddSystem(PathScaling(path, PERIOD))
     feed = builder.AddSystem(source)
     if isinstance(source, Echo):
         builder.Connect(block.GetOutputPort("path_state"), feed.get_input_port())

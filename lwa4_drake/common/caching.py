@@ -28,9 +28,10 @@ def declare_scratch_plant_context(system: LeafSystem, plant: MultibodyPlant) -> 
         {system.nothing_ticket()})
 
 
-def declare_result_cache(system: LeafSystem, name: str, compute: Callable) -> CacheEntry:
-    """Declare a cache entry holding `compute(context)`, recomputed when any source changes
-    (inputs, parameters, time, state)."""
+def declare_result_cache(system: LeafSystem, name: str, compute: Callable,
+                         prerequisites: set | None = None) -> CacheEntry:
+    """Declare a cache entry holding `compute(context)`, recomputed when any of its
+    `prerequisites` changes (default: any source: inputs, parameters, time, state)."""
 
     def calc(context, value) -> None:
         value.set_value(compute(context))
@@ -38,6 +39,6 @@ def declare_result_cache(system: LeafSystem, name: str, compute: Callable) -> Ca
     return system.DeclareCacheEntry(
         name,
         ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=calc),
-        {system.all_sources_ticket()},
+        prerequisites or {system.all_sources_ticket()},
     )
 

@@ -30,10 +30,9 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.trajectories import PiecewisePolynomial
 
-from lwa4_drake.control.trajectory import TrapezoidalProfile
+from lwa4_drake.common.caching import declare_result_cache
+from lwa4_drake.control.trajectory import TrapezoidalProfile, trapezoidal_line
 
-#: Path state layout: [s, ṡ, mode (0 on schedule, 1 scaled), the earliest return time].
-STATE_SIZE = 4
 #: path_state port: [s, ṡ, s̈_nom, s_end, p′(s) (3), the nominal schedule's s at t].
 PATH_STATE_SIZE = 8
 #: Arc length (m) within which the path counts as arrived at a goal.
@@ -74,6 +73,12 @@ class ScaledPath:
     def nominal_return(self) -> float:
         """When the trapezoid starts back (s; inf without a return)."""
         return math.inf if self.return_after is None else self.nominal_arrival + self.return_after
+
+    def polynomial(self) -> PiecewisePolynomial:
+        """The nominal trapezoid's [x_d, ẋ_d, ẍ_d] as the exact piecewise polynomial that a
+        TrajectorySource plays (control/trajectory.py)."""
+        return trapezoidal_line(self.start, self.displacement, self.peak_speed,
+                                self.acceleration, self.start_time, self.return_after)
 
     def _profile(self, start_time: float) -> TrapezoidalProfile:
         return TrapezoidalProfile(self.length, self.peak_speed, self.acceleration, start_time)
@@ -164,39 +169,36 @@ def advance(path: ScaledPath, state: np.ndarray, nominal_s_ddot: float, s_ddot: 
 
 
 class PathScaling(LeafSystem):
-    """The scaled path as a block: discrete state [s, ṡ, mode, return time], updated every
-    control period from the input `path_acceleration` (the filter's s̈); outputs
-    `desired_motion` [x_d, ẋ_d, ẍ_d] (9) and `path_state` [s, ṡ, s̈_nom, s_end, p′(s),
-    the nominal schedule's s] (PATH_STATE_SIZE),
-    from the state and the time only (no direct feedthrough)."""
+    """The scaled path as a block: discrete state [s, ṡ, mode (0 on schedule, 1 scaled),
+    the earliest return time], updated every control period from the input
+    `path_acceleration` (the filter's s̈); outputs `desired_motion` [x_d, ẋ_d, ẍ_d] (9) and
+    `path_state` [s, ṡ, s̈_nom, s_end, p′(s), the nominal schedule's s] (PATH_STATE_SIZE),
+    from the state and the time only (no direct feedthrough), computed once a tick."""
 
-    def __init__(self, path: ScaledPath, polynomial: PiecewisePolynomial,
-                 period: float) -> None:
+    def __init__(self, path: ScaledPath, period: float) -> None:
         super().__init__()
-        self.path, self.period = path, period
-        return_time = path.nominal_return
-        self._state = self.DeclareDiscreteState(BasicVector([0.0, 0.0, 0.0, return_time]))
+        self.path = path
+        polynomial = path.polynomial()
+        self.DeclareDiscreteState(BasicVector([0.0, 0.0, 0.0, path.nominal_return]))
         self.acceleration_port = self.DeclareVectorInputPort("path_acceleration", 1)
-
-        def outputs(context) -> tuple[np.ndarray, np.ndarray]:
-            return path_state(path, polynomial, context.get_discrete_state_vector().value(),
-                              context.get_time(), period)
-
-        ticket = {self.xd_ticket()}
+        tickets = {self.xd_ticket(), self.time_ticket()}
+        outputs = declare_result_cache(
+            self, "path_outputs", lambda context: path_state(
+                path, polynomial, context.get_discrete_state_vector().value(),
+                context.get_time(), period), tickets)
         self.DeclareVectorOutputPort(
-            "desired_motion", 9, lambda c, out: out.SetFromVector(outputs(c)[0]),
-            prerequisites_of_calc=ticket | {self.time_ticket()})
+            "desired_motion", 9, lambda c, out: out.SetFromVector(outputs.Eval(c)[0]),
+            prerequisites_of_calc={outputs.ticket()})
         self.DeclareVectorOutputPort(
-            "path_state", PATH_STATE_SIZE, lambda c, out: out.SetFromVector(outputs(c)[1]),
-            prerequisites_of_calc=ticket | {self.time_ticket()})
+            "path_state", PATH_STATE_SIZE, lambda c, out: out.SetFromVector(outputs.Eval(c)[1]),
+            prerequisites_of_calc={outputs.ticket()})
 
         def update(context, discrete_state) -> None:
-            state = context.get_discrete_state_vector().value()
-            t = context.get_time()
-            nominal = path_state(path, polynomial, state, t, period)[1][2]
+            nominal = outputs.Eval(context)[1][2]
             s_ddot = float(self.acceleration_port.Eval(context)[0])
             if not math.isfinite(s_ddot):
                 s_ddot = nominal
-            discrete_state.set_value(advance(path, state, nominal, s_ddot, t, period))
+            discrete_state.set_value(advance(path, context.get_discrete_state_vector().value(),
+                                             nominal, s_ddot, context.get_time(), period))
 
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, update)

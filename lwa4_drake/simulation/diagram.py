@@ -11,7 +11,9 @@ objective's "clearance" port. With `trajectory.time_scaling`, PathScaling plays 
 path in place of the TrajectorySource, and the filter chooses its acceleration:
 
     PathScaling ──desired_motion──► controller;  ──path_state──► SafetyFilter
-    SafetyFilter ──path_acceleration──► PathScaling (its discrete update) With a person, PersonMotion poses the body parts
+    SafetyFilter ──path_acceleration──► PathScaling (its discrete update)
+
+With a person, PersonMotion poses the body parts
 in the scene graph and feeds their motion to the objective block:
 
     PersonMotion ──geometry_pose──► scene graph;  ──body_motion──► NullSpaceObjective
@@ -51,7 +53,6 @@ from lwa4_drake.control.objective.weights import DistanceWeight, Objective
 from lwa4_drake.control.path_scaling import PathScaling, ScaledPath
 from lwa4_drake.control.safety.kernels import SPEED_TARGET
 from lwa4_drake.control.safety.system import SafetyFilter, SafetySettings
-from lwa4_drake.control.trajectory import trapezoidal_line
 from lwa4_drake.geometry.critical_points import DistanceModel, PairTable
 from lwa4_drake.person.body import POSE_NAMES
 from lwa4_drake.person.motion_source import PersonMotion, seated_body
@@ -150,12 +151,11 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     tip0 = chain(q0, np.zeros(n)).tip
 
     t = scenario.trajectory
-    displacement = line_displacement(scenario, tip0)
-    path = trapezoidal_line(tip0, displacement, t.peak_speed, t.acceleration, t.start_time,
-                            t.return_after)
+    line = scaled_path(scenario, tip0)
+    path = line.polynomial()
     if t.time_scaling:
         trajectory = builder.AddNamedSystem("scaled_path", PathScaling(
-            scaled_path(scenario, tip0), path, scenario.control.period))
+            line, scenario.control.period))
         motion_port = trajectory.GetOutputPort("desired_motion")
     else:
         trajectory = builder.AddNamedSystem(
