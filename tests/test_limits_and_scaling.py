@@ -23,7 +23,7 @@ from lwa4_drake.control.safety.limits import (
 )
 from lwa4_drake.control.trajectory import trapezoidal_line
 from lwa4_drake.results.limit_metrics import limit_metrics
-from lwa4_drake.results.path_metrics import arrival_time, distance_to_segment
+from lwa4_drake.results.path_metrics import distance_to_segment, settling_time
 from lwa4_drake.results.run_folder import run_to_folder
 from lwa4_drake.robot.lwa4 import default_joint_limits
 from lwa4_drake.simulation.scenario import load_scenario
@@ -191,8 +191,8 @@ def test_path_error_and_arrival_against_hand_geometry():
     points = np.array([[0.5, 0.3, 0.0], [-0.4, 0.0, 0.3], [1.3, 0.4, 0.0]])
     assert distance_to_segment(points, start, end) == pytest.approx([0.3, 0.5, 0.5])
     t = np.arange(5.0)
-    assert arrival_time(t, np.array([5, 0, 3, 0, 0]) * 1e-3, 1e-3) == 3.0
-    assert arrival_time(t, np.array([5, 0, 3, 0, 2]) * 1e-3, 1e-3) is None
+    assert settling_time(t, np.array([5, 0, 3, 0, 0]) * 1e-3, 1e-3) == 3.0
+    assert settling_time(t, np.array([5, 0, 3, 0, 2]) * 1e-3, 1e-3) is None
 
 
 def test_scaling_and_limits_need_the_filter():

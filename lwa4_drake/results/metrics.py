@@ -18,7 +18,7 @@ from lwa4_drake.person.separation_monitor import (
     separation_metrics,
 )
 from lwa4_drake.results.limit_metrics import limit_metrics
-from lwa4_drake.results.path_metrics import path_metrics
+from lwa4_drake.results.path_metrics import path_metrics, settling_time
 from lwa4_drake.robot.info import drake_version
 from lwa4_drake.robot.lwa4 import JOINT_NAMES, JointLimits
 from lwa4_drake.simulation.diagram import line_displacement
@@ -49,14 +49,6 @@ def _violations(values: np.ndarray, lower: np.ndarray, upper: np.ndarray, dt: fl
             report[name] = {"max_excess": float(excess[outside, j].max()),
                             "duration_s": float(outside.sum() * dt)}
     return report
-
-
-def settling_time(t: np.ndarray, error: np.ndarray, tolerance: float) -> float | None:
-    """The first sample time from which `error` stays below `tolerance` (None: never)."""
-    above = np.flatnonzero(error >= tolerance)
-    if above.size == 0:
-        return float(t[0]) if t.size else None
-    return float(t[above[-1] + 1]) if above[-1] + 1 < t.size else None
 
 
 def compute_metrics(series: TimeSeries, scenario: Scenario, limits: JointLimits,

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from lwa4_drake.control.safety.system import DELTA_S_COLUMN
 from lwa4_drake.control.trajectory import TrapezoidalProfile
 from lwa4_drake.simulation.scenario import AXES, Scenario
 from lwa4_drake.simulation.timeseries import TimeSeries
@@ -25,12 +26,13 @@ def distance_to_segment(points: np.ndarray, start: np.ndarray, end: np.ndarray) 
     return np.linalg.norm(points - (start + fraction[:, None] * axis), axis=1)
 
 
-def arrival_time(t: np.ndarray, distance: np.ndarray, tolerance: float) -> float | None:
-    """The first sample time from which `distance` stays within `tolerance` (None: never)."""
-    outside = np.flatnonzero(distance > tolerance)
-    if outside.size == 0:
-        return float(t[0])
-    return float(t[outside[-1] + 1]) if outside[-1] + 1 < t.size else None
+def settling_time(t: np.ndarray, error: np.ndarray, tolerance: float) -> float | None:
+    """The first sample time from which `error` stays below `tolerance` (None: never): the
+    tracking error's settling, the tip's arrival."""
+    above = np.flatnonzero(error >= tolerance)
+    if above.size == 0:
+        return float(t[0]) if t.size else None
+    return float(t[above[-1] + 1]) if above[-1] + 1 < t.size else None
 
 
 def nominal_speed(s: np.ndarray, length: float, peak_speed: float, acceleration: float
@@ -62,7 +64,7 @@ def path_metrics(series: TimeSeries, scenario: Scenario, displacement: np.ndarra
     nominal_end = traj.start_time + leg + ((traj.return_after + leg) if returns else 0.0) \
         - min(within, profile.ramp_time)
     final = start if returns else far
-    completion = arrival_time(t, np.linalg.norm(tip - final, axis=1), COMPLETION_TOLERANCE_M)
+    completion = settling_time(t, np.linalg.norm(tip - final, axis=1), COMPLETION_TOLERANCE_M)
     if returns and completion is not None:  # it must have been to the far end first
         visited = np.flatnonzero(np.linalg.norm(tip - far, axis=1) <= COMPLETION_TOLERANCE_M)
         if visited.size == 0 or t[visited[0]] > completion:
@@ -76,8 +78,8 @@ def path_metrics(series: TimeSeries, scenario: Scenario, displacement: np.ndarra
     if series.path.size:
         dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
         s, s_dot = series.path[:, 0], series.path[:, 1]
-        changed = series.safety[:, 6] != 0 if series.safety.shape[1] > 6 else np.zeros(t.size,
-                                                                                       bool)
+        changed = series.safety[:, DELTA_S_COLUMN] != 0 \
+            if series.safety.shape[1] > DELTA_S_COLUMN else np.zeros(t.size, bool)
         reference = nominal_speed(s, length, traj.peak_speed, traj.acceleration)
         judged = (reference >= SPEED_RATIO_FLOOR * traj.peak_speed) & (t >= traj.start_time)
         metrics |= {

@@ -57,7 +57,12 @@ from lwa4_drake.geometry.critical_points import DistanceModel, PairTable
 from lwa4_drake.person.body import POSE_NAMES
 from lwa4_drake.person.motion_source import PersonMotion, seated_body
 from lwa4_drake.robot.kinematics import ChainKinematics
-from lwa4_drake.robot.lwa4 import TOOL_FRAME, TOOL_LINK, joint_limits
+from lwa4_drake.robot.lwa4 import (
+    TOOL_FRAME,
+    TOOL_LINK,
+    default_joint_limits,
+    joint_limits,
+)
 from lwa4_drake.simulation.scenario import AXES, Scenario, TrajectoryTarget
 from lwa4_drake.simulation.scene import add_scene
 
@@ -83,10 +88,9 @@ class Handles:
     pair_clearances: np.ndarray | None = None  # (p,) d_s of each pair
 
 
-def controller_settings(scenario: Scenario, plant: MultibodyPlant | None = None
-                        ) -> ControllerSettings:
-    """The law's settings; with the safety filter's joint limits (and the `plant` they come
-    from), the null-space velocity target saturated at the speed rows' target."""
+def controller_settings(scenario: Scenario) -> ControllerSettings:
+    """The law's settings; with the safety filter's joint limits, the null-space velocity
+    target saturated at the speed rows' target (the URDF's speeds)."""
     c = scenario.control
     return ControllerSettings(
         kp=c.gains.kp,
@@ -98,9 +102,8 @@ def controller_settings(scenario: Scenario, plant: MultibodyPlant | None = None
         active_joints=tuple(sorted(j - 1 for j in c.active_joints)),
         task_rows=tuple(sorted(AXES.index(a) for a in c.task_axes)),
         divergence_speed=scenario.divergence_speed,
-        null_space_speed_limits=tuple(SPEED_TARGET * joint_limits(plant).velocity)
-        if scenario.safety.enabled and scenario.safety.joint_limits and plant is not None
-        else None,
+        null_space_speed_limits=tuple(SPEED_TARGET * default_joint_limits().velocity)
+        if scenario.safety.enabled and scenario.safety.joint_limits else None,
     )
 
 
@@ -126,6 +129,7 @@ def safety_settings(scenario: Scenario, plant: MultibodyPlant, table: PairTable 
         speed_limits=limits.velocity if urdf_speeds else np.full(
             plant.num_velocities(), f.speed_bound), speed_gain=f.speed_gain,
         joint_speed_limits=urdf_speeds, inertia_floor=f.inertia_floor,
+        control_period=scenario.control.period,
         hard_limits=f.joint_limits, position_lower=limits.position_lower,
         position_upper=limits.position_upper, position_k0=f.position_k0,
         position_k1=f.position_k1, scaled_path=scenario.trajectory.time_scaling,
@@ -172,7 +176,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     )
     controller = builder.AddNamedSystem(
         "task_space_controller (11)",
-        TaskSpaceController(plant, chain, q0, controller_settings(scenario, plant),
+        TaskSpaceController(plant, chain, q0, controller_settings(scenario),
                             scenario.control.period, objective.layout.size,
                             with_model=scenario.safety.enabled),
     )
@@ -194,8 +198,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     safety = None
     if scenario.safety.enabled:
         safety = builder.AddNamedSystem("safety_filter (CBF)", SafetyFilter(
-            n, table.num_pairs, controller.settings, safety_settings(scenario, plant, table),
-            scenario.control.period))
+            n, table.num_pairs, controller.settings, safety_settings(scenario, plant, table)))
         builder.Connect(state, safety.state_port)
         builder.Connect(torque, safety.torque_port)
         builder.Connect(controller.GetOutputPort("acceleration"), safety.acceleration_port)

@@ -214,7 +214,7 @@ def safety_filter_cost(states: np.ndarray, active_rows=(1, 4, 8, 16), samples: i
     rng = np.random.default_rng(11)
     n, result = plant.num_velocities(), {}
     for k in active_rows:
-        block = SafetyFilter(n, k, controller_settings(scenario, plant),
+        block = SafetyFilter(n, k, controller_settings(scenario),
                              safety_settings(scenario, plant))
         context = block.CreateDefaultContext()
         if block.path_port is not None:

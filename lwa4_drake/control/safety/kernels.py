@@ -145,10 +145,10 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     state = [q; q̇]; model = [M (n²), C(q, q̇)q̇ (n), J (3n)] of the tool; clearance_terms
     = [d (p), ḋ (p), J_cᵀn̂ (p·n), ḧ − (J_cᵀn̂)·q̈ (p)] on the exact capsules; clearances
     = d_s of each pair (p); gains = [activation distance, k₀, k₁, yield weight, k_v,
-    inertia floor, position k₀, position k₁, path weight, control period]. `hard_limits`: the joint speed
-    and position rows (limits.py) outrank the clearance. `path` = [s, ṡ, s̈_nom, s_end,
-    p′(s) (3)] of a scaled path (control/path_scaling.py), or empty. See the module
-    docstring.
+    inertia floor, position k₀, position k₁, path weight, control period]. `hard_limits`:
+    the joint speed and position rows (limits.py) outrank the clearance. `path` = [s, ṡ,
+    s̈_nom, s_end, p′(s) (3), …] of a scaled path (control/path_scaling.py), or empty. See
+    the module docstring.
     """
     n = state.size // 2
     q, qdot = state[:n], state[n:]
@@ -177,7 +177,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     scaled = path.size > 0
     nx = na + 1 if scaled else na  # [Δ; δs]
     acc = qddot_nom + delta  # what the plant does at Δ = 0
-    num_rows = p + 2 * n + 2 * na + (2 * na + 2 if hard_limits or scaled else 0)
+    num_rows = p + 2 * n + 2 * na + (2 * na if hard_limits else 0) + (2 if scaled else 0)
     C = np.zeros((num_rows, nx))
     d = np.zeros(num_rows)
     is_speed = np.zeros(num_rows, dtype=np.bool_)

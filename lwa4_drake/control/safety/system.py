@@ -38,13 +38,14 @@ from lwa4_drake.control.safety.kernels import safety_filter
 LOG_SIZE = 5
 #: With hard limits or a scaled path: + [limit rows that triggered, δs].
 LIMITS_LOG_SIZE = LOG_SIZE + 2
+DELTA_S_COLUMN = LOG_SIZE + 1
 
 
 @dataclass(frozen=True)
 class SafetySettings:
     """d_s (m) of each pair, activation distance (m), CBF gains k₀ (1/s²) and k₁ (1/s), the
     yield weight, the joint-speed barrier (gain k_v, 1/s) with its limits (rad/s), the
-    metric's inertia floor ρ (kg·m²); with `hard_limits`, the joint position range (rad)
+    metric's inertia floor ρ (kg·m²), the control period (s); with `hard_limits`, the joint position range (rad)
     and its barrier's gains; with `scaled_path`, δs's weight (control/safety/limits.py)."""
 
     clearances: np.ndarray
@@ -58,6 +59,7 @@ class SafetySettings:
     speed_gain: float
     joint_speed_limits: bool
     inertia_floor: float
+    control_period: float  # s: a scaled path integrates s̈ over it
     hard_limits: bool = False
     position_lower: np.ndarray = field(default_factory=lambda: np.zeros(0))
     position_upper: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -69,8 +71,7 @@ class SafetySettings:
 
 class SafetyFilter(LeafSystem):
     def __init__(self, num_joints: int, num_pairs: int, control: ControllerSettings,
-                 safety: SafetySettings, period: float = 1e-3) -> None:
-        """`period`: the control period (s), over which a scaled path integrates s̈."""
+                 safety: SafetySettings) -> None:
         super().__init__()
         n, p, s = num_joints, num_pairs, safety
         self.state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
@@ -84,7 +85,7 @@ class SafetyFilter(LeafSystem):
         gravity_only = control.nonlinear_terms is NonlinearTerms.GRAVITY
         gains = np.array([s.activation_distance, s.k0, s.k1, s.yield_weight, s.speed_gain,
                           s.inertia_floor, s.position_k0, s.position_k1, s.path_weight,
-                          period])
+                          s.control_period])
         clearances = np.broadcast_to(np.asarray(s.clearances, dtype=float), (p,)).copy()
         lower, upper = (np.asarray(s.position_lower, dtype=float),
                         np.asarray(s.position_upper, dtype=float))
