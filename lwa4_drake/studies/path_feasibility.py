@@ -62,13 +62,19 @@ class PostureSearch:
         limits = joint_limits(self.plant)
         self.lower, self.upper = limits.position_lower, limits.position_upper
         self.clearance = scenario.safety.clearance
+        self._last: tuple[bytes | None, tuple] = (None, ())
 
     def _at(self, q: np.ndarray):
-        self.plant.SetPositions(self.plant_context, q)
-        kinematics = self.chain(q, np.zeros(q.size))
-        distance = self.query(self.query_port.Eval(self.scene_graph_context))
-        points = compute_critical_points(self.table, distance, kinematics, DistanceModel.CAPSULE)
-        return kinematics, points
+        """(kinematics, critical points) at q, computed once for the four callbacks that
+        SLSQP makes at the same q."""
+        key = q.tobytes()
+        if self._last[0] != key:
+            self.plant.SetPositions(self.plant_context, q)
+            kinematics = self.chain(q, np.zeros(q.size))
+            distance = self.query(self.query_port.Eval(self.scene_graph_context))
+            self._last = key, (kinematics, compute_critical_points(
+                self.table, distance, kinematics, DistanceModel.CAPSULE))
+        return self._last[1]
 
     def posture(self, point: np.ndarray, seed: np.ndarray) -> np.ndarray | None:
         """A checked posture with the tip at `point` from `seed`, or None."""
