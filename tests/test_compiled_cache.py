@@ -17,14 +17,23 @@ def test_no_writable_candidate_falls_back_to_a_temporary_folder(tmp_path, monkey
     monkeypatch.setattr(numba.config, "CACHE_DIR", numba.config.CACHE_DIR)  # restored after
     unwritable = [blocker / "numba", blocker / "__pycache__"]  # below a file: never creatable
     assert not any(writable(folder) for folder in unwritable)
-    folder = ensure_cache_dir(unwritable)
+    folder = ensure_cache_dir([[unwritable[0]], [unwritable[1]]])
     assert folder is not None and writable(Path(folder))
     assert os.environ["NUMBA_CACHE_DIR"] == folder
 
 
+def test_kernel_folders_count_only_when_every_one_is_writable(tmp_path, monkeypatch):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    monkeypatch.setattr(numba.config, "CACHE_DIR", numba.config.CACHE_DIR)  # restored after
+    in_tree = [tmp_path / "control" / "__pycache__", blocker / "__pycache__"]
+    assert ensure_cache_dir([in_tree, [blocker / "numba"]]) is not None
+
+
 def test_a_writable_candidate_is_left_to_numba(tmp_path, monkeypatch):
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
-    assert ensure_cache_dir([tmp_path / "cache"]) is None
+    assert ensure_cache_dir([[tmp_path / "cache"]]) is None
     assert "NUMBA_CACHE_DIR" not in os.environ
 
 

@@ -48,20 +48,21 @@ def kernel_sources() -> list[Path]:
             if "\n@jit" in source.read_text(encoding="utf-8")]
 
 
-def cache_candidates(sources: list[Path]) -> list[Path]:
-    """The folders numba would try for every kernel, in its order (numba.core.caching's
-    locators): one shared folder, or each kernel folder's __pycache__ together."""
-    shared = []
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        shared.append(Path(os.environ["NUMBA_CACHE_DIR"]))
-    in_tree = sorted({source.parent / "__pycache__" for source in sources})
-    shared.append(Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "numba")
-    return shared[:-1] + in_tree + shared[-1:]
+def cache_candidates(sources: list[Path]) -> list[list[Path]]:
+    """Where numba can cache every kernel, in its order (numba.core.caching's locators),
+    each a list of folders that must all be writable: NUMBA_CACHE_DIR, or the __pycache__
+    beside each kernel module, or the user's cache."""
+    alternatives = [[Path(os.environ["NUMBA_CACHE_DIR"])]] if os.environ.get(
+        "NUMBA_CACHE_DIR") else []
+    alternatives.append(sorted({source.parent / "__pycache__" for source in sources}))
+    alternatives.append([Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
+                         / "numba"])
+    return alternatives
 
 
-def ensure_cache_dir(candidates: list[Path]) -> str | None:
-    """If no candidate folder is writable, point numba at a temporary one; return it."""
-    if any(writable(folder) for folder in candidates):
+def ensure_cache_dir(alternatives: list[list[Path]]) -> str | None:
+    """If no alternative is writable whole, point numba at a temporary folder; return it."""
+    if any(all(writable(folder) for folder in folders) for folders in alternatives):
         return None
     folder = tempfile.mkdtemp(prefix="lwa4_drake_numba_")
     os.environ["NUMBA_CACHE_DIR"] = folder
