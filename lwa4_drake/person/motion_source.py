@@ -102,9 +102,12 @@ class PersonMotion(LeafSystem):
 
 def seated_body(spec) -> SeatedBody:
     """The scenario's person (a PersonSpec) as a SeatedBody."""
-    return SeatedBody(dimensions(Percentile(spec.percentile)), np.asarray(spec.seat_position,
-                                                                          dtype=float),
-                      np.radians(spec.seat_yaw_deg))
+    return _seated_body(spec.percentile, spec.seat_position, spec.seat_yaw_deg)
+
+
+def _seated_body(percentile: str, seat_position, seat_yaw_deg: float) -> SeatedBody:
+    return SeatedBody(dimensions(Percentile(percentile)), np.asarray(seat_position, dtype=float),
+                      np.radians(seat_yaw_deg))
 
 
 def person_and_motion(spec) -> tuple[SeatedBody, KeyframeMotion]:
@@ -118,8 +121,7 @@ def person_and_motion(spec) -> tuple[SeatedBody, KeyframeMotion]:
 def _person_and_motion(percentile: str, seat_position: tuple[float, ...], seat_yaw_deg: float,
                        motion: str, motion_start: float, seed: int,
                        max_speed: float) -> tuple[SeatedBody, KeyframeMotion]:
-    body = SeatedBody(dimensions(Percentile(percentile)), np.asarray(seat_position, dtype=float),
-                      np.radians(seat_yaw_deg))
+    body = _seated_body(percentile, seat_position, seat_yaw_deg)
     return body, make_motion(MotionKind(motion), motion_start, seed, max_speed, body)
 
 
