@@ -9,6 +9,7 @@ from lwa4_drake.simulation.scenario import load_scenario
 from lwa4_drake.simulation.simulate import simulate
 from lwa4_drake.studies.bench import (
     LIMITS_FILTER,
+    LIMITS_FILTER_STIFF,
     format_bench,
     reference_run,
     safety_filter_cost,
@@ -47,7 +48,7 @@ def test_tick_parts_and_scaling_report_every_field():
     assert "ratio 8.00" in report and "speed-up 2.00" in report
 
 
-@pytest.mark.parametrize("overrides", [(), LIMITS_FILTER])
+@pytest.mark.parametrize("overrides", [(), LIMITS_FILTER, LIMITS_FILTER_STIFF])
 def test_safety_filter_cost_reports_each_row_count(overrides):
     series = simulate(load_scenario("benchmark", ["duration=0.05"]))
     cost = safety_filter_cost(

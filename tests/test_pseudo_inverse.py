@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lwa4_drake.common.linalg import inverse, symmetric_min_eigenvalue
+from lwa4_drake.common.linalg import inverse, spd_solve, symmetric_min_eigenvalue
 from lwa4_drake.control.law.damping import Damping
 from lwa4_drake.control.law.kernels import pseudo_inverse, pseudo_inverse_rate
 from tests.conftest import random_configuration
@@ -70,3 +70,15 @@ def test_closed_form_eigenvalue_and_inverse_match_lapack(rng):
             assert abs(symmetric_min_eigenvalue(A) - np.linalg.eigvalsh(A)[0]) < 1e-13 * np.abs(
                 A).max()
             np.testing.assert_allclose(inverse(A), np.linalg.inv(A), rtol=1e-9, atol=1e-12)
+
+
+def test_cholesky_solve_of_a_leading_block_matches_lapack(rng):
+    for m in range(1, 9):
+        B = rng.normal(size=(m, m + 2))
+        A = np.zeros((10, 10))  # the QP keeps NᵀH⁻¹N in the leading block of a larger array
+        A[:m, :m] = B @ B.T + 1e-3 * np.eye(m)
+        b = rng.normal(size=m)
+        np.testing.assert_allclose(spd_solve(A, b), np.linalg.solve(A[:m, :m], b), rtol=1e-8)
+    indefinite = np.zeros((3, 3))  # not positive definite: LAPACK's LU
+    indefinite[:2, :2] = [[1.0, 2.0], [2.0, 1.0]]
+    np.testing.assert_allclose(spd_solve(indefinite, np.array([3.0, 3.0])), [1.0, 1.0])

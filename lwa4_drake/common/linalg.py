@@ -90,3 +90,32 @@ def inverse(A: np.ndarray) -> np.ndarray:
     if det == 0.0:
         raise np.linalg.LinAlgError("Matrix is singular to machine precision.")
     return adj / det
+
+
+@jit
+def spd_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """A⁻¹b for a symmetric positive definite A (its leading m×m block, m = b.size) by
+    Cholesky; LAPACK's LU if a pivot is not positive (A numerically singular)."""
+    m = b.size
+    L = np.zeros((m, m))
+    for i in range(m):
+        for j in range(i + 1):
+            s = A[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            if i == j:
+                if s <= 0.0:
+                    return np.linalg.solve(A[:m, :m].copy(), b)
+                L[i, i] = np.sqrt(s)
+            else:
+                L[i, j] = s / L[j, j]
+    x = b.copy()
+    for i in range(m):  # L w = b
+        for k in range(i):
+            x[i] -= L[i, k] * x[k]
+        x[i] /= L[i, i]
+    for i in range(m - 1, -1, -1):  # Lᵀ x = w
+        for k in range(i + 1, m):
+            x[i] -= L[k, i] * x[k]
+        x[i] /= L[i, i]
+    return x

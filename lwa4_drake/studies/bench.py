@@ -14,6 +14,9 @@
   with an empty cache, against one with the cache warm); never in the tick.
 * scaling: the tick with 1 ... 32 sphere obstacles near the arm, and the slope
   in µs per (link, obstacle) pair.
+* safety filter: the SafetyFilter block alone with k clearance rows active; then with the
+  joint limit rows and the path variable as the limits presets run it, on states of a run
+  within the limits, and at the benchmark's stiff clearance gains (a stress case).
 * sweep: `sweep escape` (all its values) with one process against all cores.
 """
 
@@ -52,6 +55,7 @@ from lwa4_drake.simulation.scene import add_scene
 from lwa4_drake.simulation.simulate import simulate
 from lwa4_drake.simulation.stepping import simulator_config
 from lwa4_drake.simulation.timeseries import TimeSeries
+from lwa4_drake.studies.campaign.methods import LIMITS
 from lwa4_drake.studies.experiments import SWEEPS, run_sweep
 
 OBSTACLE_COUNTS = (1, 2, 4, 8, 16, 32)
@@ -196,8 +200,11 @@ def compile_time() -> dict:
     return {"cold_s": cold, "warm_s": warm, "compile_s": cold - warm}
 
 
-#: The filter with the arm's limits as hard rows and the path variable (issue 19).
-LIMITS_FILTER = ("safety.joint_limits=true", "trajectory.time_scaling=true")
+#: The filter with the arm's limits as hard rows and the path variable (issue 19), as the
+#: limits presets run it (their soft clearance gains, campaign/methods.py), and the same at
+#: the benchmark's own stiff gains: a stress case in which most ticks end in stage 4.
+LIMITS_FILTER = LIMITS
+LIMITS_FILTER_STIFF = ("safety.joint_limits=true", "trajectory.time_scaling=true")
 
 
 def safety_filter_cost(states: np.ndarray, active_rows=(1, 4, 8, 16), samples: int = 300,
@@ -291,6 +298,11 @@ def run_bench(repeats: int = 5, tick_samples: int = 2000,
     benchmark, series = benchmark_speed(scenario, repeats)
     pick = np.linspace(0, series.t.size - 1, tick_samples).astype(int)
     states, times = np.hstack([series.q, series.qdot])[pick], series.t[pick]
+    # the limit rows on states a run within the limits reaches: the benchmark's own run
+    # drives joints past their speeds, which a limited run never sees
+    limited = simulate(load_scenario("benchmark", list(LIMITS_FILTER)))
+    limited_states = np.hstack([limited.q, limited.qdot])[
+        np.linspace(0, limited.t.size - 1, tick_samples).astype(int)]
     return {
         "machine": {"cpu_count": os.cpu_count(), "processor": platform.processor() or
                     platform.machine(), "python": platform.python_version(),
@@ -299,7 +311,9 @@ def run_bench(repeats: int = 5, tick_samples: int = 2000,
         "tick": tick_cost(scenario, states, times),
         "compile": compile_time(),
         "safety_filter": safety_filter_cost(states),
-        "safety_filter_limits": safety_filter_cost(states, overrides=LIMITS_FILTER),
+        "safety_filter_limits": safety_filter_cost(limited_states, overrides=LIMITS_FILTER),
+        "safety_filter_limits_stiff": safety_filter_cost(limited_states,
+                                                         overrides=LIMITS_FILTER_STIFF),
         "scaling": scaling("benchmark", states[::4], times[::4]),
         "sweep": sweep_speedup(sweep_values),
         "person": person_scene_speed(),
@@ -322,13 +336,19 @@ def format_bench(result: dict) -> str:
         c = result["compile"]
         lines.append(f"first-run compile of the kernels {c['compile_s']:.1f} s (fresh process: "
                      f"{c['cold_s']:.1f} s with an empty cache, {c['warm_s']:.1f} s warm)")
-    for key, title in (("safety_filter", "safety filter block, k clearance rows active (µs):"),
-                       ("safety_filter_limits", "the same with the joint limit rows and the "
-                                                "path variable (µs):")):
+    for key, title in (
+            ("safety_filter", "safety filter block, k clearance rows active (µs):"),
+            ("safety_filter_limits", "the same with the joint limit rows and the path variable, "
+                                     "as the limits presets run it (µs, ratio to the above):"),
+            ("safety_filter_limits_stiff", "the same at the benchmark's stiff clearance gains "
+                                           "(stress case, mostly stage 4; µs, ratio):")):
         if key in result:
             lines.append(title)
-            lines += [f"  {k:>3s} rows {v['median_us']:22.1f} {v['p99_us']:8.1f}"
-                      for k, v in result[key].items()]
+            for k, v in result[key].items():
+                plain = result.get("safety_filter", {}).get(k) if key != "safety_filter" \
+                    else None
+                ratio = f" {v['median_us'] / plain['median_us']:6.2f}x" if plain else ""
+                lines.append(f"  {k:>3s} rows {v['median_us']:22.1f} {v['p99_us']:8.1f}{ratio}")
     lines.append("scaling with obstacles (tick µs):")
     lines += [f"  {r['obstacles']:3d} obstacles ({r['pairs']:3d} pairs) {r['median_us']:9.1f} "
               f"{r['p99_us']:8.1f}" for r in s["rows"]]

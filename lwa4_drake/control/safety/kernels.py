@@ -71,7 +71,7 @@ SPEED_TARGET = 0.98
 #: let two runs diverge that 1e6 kept), but can leave the dual active set's iterate drifting
 #: past its acceptance tolerance (23 % of random 8-row problems); a refused one is retried
 #: softer.
-VIOLATION_WEIGHTS = (1e6, 1e4, 1e2)
+VIOLATION_WEIGHTS = (1e6, 1e4, 1e2, 1.0)
 #: A barrier row shorter than this (relative to the largest) has no grip: dropped or infeasible.
 GRIP_TOLERANCE = 1e-9
 
@@ -106,23 +106,23 @@ def _attempt(H, C, d, keep):
 @jit
 def _least_violation(H, C, d, soft, scale):
     """(solved, y) of stages 4 and 6: min ½yᵀHy + ½w Σ scale_i σ_i² with the `soft` rows
-    C y + σ >= d, σ >= 0, and the other rows held; the weights w of VIOLATION_WEIGHTS in
-    turn."""
+    C y + σ >= d and the other rows held; the weights w of VIOLATION_WEIGHTS in turn. (No
+    σ >= 0 rows: a negative σ only tightens its row and costs σ², so the optimum never has
+    one.)"""
     nx = H.shape[0]
     index = np.flatnonzero(soft)
     rc = index.size
     held = np.flatnonzero(~soft)
-    rows = 2 * rc + held.size
+    rows = rc + held.size
     C_s = np.zeros((rows, nx + rc))
     d_s = np.zeros(rows)
     for i in range(rc):
         C_s[i, :nx] = C[index[i]]
         C_s[i, nx + i] = 1.0  # C y + σ >= d
         d_s[i] = d[index[i]]
-        C_s[rc + i, nx + i] = 1.0  # σ >= 0
     for i in range(held.size):
-        C_s[2 * rc + i, :nx] = C[held[i]]
-        d_s[2 * rc + i] = d[held[i]]
+        C_s[rc + i, :nx] = C[held[i]]
+        d_s[rc + i] = d[held[i]]
     H_s = np.zeros((nx + rc, nx + rc))
     H_s[:nx, :nx] = H
     for weight in VIOLATION_WEIGHTS:
@@ -216,8 +216,13 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     target = SPEED_TARGET * speed_limits if hard_limits else speed_limits
     r = joint_speed_rows(C, d, r, acc, qdot, active, target, speed_gain)
     if hard_limits:
-        r = joint_position_rows(C, d, r, acc, q, qdot, active, position_lower,
-                                position_upper, gains[6], gains[7])
+        end = joint_position_rows(C, d, r, acc, q, qdot, active, position_lower,
+                                  position_upper, gains[6], gains[7])
+        # a joint's speed and position rows share their normals (∓e_j): one row each, the
+        # tighter bound (fewer rows for the QP to scan, the same feasible set)
+        for i in range(r - first):
+            d[first + i] = max(d[first + i], d[r + i])
+        C[r:end] = 0.0
         is_limit[first:r] = True
         for i in range(first, r):  # a limit row that τ_nom, clipped, violates: a reason to act
             limit_triggers += d[i] - dot(C[i, :na], saturation[active]) > 0.0

@@ -8,12 +8,13 @@ constraint, and moves primal and dual variables along exact step directions,
 dropping a constraint whose multiplier would turn negative; every iterate is
 optimal for the constraints in its active set, so it ends, after finitely many
 steps, at the exact optimum or with a proof of infeasibility (a violated
-constraint that no step can reach). With at most a few dozen rows in 7
-variables the step directions are recomputed densely each step:
+constraint that no step can reach). With at most a few dozen rows in 7 to 20
+variables the step directions are solved densely each step,
 
     z = H⁻¹(I − N (NᵀH⁻¹N)⁻¹ NᵀH⁻¹) n_p,   r = (NᵀH⁻¹N)⁻¹ NᵀH⁻¹ n_p
 
-(N the active normals). Nearly dependent rows (two obstacles pinching a link)
+(N the active normals), from H⁻¹N and NᵀH⁻¹N, which gain or lose a column (and a row) as
+a constraint enters or leaves the active set. Nearly dependent rows (two obstacles pinching a link)
 make those directions ill-conditioned and let active rows drift; so an answer
 is returned as OPTIMAL only after every row, active or not, is checked, and is
 otherwise reported INFEASIBLE (the filter then goes to its next stage). Tests
@@ -25,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from lwa4_drake.common.jit import jit
-from lwa4_drake.common.linalg import dot, mm, mv
+from lwa4_drake.common.linalg import dot, mv, spd_solve
 
 OPTIMAL, INFEASIBLE = 0, 1
 #: A constraint counts as violated below this (relative to its normal's size).
@@ -41,7 +42,10 @@ def solve_qp(H: np.ndarray, C: np.ndarray, d: np.ndarray):
     H_inv = np.linalg.inv(H)
     y = np.zeros(n)
     active = np.empty(n, dtype=np.int64)
+    in_active = np.zeros(rows, dtype=np.bool_)
     u = np.zeros(n)
+    HN = np.zeros((n, n))  # H⁻¹N and NᵀH⁻¹N of the active normals N, kept as they change
+    G = np.zeros((n, n))
     na = 0
     scale = np.empty(rows)
     for i in range(rows):
@@ -50,11 +54,7 @@ def solve_qp(H: np.ndarray, C: np.ndarray, d: np.ndarray):
         slack = mv(C, y) - d
         p, worst = -1, 0.0
         for i in range(rows):
-            is_active = False
-            for j in range(na):
-                if active[j] == i:
-                    is_active = True
-            if not is_active and slack[i] < -VIOLATION_TOLERANCE * scale[i] and \
+            if not in_active[i] and slack[i] < -VIOLATION_TOLERANCE * scale[i] and \
                     slack[i] / scale[i] < worst:
                 p, worst = i, slack[i] / scale[i]
         if p < 0:  # optimal, once every row (the active ones too) is checked
@@ -64,17 +64,15 @@ def solve_qp(H: np.ndarray, C: np.ndarray, d: np.ndarray):
             return y, OPTIMAL, na
         n_p = C[p]
         u_p = 0.0
+        Hn = mv(H_inv, n_p)
         while True:
-            Hn = mv(H_inv, n_p)
-            r = np.zeros(na)
+            b = np.zeros(na)  # NᵀH⁻¹n_p
+            for j in range(na):
+                b[j] = dot(HN[:, j], n_p)
+            r = spd_solve(G, b)
             z = Hn.copy()
-            if na > 0:
-                N = np.empty((n, na))
-                for j in range(na):
-                    N[:, j] = C[active[j]]
-                HN = mm(H_inv, N)
-                r = np.linalg.solve(mm(N.T, HN), mv(N.T, Hn))
-                z = Hn - mv(HN, r)
+            for j in range(na):
+                z -= r[j] * HN[:, j]
             t1, k = np.inf, -1
             for j in range(na):
                 if r[j] > 1e-14 and u[j] / r[j] < t1:
@@ -94,9 +92,20 @@ def solve_qp(H: np.ndarray, C: np.ndarray, d: np.ndarray):
             u_p += t
             if t2 <= t1:
                 active[na], u[na] = p, u_p
+                in_active[p] = True
+                HN[:, na] = Hn
+                for j in range(na):
+                    G[na, j] = G[j, na] = b[j]
+                G[na, na] = dot(Hn, n_p)
                 na += 1
                 break
+            in_active[active[k]] = False
             for j in range(k, na - 1):  # drop the constraint whose multiplier reached zero
                 active[j], u[j] = active[j + 1], u[j + 1]
+                HN[:, j] = HN[:, j + 1]
+            for j in range(k, na - 1):  # and its row and column of NᵀH⁻¹N
+                G[j, :na] = G[j + 1, :na]
+            for j in range(k, na - 1):
+                G[:na, j] = G[:na, j + 1]
             na -= 1
     return y, INFEASIBLE, na
