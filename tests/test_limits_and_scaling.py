@@ -236,7 +236,8 @@ def test_the_spoon_stops_backs_off_and_resumes_as_the_person_leans_in_and_back(t
 
 
 def test_a_path_through_an_obstacle_is_blocked_and_a_free_one_is_not():
-    from lwa4_drake.studies.path_feasibility import PostureSearch, path_feasibility
+    from lwa4_drake.simulation.posture_search import PostureSearch
+    from lwa4_drake.studies.path_feasibility import path_feasibility
 
     free = load_scenario("benchmark", ["avoidance.links=[1, 2, 3, 4]"])
     assert not path_feasibility(free, points=5, restarts=2).blocked

@@ -17,7 +17,9 @@ path acceleration the block plays the trapezoid's exact piecewise polynomial, so
 which nothing intervenes is bit for bit the run without scaling. From the first change on,
 the trapezoid is state feedback towards the leg's goal g: +a up to the peak speed, then
 the braking −ṡ²/(2(g − s)) that stops exactly at g; after a stop or a back-off it resumes
-within the nominal acceleration. The spoon waits `return_after` at the far end after it
+within the nominal acceleration. A speed cap along the path (a posture plan's,
+simulation/posture_plan.py) makes the schedule this feedback from the start, with the peak
+speed lowered to the cap's braking curve. The spoon waits `return_after` at the far end after it
 last arrived there, then comes back.
 """
 
@@ -25,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
@@ -40,6 +43,29 @@ ARRIVAL_TOLERANCE_M = 1e-9
 
 
 @dataclass(frozen=True)
+class SpeedCap:
+    """ṡ <= cap[k] on the segment [arc[k], arc[k+1]] of the way out (a posture plan's,
+    simulation/posture_plan.py); past arc[-1] only the peak speed holds."""
+
+    arc: np.ndarray
+    cap: np.ndarray
+
+    def speeds(self, peak_speed: float, acceleration: float, length: float) -> np.ndarray:
+        """At each node, the fastest ṡ within the caps of its segments and the peak speed
+        from which every cap ahead, and a stop at `length`, is reached within
+        `acceleration` (a backward pass)."""
+        node = np.full(self.arc.size, peak_speed)
+        node[:-1] = np.minimum(node[:-1], self.cap)
+        node[1:] = np.minimum(node[1:], self.cap)
+        if self.arc[-1] >= length - ARRIVAL_TOLERANCE_M:
+            node[-1] = 0.0
+        for k in range(self.arc.size - 2, -1, -1):
+            node[k] = min(node[k], math.sqrt(node[k + 1] ** 2 + 2.0 * acceleration
+                                             * (self.arc[k + 1] - self.arc[k])))
+        return node
+
+
+@dataclass(frozen=True)
 class ScaledPath:
     """The straight path from `start` along `displacement`, and back after `return_after`
     (s) if given, under the trapezoid (peak speed, acceleration, start time)."""
@@ -50,6 +76,26 @@ class ScaledPath:
     acceleration: float
     start_time: float = 0.0
     return_after: float | None = None
+    #: A cap on ṡ along the way out; the schedule is then state feedback from the start.
+    speed_cap: SpeedCap | None = None
+
+    def __post_init__(self) -> None:
+        if self.speed_cap is not None and self.return_after is not None:
+            raise ValueError("a path speed cap covers the way out only, not a return")
+
+    @cached_property
+    def _cap_speeds(self) -> np.ndarray:
+        return self.speed_cap.speeds(self.peak_speed, self.acceleration, self.length)
+
+    def allowed_speed(self, s: float) -> float:
+        """The peak speed, or within a speed cap the node speeds' braking curve at s."""
+        cap = self.speed_cap
+        if cap is None or s >= cap.arc[-1]:
+            return self.peak_speed
+        k = int(np.clip(np.searchsorted(cap.arc, s, side="right") - 1, 0, cap.arc.size - 2))
+        ahead = self._cap_speeds[k + 1]
+        return min(cap.cap[k], self.peak_speed,
+                   math.sqrt(ahead * ahead + 2.0 * self.acceleration * (cap.arc[k + 1] - s)))
 
     @property
     def length(self) -> float:
@@ -114,13 +160,18 @@ class ScaledPath:
         """s̈_nom: the trapezoid as state feedback towards the current goal."""
         if t < self.start_time or self.length == 0.0:
             return -s_dot / period
-        a, v = self.acceleration, self.peak_speed
+        a = self.acceleration
         remaining = self.goal(s, t, return_time) - s
         if remaining <= ARRIVAL_TOLERANCE_M:
             return -s_dot / period
         if s_dot > 0.0 and s_dot * s_dot / (2.0 * remaining) >= a:
             return -s_dot * s_dot / (2.0 * remaining)
-        accelerate = min(a, (v - s_dot) / period) if s_dot < v else max(-a, (v - s_dot) / period)
+        v = self.allowed_speed(s + max(s_dot, 0.0) * period)
+        # a cap's braking curve decelerates at a itself: tracking it tick by tick needs a
+        # little more
+        brake = a if self.speed_cap is None else 2.0 * a
+        accelerate = min(a, (v - s_dot) / period) if s_dot < v else \
+            max(-brake, (v - s_dot) / period)
         # never past the goal within the tick: the law feeds this forward, and the block
         # would clamp at the goal what the law had been told to expect
         return min(accelerate, 2.0 * (remaining - s_dot * period) / (period * period))
@@ -179,7 +230,8 @@ class PathScaling(LeafSystem):
         super().__init__()
         self.path = path
         polynomial = path.polynomial()
-        self.DeclareDiscreteState(BasicVector([0.0, 0.0, 0.0, path.nominal_return]))
+        mode = 0.0 if path.speed_cap is None else 1.0  # a capped schedule: feedback at once
+        self.DeclareDiscreteState(BasicVector([0.0, 0.0, mode, path.nominal_return]))
         self.acceleration_port = self.DeclareVectorInputPort("path_acceleration", 1)
         tickets = {self.xd_ticket(), self.time_ticket()}
         outputs = declare_result_cache(

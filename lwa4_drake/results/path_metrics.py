@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from lwa4_drake.control.path_scaling import ARRIVAL_TOLERANCE_M
 from lwa4_drake.control.safety.system import DELTA_S_COLUMN
 from lwa4_drake.control.trajectory import TrapezoidalProfile
 from lwa4_drake.simulation.scenario import AXES, Scenario
@@ -45,7 +46,8 @@ def nominal_speed(s: np.ndarray, length: float, peak_speed: float, acceleration:
 
 def path_metrics(series: TimeSeries, scenario: Scenario, displacement: np.ndarray) -> dict:
     """max_path_error_m, completed, completion_time_s, delay_s (on the task's axes); with a
-    scaled path also time_scaling_active_s, min_path_speed_ratio and max_back_off_m."""
+    scaled path also time_scaling_active_s, min_path_speed_ratio and max_back_off_m; with a
+    posture plan posture_plan_end_m and posture_plan_complete."""
     # the task's own axes only (control.task_axes): an axis the law leaves free is no error
     axes = [AXES.index(axis) for axis in sorted(scenario.control.task_axes, key=AXES.index)]
     t, tip, traj = series.t, series.tip_position[:, axes], scenario.trajectory
@@ -88,4 +90,8 @@ def path_metrics(series: TimeSeries, scenario: Scenario, displacement: np.ndarra
             if judged.any() else None,
             "max_back_off_m": float((np.maximum.accumulate(s) - s).max()),
         }
+    if series.posture_plan.size:  # how far the plan reached (simulation/posture_plan.py)
+        planned = float(series.posture_plan[-1, 0])
+        metrics |= {"posture_plan_end_m": planned,
+                    "posture_plan_complete": planned >= length - ARRIVAL_TOLERANCE_M}
     return metrics

@@ -13,6 +13,12 @@ path in place of the TrajectorySource, and the filter chooses its acceleration:
     PathScaling ──desired_motion──► controller;  ──path_state──► SafetyFilter
     SafetyFilter ──path_acceleration──► PathScaling (its discrete update)
 
+With `avoidance.posture_plan`, a plan made before the run (simulation/posture_plan.py)
+caps the path's speed and a PostureGuide adds its pull to the objective's g:
+
+    NullSpaceObjective ──objective──► PostureGuide ──objective──► controller
+    PathScaling ──path_state──► PostureGuide
+
 With a person, PersonMotion poses the body parts
 in the scene graph and feeds their motion to the objective block:
 
@@ -48,9 +54,10 @@ from lwa4_drake.control.law.system import (
     NullSpaceLaw,
     TaskSpaceController,
 )
+from lwa4_drake.control.objective.guide import PostureGuide, PosturePlan
 from lwa4_drake.control.objective.system import NullSpaceObjective
 from lwa4_drake.control.objective.weights import DistanceWeight, Objective
-from lwa4_drake.control.path_scaling import PathScaling, ScaledPath
+from lwa4_drake.control.path_scaling import PathScaling, ScaledPath, SpeedCap
 from lwa4_drake.control.safety.kernels import SPEED_TARGET
 from lwa4_drake.control.safety.system import SafetyFilter, SafetySettings
 from lwa4_drake.geometry.critical_points import DistanceModel, PairTable
@@ -63,6 +70,7 @@ from lwa4_drake.robot.lwa4 import (
     default_joint_limits,
     joint_limits,
 )
+from lwa4_drake.simulation.posture_plan import plan_postures
 from lwa4_drake.simulation.scenario import AXES, Scenario, TrajectoryTarget
 from lwa4_drake.simulation.scene import add_scene
 
@@ -86,6 +94,7 @@ class Handles:
     tip0: np.ndarray
     person: PersonMotion | None = None
     pair_clearances: np.ndarray | None = None  # (p,) d_s of each pair
+    posture_plan: PosturePlan | None = None  # with avoidance.posture_plan
 
 
 def controller_settings(scenario: Scenario) -> ControllerSettings:
@@ -155,7 +164,10 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     tip0 = chain(q0, np.zeros(n)).tip
 
     t = scenario.trajectory
-    line = scaled_path(scenario, tip0)
+    plan = plan_postures(scenario, tip0, line_displacement(scenario, tip0)) \
+        if scenario.avoidance.posture_plan else None
+    line = scaled_path(scenario, tip0, None if plan is None else SpeedCap(
+        plan.arc, plan.speed_cap(joint_limits(plant).velocity)))
     path = line.polynomial()
     if t.time_scaling:
         trajectory = builder.AddNamedSystem("scaled_path", PathScaling(
@@ -188,7 +200,15 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     builder.Connect(state, controller.state_port)
     builder.Connect(scene_graph.get_query_output_port(), objective.query_port)
     builder.Connect(motion_port, controller.motion_port)
-    builder.Connect(objective.GetOutputPort("objective"), controller.objective_port)
+    objective_port = objective.GetOutputPort("objective")
+    if plan is not None:
+        guide = builder.AddNamedSystem("posture_guide", PostureGuide(
+            plan, scenario.avoidance.posture_gain, objective.layout.size))
+        builder.Connect(objective_port, guide.objective_port)
+        builder.Connect(state, guide.state_port)
+        builder.Connect(trajectory.GetOutputPort("path_state"), guide.path_port)
+        objective_port = guide.GetOutputPort("objective")
+    builder.Connect(objective_port, controller.objective_port)
     logged = {"state": state, "torque": hold.get_output_port(),
               "controller": controller.GetOutputPort("controller_log")}
     if scene.person is not None:
@@ -224,7 +244,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     diagram.set_name(scenario.name)
     return diagram, Handles(plant, scene_graph, controller, objective, trajectory, path, hold,
                             safety, table, chain, loggers, q0, tip0, scene.person,
-                            pair_clearances(scenario, table))
+                            pair_clearances(scenario, table), plan)
 
 
 def line_displacement(scenario: Scenario, tip0: np.ndarray) -> np.ndarray:
@@ -236,11 +256,13 @@ def line_displacement(scenario: Scenario, tip0: np.ndarray) -> np.ndarray:
     return np.asarray(t.displacement, dtype=float)
 
 
-def scaled_path(scenario: Scenario, tip0: np.ndarray) -> ScaledPath:
-    """The scenario's line from tip0 (and back) as a path with its nominal trapezoid."""
+def scaled_path(scenario: Scenario, tip0: np.ndarray,
+                speed_cap: SpeedCap | None = None) -> ScaledPath:
+    """The scenario's line from tip0 (and back) as a path with its nominal trapezoid (and a
+    posture plan's speed cap)."""
     t = scenario.trajectory
     return ScaledPath(tip0, line_displacement(scenario, tip0), t.peak_speed, t.acceleration,
-                      t.start_time, t.return_after)
+                      t.start_time, t.return_after, speed_cap)
 
 
 def spoon_target(scenario: Scenario) -> np.ndarray:

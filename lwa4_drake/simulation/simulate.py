@@ -108,6 +108,8 @@ def _collect(handles: Handles, root, gain: float) -> TimeSeries:
                                    else table.obstacles[j].centre
                                    for j in table.obstacle_of_pair]).reshape(p, 3),
         pair_clearances=handles.pair_clearances,
+        posture_plan=np.zeros((0, 0)) if handles.posture_plan is None else np.column_stack(
+            [handles.posture_plan.arc, handles.posture_plan.postures]),
         pair_keys=table.keys,
         objective_gain=gain,
     )

@@ -44,6 +44,9 @@ class TimeSeries:
     #: (control/path_scaling.py);
     #: (T, 0) without trajectory.time_scaling.
     path: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    #: (K, 1 + n) the posture plan's [arc length, q*] (control/objective/guide.py); (0, 0)
+    #: without avoidance.posture_plan.
+    posture_plan: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     #: (p,) the safety clearance d_s each pair is held to (diagram.pair_clearances).
     pair_clearances: np.ndarray = field(default_factory=lambda: np.zeros(0))
     pair_keys: list[str] = field(default_factory=list)

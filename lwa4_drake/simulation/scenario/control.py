@@ -44,6 +44,12 @@ class AvoidanceSpec:
     #: τ (s): a moving obstacle (a body part) is met at the distance it will have after τ
     #: seconds of its own approach (control/objective/kernels.py); 0 is the static law (18).
     look_ahead_time: float = 0.0
+    #: Plan a chain of postures along the path before the run, clear of the spheres by a
+    #: margin, and pull the null space along it; the path speed is capped to what following
+    #: it needs (simulation/posture_plan.py; needs trajectory.time_scaling).
+    posture_plan: bool = False
+    #: K_q (1/s) of the plan's pull (control/objective/guide.py).
+    posture_gain: float = 5.0
 
 
 @dataclass
@@ -171,6 +177,7 @@ def check_avoidance(a: AvoidanceSpec, check: RangeCheck) -> None:
     if a.gain is not None:
         check.non_negative("avoidance.gain", a.gain)
     check.non_negative("avoidance.look_ahead_time", a.look_ahead_time)
+    check.non_negative("avoidance.posture_gain", a.posture_gain)
     check.distinct("avoidance.links", a.links, PAPER_LINK_BODY,
                    f"must be distinct paper links among {sorted(PAPER_LINK_BODY)}",
                    may_be_empty=True)

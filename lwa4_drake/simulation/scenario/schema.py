@@ -87,10 +87,31 @@ def check_scenario(s: Scenario, source: str) -> None:
     if s.safety.joint_limits and not s.safety.enabled:
         check.fail("safety.joint_limits", "the limits are rows of the safety filter: they "
                                           "need safety.enabled: true")
+    if s.avoidance.posture_plan:
+        check_posture_plan(s, check)
     if s.trajectory.target == TrajectoryTarget.MOUTH.value and not s.person.enabled:
         check.fail("trajectory.target", "mouth needs a person (person.enabled: true)")
     if s.person.enabled:
         check_person_in_scene(s, check)
+
+
+def check_posture_plan(s: Scenario, check: RangeCheck) -> None:
+    """What avoidance.posture_plan asks of the rest (simulation/posture_plan.py)."""
+    needs = (
+        (s.trajectory.time_scaling, "the plan caps the path speed: it needs "
+                                    "trajectory.time_scaling: true"),
+        (not s.person.enabled, "the plan is made against static spheres, not a person"),
+        (s.trajectory.return_after is None, "the plan covers the way out: leave "
+                                            "trajectory.return_after empty"),
+        (len(s.control.active_joints) == NUM_JOINTS and len(s.control.task_axes) == 3,
+         "the plan places the whole tip with every joint: keep every joint active and the "
+         "three task axes"),
+        (s.controller == ControllerKind.TASK_SPACE.value,
+         "the plan steers our controller's null space, not drake_diffik's"),
+    )
+    for holds, why in needs:
+        if not holds:
+            check.fail("avoidance.posture_plan", why)
 
 
 def check_person_in_scene(s: Scenario, check: RangeCheck) -> None:

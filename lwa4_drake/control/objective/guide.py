@@ -1,0 +1,75 @@
+"""The posture plan as a null-space objective: g pulls the self-motion along q*(s).
+
+    g_plan = q*′(s) ṡ + K_q (q*(s) − q),   ġ_plan = q*′(s) s̈_nom + K_q (q*′(s) ṡ − q̇)
+
+(q*″ = 0 on the plan's linear segments), added to the objective block's g and ġ: the law
+(12)-(13) takes any g, and P keeps the pull out of the task. Past the plan's end nothing is
+added. s, ṡ and s̈_nom come from the path block's path_state, which depends on its state and
+the time only, so the guide adds no algebraic loop. The plan itself is made before the run
+(simulation/posture_plan.py).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from lwa4_drake.control.path_scaling import PATH_STATE_SIZE
+
+#: The plan's joint rates, as a fraction of the URDF's speeds, that the path speed allows.
+SPEED_FRACTION = 0.7
+
+
+@dataclass(frozen=True)
+class PosturePlan:
+    """q*(s) at arc lengths `arc` (m, from 0), postures (K, n) rad; margins: the clearance
+    above d_s that each posture was asked to keep (m; q0's own for the first); complete: it
+    reaches the path's end."""
+
+    arc: np.ndarray
+    postures: np.ndarray
+    margins: np.ndarray
+    complete: bool
+
+    def at(self, s: float) -> tuple[np.ndarray, np.ndarray] | None:
+        """(q*(s), dq*/ds) by linear interpolation, or None past the plan's end."""
+        arc = self.arc
+        if s > arc[-1] or arc.size < 2:
+            return None
+        k = int(np.clip(np.searchsorted(arc, s, side="right") - 1, 0, arc.size - 2))
+        rate = (self.postures[k + 1] - self.postures[k]) / (arc[k + 1] - arc[k])
+        return self.postures[k] + (max(s, 0.0) - arc[k]) * rate, rate
+
+    def speed_cap(self, joint_speeds: np.ndarray) -> np.ndarray:
+        """ṡ's cap on each segment (m/s): SPEED_FRACTION of the joint speeds over |dq*/ds|."""
+        rates = np.abs(np.diff(self.postures, axis=0)) / np.diff(self.arc)[:, None]
+        return (SPEED_FRACTION * joint_speeds / np.maximum(rates, 1e-12)).min(axis=1)
+
+
+class PostureGuide(LeafSystem):
+    """Inputs objective (the objective block's vector, its first 2n entries g and ġ),
+    plant_state [q; q̇], path_state (control/path_scaling.py); output objective, the same
+    vector with the plan's pull added to g and ġ (gain K_q, 1/s)."""
+
+    def __init__(self, plan: PosturePlan, gain: float, objective_size: int) -> None:
+        super().__init__()
+        n = plan.postures.shape[1]
+        self.plan = plan
+        self.objective_port = self.DeclareVectorInputPort("objective", objective_size)
+        self.state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
+        self.path_port = self.DeclareVectorInputPort("path_state", PATH_STATE_SIZE)
+
+        def calc(context, out) -> None:
+            values = self.objective_port.Eval(context).copy()
+            s, s_dot, s_ddot = self.path_port.Eval(context)[:3]
+            target = plan.at(s)
+            if target is not None:
+                state = self.state_port.Eval(context)
+                q_star, rate = target
+                values[:n] += rate * s_dot + gain * (q_star - state[:n])
+                values[n:2 * n] += rate * s_ddot + gain * (rate * s_dot - state[n:])
+            out.SetFromVector(values)
+
+        self.DeclareVectorOutputPort("objective", objective_size, calc)

@@ -1,0 +1,61 @@
+"""A posture plan along the tip's path: where the null space should be, made before the run.
+
+The null-space objectives are local: between two spheres a link can sit at d_s from both,
+their escape velocities balanced, while the tip's path pulls it on (the "stopped short"
+deadlocks of the limits campaign, issue 19). Postures that pass exist (the static IK check
+finds them), but on the far side of the pinch. The plan finds a continuous chain of them:
+
+    q*(s_0 = 0) = q0,   q*(s_k) = argmin ‖q − q*(s_{k−1})‖²  with the tip at p(s_k), the
+    joints in range, every (link, sphere) pair at least d_s + m_k apart,
+
+k = 1..K along the line, the margin m_k the largest of PLAN_MARGINS_M that allows a step of
+at most MAX_STEP_RAD on every joint (keeping the previous step's margin where a larger one
+is not found let the chain hug the spheres and end in the pinch it is made to avoid). Where no margin allows it the plan ends: `complete`
+is False and the null space is free again past `arc[-1]`.
+
+Following it costs time where it reconfigures: the path speed is capped so that the plan's
+joint rates stay within SPEED_FRACTION of the URDF's (control/objective/guide.py), ṡ ≤ f v_j / |dq*_j/ds| on every
+segment (control/path_scaling.py brakes for the cap ahead within the trapezoid's
+deceleration). The plan is made against static spheres; a person moves, and is refused.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lwa4_drake.control.objective.guide import PosturePlan
+from lwa4_drake.simulation.posture_search import PostureSearch
+from lwa4_drake.simulation.scenario import Scenario
+
+#: Clearance margins above d_s (m) that the plan asks for, most first.
+PLAN_MARGINS_M = (0.04, 0.03, 0.02, 0.01, 0.005, 0.0)
+#: Most a joint may move (rad) between two planned postures.
+MAX_STEP_RAD = 0.3
+#: Points along the line (the first is q0).
+PLAN_POINTS = 81
+
+
+def plan_postures(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray,
+                  search: PostureSearch | None = None) -> PosturePlan:
+    """The plan along the line from tip0 by `displacement` (module docstring)."""
+    search = search or PostureSearch(scenario)
+    q = np.radians(scenario.q0_deg)
+    length = float(np.linalg.norm(displacement))
+    arc, postures, margins = [0.0], [q], [search.margin(q)]
+    complete = True
+    for s in np.linspace(0.0, length, PLAN_POINTS)[1:]:
+        point = tip0 + (s / length) * displacement
+        found = None
+        for margin in PLAN_MARGINS_M:
+            candidate = search.posture(point, q, search.clearance + margin)
+            if candidate is not None and np.abs(candidate - q).max() <= MAX_STEP_RAD:
+                found = candidate
+                break
+        if found is None:
+            complete = False
+            break
+        q = found
+        arc.append(float(s))
+        postures.append(q)
+        margins.append(margin)
+    return PosturePlan(np.array(arc), np.array(postures), np.array(margins), complete)
