@@ -89,6 +89,30 @@ def test_the_guide_adds_the_plans_pull_and_nothing_past_its_end():
     assert np.array_equal(guide.GetOutputPort("objective").Eval(context), objective)
 
 
+def test_the_guides_g_dot_is_the_rate_of_its_g_along_a_motion():
+    rng = np.random.default_rng(8)
+    plan = PosturePlan(np.array([0.0, 0.1, 0.3]), rng.normal(size=(3, N)) * 0.3,
+                       np.zeros(3), True)
+    size = 2 * N
+    guide = PostureGuide(plan, 4.0, size)
+    context = guide.CreateDefaultContext()
+    guide.objective_port.FixValue(context, np.zeros(size))
+    q0, qdot0, qddot = (rng.normal(size=N) * 0.2 for _ in range(3))
+    s0, s_dot0, s_ddot = 0.15, 0.05, -0.1  # inside the second segment throughout
+
+    def out(t):
+        path = np.zeros(PATH_STATE_SIZE)
+        path[:3] = s0 + s_dot0 * t + 0.5 * s_ddot * t * t, s_dot0 + s_ddot * t, s_ddot
+        guide.path_port.FixValue(context, path)
+        guide.state_port.FixValue(context, np.concatenate(
+            [q0 + qdot0 * t + 0.5 * qddot * t * t, qdot0 + qddot * t]))
+        return guide.GetOutputPort("objective").Eval(context).copy()
+
+    step = 1e-5
+    rate = (out(step)[:N] - out(-step)[:N]) / (2 * step)
+    assert out(0.0)[N:] == pytest.approx(rate, rel=1e-6, abs=1e-8)
+
+
 def test_a_capped_schedule_stays_under_the_cap_and_still_arrives():
     cap = SpeedCap(np.array([0.0, 0.1, 0.12, 0.3]), np.array([0.2, 0.01, 0.2]))
     capped = ScaledPath(np.zeros(3), np.array([0.3, 0.0, 0.0]), 0.2, 0.5, 0.0,
@@ -128,6 +152,12 @@ def test_where_the_escape_velocity_deadlocks_the_plan_takes_the_arm_through(tmp_
      "the way out"),
     (["safety.enabled=true", "trajectory.time_scaling=true", "control.active_joints=[1, 2, 3, "
       "4, 5, 6]"], "every joint active"),
+    (["safety.enabled=true", "trajectory.time_scaling=true", "control.task_axes=[x, y]"],
+     "three task axes"),
+    (["safety.enabled=true", "trajectory.time_scaling=true",
+      "trajectory.displacement=[0, 0, 0]"], "must not be zero"),
+    (["safety.enabled=true", "trajectory.time_scaling=true", "controller=drake_diffik"],
+     "drake_diffik"),
 ])
 def test_a_plan_the_scenario_cannot_follow_is_refused_in_one_line(overrides, why):
     with pytest.raises(ScenarioError, match=why) as error:

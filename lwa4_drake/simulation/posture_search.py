@@ -77,7 +77,7 @@ class PostureSearch:
         def tip_jacobian(q):
             return self._at(q)[0].J
 
-        def clearance(q):
+        def clearance_left(q):
             return self._at(q)[1].capsule_distance - required
 
         def clearance_jacobian(q):
@@ -85,14 +85,14 @@ class PostureSearch:
 
         constraints = [{"type": "eq", "fun": tip_error, "jac": tip_jacobian}]
         if self.table.num_pairs:
-            constraints.append({"type": "ineq", "fun": clearance, "jac": clearance_jacobian})
+            constraints.append({"type": "ineq", "fun": clearance_left, "jac": clearance_jacobian})
         result = minimize(lambda q: 0.5 * float((q - seed) @ (q - seed)), seed,
                           jac=lambda q: q - seed, bounds=list(zip(self.lower, self.upper)),
                           constraints=constraints, method="SLSQP",
                           options={"maxiter": 200, "ftol": 1e-10})
         q = np.clip(result.x, self.lower, self.upper)
-        if np.linalg.norm(tip_error(q)) > TIP_TOLERANCE_M:
+        if not np.linalg.norm(tip_error(q)) <= TIP_TOLERANCE_M:  # NaN fails too
             return None
-        if self.table.num_pairs and clearance(q).min() < -CLEARANCE_TOLERANCE_M:
+        if self.table.num_pairs and not clearance_left(q).min() >= -CLEARANCE_TOLERANCE_M:
             return None
         return q

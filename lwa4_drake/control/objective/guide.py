@@ -19,7 +19,7 @@ from pydrake.systems.framework import LeafSystem
 from lwa4_drake.control.path_scaling import PATH_STATE_SIZE
 
 #: The plan's joint rates, as a fraction of the URDF's speeds, that the path speed allows.
-SPEED_FRACTION = 0.7
+SPEED_FRACTION = 0.9
 
 
 @dataclass(frozen=True)

@@ -36,7 +36,8 @@ rows are not violated at Δ = 0 the filter is inactive and passes τ_nom on,
 bit for bit. If no stage is feasible — a body part closing faster than the
 arm can move away within its efforts — stage 4 violates the clearance rows as
 little as it can: min ½ΔᵀHΔ + ½ w |σ|² with C Δ + σ >= d on the clearance
-rows, σ >= 0, the torque and speed rows held (where the clearance is lost
+rows (w from VIOLATION_WEIGHTS, stiffest first; the softest, w = 1, still defends the
+clearance where τ_nom would not), the torque and speed rows held (where the clearance is lost
 anyway, the speed bound stays: an arm that cannot get away within its limits
 should not flail beside the person either), in the null space unless the task
 may yield.
@@ -219,7 +220,8 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
         end = joint_position_rows(C, d, r, acc, q, qdot, active, position_lower,
                                   position_upper, gains[6], gains[7])
         # a joint's speed and position rows share their normals (∓e_j): one row each, the
-        # tighter bound (fewer rows for the QP to scan, the same feasible set)
+        # tighter bound (fewer rows for the QP to scan, the same feasible set; stage 6 then
+        # softens one row per joint and direction, and the log counts merged rows)
         for i in range(r - first):
             d[first + i] = max(d[first + i], d[r + i])
         C[r:end] = 0.0
