@@ -48,6 +48,19 @@ def test_planned_postures_put_the_tip_on_the_path_clear_of_the_spheres(tmp_path)
         assert np.all(q >= search.lower) and np.all(q <= search.upper)
 
 
+def test_a_held_tip_is_a_plan_of_q0_alone_that_pulls_nowhere():
+    scenario = load_scenario("benchmark", ["safety.enabled=true", "trajectory.time_scaling=true",
+                                           "avoidance.posture_plan=true",
+                                           "trajectory.displacement=[0, 0, 0]"])
+    search = PostureSearch(scenario)
+    q0 = np.radians(scenario.q0_deg)
+    plan = plan_postures(scenario, search.chain(q0, np.zeros(N)).tip, np.zeros(3), search)
+    assert plan.complete and plan.arc.tolist() == [0.0] and plan.at(0.0) is None
+    path = ScaledPath(np.zeros(3), np.zeros(3), 0.2, 0.5, speed_cap=SpeedCap(
+        plan.arc, plan.speed_cap(default_joint_limits().velocity)))
+    assert path.allowed_speed(0.0) == 0.2
+
+
 def test_the_plan_interpolates_and_caps_the_path_speed_to_its_joint_rates():
     rng = np.random.default_rng(3)
     plan = PosturePlan(np.array([0.0, 0.1, 0.15, 0.3]), rng.normal(size=(4, N)) * 0.1,
@@ -154,8 +167,6 @@ def test_where_the_escape_velocity_deadlocks_the_plan_takes_the_arm_through(tmp_
       "4, 5, 6]"], "every joint active"),
     (["safety.enabled=true", "trajectory.time_scaling=true", "control.task_axes=[x, y]"],
      "three task axes"),
-    (["safety.enabled=true", "trajectory.time_scaling=true",
-      "trajectory.displacement=[0, 0, 0]"], "must not be zero"),
     (["safety.enabled=true", "trajectory.time_scaling=true", "controller=drake_diffik"],
      "drake_diffik"),
 ])

@@ -11,7 +11,8 @@ finds them), but on the far side of the pinch. The plan finds a continuous chain
 k = 1..K along the line, the margin m_k the largest of PLAN_MARGINS_M that allows a step of
 at most MAX_STEP_RAD on every joint (keeping the previous step's margin where a larger one
 is not found let the chain hug the spheres and end in the pinch it is made to avoid). Where no margin allows it the plan ends: `complete`
-is False and the null space is free again past `arc[-1]`.
+is False and the null space is free again past `arc[-1]`. A path of zero length (the tip
+held) is a plan of q0 alone, which pulls nowhere.
 
 Following it costs time where it reconfigures: the path speed is capped so that the plan's
 joint rates stay within SPEED_FRACTION of the URDF's (control/objective/guide.py), ṡ ≤ f v_j / |dq*_j/ds| on every
@@ -43,7 +44,7 @@ def plan_postures(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray
     length = float(np.linalg.norm(displacement))
     arc, postures, margins = [0.0], [q], [search.margin(q)]
     complete = True
-    for s in np.linspace(0.0, length, PLAN_POINTS)[1:]:
+    for s in np.linspace(0.0, length, PLAN_POINTS)[1:] if length > 0.0 else ():
         point = tip0 + (s / length) * displacement
         found = None
         for margin in PLAN_MARGINS_M:

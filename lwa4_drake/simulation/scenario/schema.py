@@ -103,8 +103,6 @@ def check_posture_plan(s: Scenario, check: RangeCheck) -> None:
         (not s.person.enabled, "the plan is made against static spheres, not a person"),
         (s.trajectory.return_after is None, "the plan covers the way out: leave "
                                             "trajectory.return_after empty"),
-        (any(x != 0.0 for x in s.trajectory.displacement),
-         "the plan follows a path: trajectory.displacement must not be zero"),
         (len(s.control.active_joints) == NUM_JOINTS and len(s.control.task_axes) == 3,
          "the plan places the whole tip with every joint: keep every joint active and the "
          "three task axes"),
