@@ -77,7 +77,7 @@ def test_the_plan_interpolates_and_caps_the_path_speed_to_its_joint_rates():
         assert (cap[k] * rates / speeds).max() == pytest.approx(SPEED_FRACTION)
 
 
-def test_the_guide_adds_the_plans_pull_and_nothing_past_its_end():
+def test_the_guide_puts_the_plans_pull_in_place_of_g_and_passes_g_past_its_end():
     plan = PosturePlan(np.array([0.0, 0.2]), np.vstack([np.zeros(N), np.full(N, 0.4)]),
                        np.zeros(2), False)
     gain, size = 5.0, 2 * N + 3
@@ -93,9 +93,8 @@ def test_the_guide_adds_the_plans_pull_and_nothing_past_its_end():
     guide.path_port.FixValue(context, path)
     out = guide.GetOutputPort("objective").Eval(context)
     rate = np.full(N, 2.0)  # 0.4 rad over 0.2 m
-    assert out[:N] == pytest.approx(objective[:N] + rate * s_dot + gain * (0.2 - q))
-    assert out[N:2 * N] == pytest.approx(objective[N:2 * N] + rate * s_ddot
-                                         + gain * (rate * s_dot - qdot))
+    assert out[:N] == pytest.approx(rate * s_dot + gain * (0.2 - q))
+    assert out[N:2 * N] == pytest.approx(rate * s_ddot + gain * (rate * s_dot - qdot))
     assert np.array_equal(out[2 * N:], objective[2 * N:])
     path[0] = 0.25
     guide.path_port.FixValue(context, path)

@@ -14,7 +14,9 @@ path in place of the TrajectorySource, and the filter chooses its acceleration:
     SafetyFilter ──path_acceleration──► PathScaling (its discrete update)
 
 With `avoidance.posture_plan`, a plan made before the run (simulation/posture_plan.py)
-caps the path's speed and a PostureGuide adds its pull to the objective's g:
+that reaches the path's end caps the path's speed, and a PostureGuide puts its pull in
+place of the objective's g (a plan that stops short is not followed: the run is the
+reactive one):
 
     NullSpaceObjective ──objective──► PostureGuide ──objective──► controller
     PathScaling ──path_state──► PostureGuide
@@ -166,8 +168,9 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     t = scenario.trajectory
     plan = plan_postures(scenario, tip0, line_displacement(scenario, tip0)) \
         if scenario.avoidance.posture_plan else None
-    line = scaled_path(scenario, tip0, None if plan is None else SpeedCap(
-        plan.arc, plan.speed_cap(joint_limits(plant).velocity)))
+    followed = plan is not None and plan.complete  # else the run is the reactive one
+    line = scaled_path(scenario, tip0, SpeedCap(
+        plan.arc, plan.speed_cap(joint_limits(plant).velocity)) if followed else None)
     path = line.polynomial()
     if t.time_scaling:
         trajectory = builder.AddNamedSystem("scaled_path", PathScaling(
@@ -201,7 +204,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     builder.Connect(scene_graph.get_query_output_port(), objective.query_port)
     builder.Connect(motion_port, controller.motion_port)
     objective_port = objective.GetOutputPort("objective")
-    if plan is not None:
+    if followed:
         guide = builder.AddNamedSystem("posture_guide", PostureGuide(
             plan, scenario.avoidance.posture_gain, objective.layout.size))
         builder.Connect(objective_port, guide.objective_port)

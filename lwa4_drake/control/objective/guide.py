@@ -1,12 +1,13 @@
-"""The posture plan as a null-space objective: g pulls the self-motion along q*(s).
+"""The posture plan as the null-space objective: g pulls the self-motion along q*(s).
 
     g_plan = q*′(s) ṡ + K_q (q*(s) − q),   ġ_plan = q*′(s) s̈_nom + K_q (q*′(s) ṡ − q̇)
 
-(q*″ = 0 on the plan's linear segments), added to the objective block's g and ġ: the law
-(12)-(13) takes any g, and P keeps the pull out of the task. Past the plan's end nothing is
-added. s, ṡ and s̈_nom come from the path block's path_state, which depends on its state and
-the time only, so the guide adds no algebraic loop. The plan itself is made before the run
-(simulation/posture_plan.py).
+(q*″ = 0 on the plan's linear segments), in place of the objective block's g and ġ (the
+escape velocity (18), balanced between two spheres, is what the plan is made to replace;
+the law (12)-(13) takes any g, and P keeps the pull out of the task). Past the plan's end
+(a plan of one point) the objective's own g passes. s, ṡ and s̈_nom come from the path
+block's path_state, which depends on its state and the time only, so the guide adds no
+algebraic loop. The plan itself is made before the run (simulation/posture_plan.py).
 """
 
 from __future__ import annotations
@@ -51,7 +52,7 @@ class PosturePlan:
 class PostureGuide(LeafSystem):
     """Inputs objective (the objective block's vector, its first 2n entries g and ġ),
     plant_state [q; q̇], path_state (control/path_scaling.py); output objective, the same
-    vector with the plan's pull added to g and ġ (gain K_q, 1/s)."""
+    vector with the plan's pull (gain K_q, 1/s) as its g and ġ."""
 
     def __init__(self, plan: PosturePlan, gain: float, objective_size: int) -> None:
         super().__init__()
@@ -68,8 +69,8 @@ class PostureGuide(LeafSystem):
             if target is not None:
                 state = self.state_port.Eval(context)
                 q_star, rate = target
-                values[:n] += rate * s_dot + gain * (q_star - state[:n])
-                values[n:2 * n] += rate * s_ddot + gain * (rate * s_dot - state[n:])
+                values[:n] = rate * s_dot + gain * (q_star - state[:n])
+                values[n:2 * n] = rate * s_ddot + gain * (rate * s_dot - state[n:])
             out.SetFromVector(values)
 
         self.DeclareVectorOutputPort("objective", objective_size, calc)

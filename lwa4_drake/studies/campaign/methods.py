@@ -10,8 +10,8 @@ gain k is matched to v_m = 20 on the initially nearest pair (AvoidanceSpec).
 
 SAFETY_VARIANTS adds "+safety" (the safety filter on) to each avoidance preset;
 LIMITS_VARIANTS "+safety+limits": the filter with the joint limits as hard rows and the
-path speed scaled (issue 19); "plan+safety+limits" follows a posture plan instead of an
-escape velocity.
+path speed scaled (issue 19); "plan+safety+limits" follows a posture plan in place of the
+escape velocity where one reaches the path's end.
 A preset whose overrides the current Scenario rejects (a section this version
 of the schema does not have) is left out of the default method list with a note.
 
@@ -62,10 +62,11 @@ LIMITS_BASES = ("exp_vm20", "distance_sum", "none")
 LIMITS_VARIANTS: dict[str, tuple[str, ...]] = {
     f"{name}+safety+limits": (*BASE_METHODS[name], *LIMITS) for name in LIMITS_BASES
 }
-#: The same with a posture plan made before the run as the null space's objective (the
-#: escape velocity off): the limits presets' deadlocks between two spheres are local minima
-#: of the escape velocity (simulation/posture_plan.py).
-LIMITS_VARIANTS["plan+safety+limits"] = (*BASE_METHODS["none"], *LIMITS,
+#: The same with a posture plan made before the run as the null space's objective, in place
+#: of the escape velocity where the plan reaches the path's end, and exp_vm20's where it does
+#: not: the limits presets' deadlocks between two spheres are local minima of the escape
+#: velocity (simulation/posture_plan.py).
+LIMITS_VARIANTS["plan+safety+limits"] = (*BASE_METHODS["exp_vm20"], *LIMITS,
                                          "avoidance.posture_plan=true")
 
 _SERVE = (*CORRECTED_LAW, *_EXPONENTIAL)
