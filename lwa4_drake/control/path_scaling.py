@@ -42,6 +42,12 @@ PATH_STATE_SIZE = 8
 ARRIVAL_TOLERANCE_M = 1e-9
 
 
+def segment(arc: np.ndarray, s: float) -> int:
+    """k with arc[k] <= s < arc[k+1] on a grid of two or more arc lengths (the first or last
+    segment outside it)."""
+    return int(np.clip(np.searchsorted(arc, s, side="right") - 1, 0, arc.size - 2))
+
+
 @dataclass(frozen=True)
 class SpeedCap:
     """ṡ <= cap[k] on the segment [arc[k], arc[k+1]] of the way out (a posture plan's,
@@ -92,7 +98,7 @@ class ScaledPath:
         cap = self.speed_cap
         if cap is None or s >= cap.arc[-1]:
             return self.peak_speed
-        k = int(np.clip(np.searchsorted(cap.arc, s, side="right") - 1, 0, cap.arc.size - 2))
+        k = segment(cap.arc, s)
         ahead = self._cap_speeds[k + 1]
         return min(cap.cap[k], self.peak_speed,
                    math.sqrt(ahead * ahead + 2.0 * self.acceleration * (cap.arc[k + 1] - s)))

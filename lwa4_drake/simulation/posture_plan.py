@@ -10,15 +10,17 @@ finds them), but on the far side of the pinch. The plan finds a continuous chain
 
 k = 1..K along the line, the margin m_k the largest of PLAN_MARGINS_M that allows a step of
 at most MAX_STEP_RAD on every joint (keeping the previous step's margin where a larger one
-is not found let the chain hug the spheres and end in the pinch it is made to avoid). Where no margin allows it the plan ends: `complete`
-is False, and such a plan is not followed (simulation/diagram.py): the run is the reactive
-one, its objective and the filter alone. A path of zero length (the tip held) is a plan of
-q0 alone, which pulls nowhere.
+is not found let the chain hug the spheres and end in the pinch it is made to avoid).
+Where no margin allows it the plan ends: `complete` is False, and such a plan is not
+followed (simulation/diagram.py): the run is the reactive one, its objective and the
+filter alone. A path of zero length (the tip held) is a plan of q0 alone, which pulls
+nowhere.
 
 Following it costs time where it reconfigures: the path speed is capped so that the plan's
-joint rates stay within SPEED_FRACTION of the URDF's (control/objective/guide.py), ṡ ≤ f v_j / |dq*_j/ds| on every
-segment (control/path_scaling.py brakes for the cap ahead within the trapezoid's
-deceleration). The plan is made against static spheres; a person moves, and is refused.
+joint rates stay within SPEED_FRACTION of the URDF's (control/objective/guide.py),
+ṡ ≤ f v_j / |dq*_j/ds| on every segment (control/path_scaling.py brakes for the cap ahead
+within the trapezoid's deceleration). The plan is made against static spheres; a person
+moves, and is refused.
 """
 
 from __future__ import annotations

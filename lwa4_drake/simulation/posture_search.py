@@ -71,6 +71,7 @@ class PostureSearch:
         """A checked posture with the tip at `point` from `seed`, its pairs at least
         `clearance` apart (the scenario's d_s if None), or None."""
         required = self.clearance if clearance is None else clearance
+
         def tip_error(q):
             return self._at(q)[0].tip - point
 

@@ -13,11 +13,12 @@ algebraic loop. The plan itself is made before the run (simulation/posture_plan.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from lwa4_drake.control.path_scaling import PATH_STATE_SIZE
+from lwa4_drake.control.path_scaling import PATH_STATE_SIZE, segment
 
 #: The plan's joint rates, as a fraction of the URDF's speeds, that the path speed allows.
 SPEED_FRACTION = 0.9
@@ -34,19 +35,22 @@ class PosturePlan:
     margins: np.ndarray
     complete: bool
 
+    @cached_property
+    def rates(self) -> np.ndarray:
+        """(K − 1, n) dq*/ds on each segment."""
+        return np.diff(self.postures, axis=0) / np.diff(self.arc)[:, None]
+
     def at(self, s: float) -> tuple[np.ndarray, np.ndarray] | None:
         """(q*(s), dq*/ds) by linear interpolation, or None past the plan's end."""
-        arc = self.arc
-        if s > arc[-1] or arc.size < 2:
+        if s > self.arc[-1] or self.arc.size < 2:
             return None
-        k = int(np.clip(np.searchsorted(arc, s, side="right") - 1, 0, arc.size - 2))
-        rate = (self.postures[k + 1] - self.postures[k]) / (arc[k + 1] - arc[k])
-        return self.postures[k] + (max(s, 0.0) - arc[k]) * rate, rate
+        k = segment(self.arc, s)
+        return self.postures[k] + (max(s, 0.0) - self.arc[k]) * self.rates[k], self.rates[k]
 
     def speed_cap(self, joint_speeds: np.ndarray) -> np.ndarray:
         """ṡ's cap on each segment (m/s): SPEED_FRACTION of the joint speeds over |dq*/ds|."""
-        rates = np.abs(np.diff(self.postures, axis=0)) / np.diff(self.arc)[:, None]
-        return (SPEED_FRACTION * joint_speeds / np.maximum(rates, 1e-12)).min(axis=1)
+        rates = np.maximum(np.abs(self.rates), 1e-12)
+        return (SPEED_FRACTION * joint_speeds / rates).min(axis=1)
 
 
 class PostureGuide(LeafSystem):

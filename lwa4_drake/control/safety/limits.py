@@ -15,8 +15,9 @@ function writes its rows from row r on and returns the next free row.
   path, never hurry it; the schedule (control/path_scaling.py) resumes on its own.
   Only a clearance row is a reason to back off: without one, a path going forward may
   slow and stop (ṡ + s̈h >= 0) but not reverse, and one backing off may not back off
-  faster (s̈ >= 0; the schedule brings it forward again at its own acceleration). (Otherwise a path at rest at its end "backs off"
-  to cancel the law's last correction along it, when a joint limit makes that cheaper.)
+  faster (s̈ >= 0; the schedule brings it forward again at its own acceleration).
+  (Otherwise a path at rest at its end "backs off" to cancel the law's last correction
+  along it, when a joint limit makes that cheaper.)
 """
 
 from __future__ import annotations

@@ -14,11 +14,11 @@ variables the step directions are solved densely each step,
     z = H⁻¹(I − N (NᵀH⁻¹N)⁻¹ NᵀH⁻¹) n_p,   r = (NᵀH⁻¹N)⁻¹ NᵀH⁻¹ n_p
 
 (N the active normals), from H⁻¹N and NᵀH⁻¹N, which gain or lose a column (and a row) as
-a constraint enters or leaves the active set. Nearly dependent rows (two obstacles pinching a link)
-make those directions ill-conditioned and let active rows drift; so an answer
-is returned as OPTIMAL only after every row, active or not, is checked, and is
-otherwise reported INFEASIBLE (the filter then goes to its next stage). Tests
-hold it to Drake's Clarabel on random problems and on such a pinch.
+a constraint enters or leaves the active set. Nearly dependent rows (two obstacles
+pinching a link) make those directions ill-conditioned and let active rows drift; so an
+answer is returned as OPTIMAL only after every row, active or not, is checked, and is
+otherwise reported INFEASIBLE (the filter then goes to its next stage). Tests hold it to
+Drake's Clarabel on random problems and on such a pinch.
 """
 
 from __future__ import annotations

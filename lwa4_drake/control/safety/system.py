@@ -45,8 +45,9 @@ DELTA_S_COLUMN = LOG_SIZE + 1
 class SafetySettings:
     """d_s (m) of each pair, activation distance (m), CBF gains k₀ (1/s²) and k₁ (1/s), the
     yield weight, the joint-speed barrier (gain k_v, 1/s) with its limits (rad/s), the
-    metric's inertia floor ρ (kg·m²), the control period (s); with `hard_limits`, the joint position range (rad)
-    and its barrier's gains; with `scaled_path`, δs's weight (control/safety/limits.py)."""
+    metric's inertia floor ρ (kg·m²), the control period (s); with `hard_limits`, the joint
+    position range (rad) and its barrier's gains; with `scaled_path`, δs's weight
+    (control/safety/limits.py)."""
 
     clearances: np.ndarray
     activation_distance: float
