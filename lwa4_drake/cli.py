@@ -235,9 +235,11 @@ def build_parser() -> argparse.ArgumentParser:
         "campaign", help="random scenes, every method on each, on Dask (results.csv, campaign.md)")
     campaign.add_argument("--scenes", type=_positive_int, default=20, help="scenes (default 20)")
     campaign.add_argument("--seed", type=int, default=0, help="scene seed (default 0)")
-    campaign.add_argument("--family", choices=("spheres", "person"), default="spheres",
-                          help="scenes: sphere obstacles by the arm's path (default), or the "
-                               "seated person moving at random while served")
+    campaign.add_argument("--family", choices=("spheres", "person", "adversarial"),
+                          default="spheres",
+                          help="scenes: sphere obstacles by the arm's path (default), the "
+                               "seated person eating while served (person), or moving at "
+                               "random (adversarial)")
     campaign.add_argument("--methods", help="comma-separated presets (default: all supported)")
     campaign.add_argument("--scheduler", help="an existing Dask scheduler, tcp://host:port")
     campaign.add_argument("--workers", type=_positive_int, default=2,

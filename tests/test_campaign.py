@@ -223,7 +223,8 @@ def test_presets_the_scenario_rejects_are_skipped_and_bad_arguments_are_one_line
 
 def test_person_scenes_are_reproducible_feasible_and_run_their_presets(tmp_path, capsys):
     """The "person" family: scene i of seed S is the same file twice, valid, clear of the
-    body at the start; its presets are the serving ones (DiffIK cannot see a person)."""
+    body at the start, a meal; the adversarial family moves at random; their presets are the
+    serving ones (DiffIK cannot see a person)."""
     from lwa4_drake.studies.campaign.person_scenes import (
         START_CLEARANCE_M,
         person_scene_document,
@@ -233,10 +234,13 @@ def test_person_scenes_are_reproducible_feasible_and_run_their_presets(tmp_path,
     assert first == person_scene_document(3, 1, "scene_0001")
     assert first != person_scene_document(3, 2, "scene_0002")
     scenario = scenario_from_document(first, "scene")
-    assert scenario.person.enabled and scenario.person.motion == "random"
-    assert not scenario.safety.enabled
-    supported, skipped = default_methods("person")
-    assert supported == list(FAMILY_METHODS["person"]) and not skipped
+    assert scenario.person.enabled and scenario.person.motion == "meal"
+    assert scenario.safety.enabled and scenario.safety.pfl and scenario.safety.joint_limits
+    adversarial = person_scene_document(3, 1, "scene_0001", "random")
+    assert adversarial["person"]["motion"] == "random"
+    for family in ("person", "adversarial"):
+        supported, skipped = default_methods(family)
+        assert supported == list(FAMILY_METHODS[family]) and not skipped
     run = simulate(scenario_from_document(first, "scene", ["duration=0.01"]))
     moving = np.isnan(run.obstacle_centres[:, 0])
     assert run.capsule_distances[0, moving].min() >= START_CLEARANCE_M

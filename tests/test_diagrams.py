@@ -14,8 +14,10 @@ from lwa4_drake.results.system_diagrams import (
 )
 
 COMMITTED = Path(__file__).resolve().parents[1] / "diagrams"
-PAPER_BLOCKS = ("trapezoidal_trajectory", "task_space_controller (11)", "_objective (17)",
-                "zero_order_hold", "lwa4_plant", "scene_graph")
+PAPER_BLOCKS = ("task_space_controller (11)", "_objective (17)", "zero_order_hold",
+                "lwa4_plant", "scene_graph")
+#: The trajectory block: the paper's trapezoid, or the path whose speed the filter scales.
+TRAJECTORY_BLOCKS = ("trapezoidal_trajectory", "scaled_path")
 
 
 def test_normalized_dot_renumbers_ids_by_appearance():
@@ -38,6 +40,7 @@ def test_committed_dot_files_match_the_code(generated):
         assert committed.read_text() == fresh, f"run `lwa4-sim diagram`: {name}.dot is stale"
         for block in PAPER_BLOCKS:
             assert block in fresh
+        assert any(block in fresh for block in TRAJECTORY_BLOCKS)
 
 
 @pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz 'dot' is not installed")
@@ -47,6 +50,7 @@ def test_committed_svgs_match_and_name_the_paper_blocks(generated):
         assert (COMMITTED / f"{name}.svg").read_text() == fresh, f"{name}.svg is stale"
         for block in PAPER_BLOCKS:
             assert block in fresh
+        assert any(block in fresh for block in TRAJECTORY_BLOCKS)
 
 
 def test_the_safety_filter_sits_between_the_controller_and_the_hold():

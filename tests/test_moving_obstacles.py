@@ -180,7 +180,7 @@ def test_rates_match_finite_differences_with_both_moving(case):
     result, clearance = evaluate(rig, 0.0, q, qdot)
     p, n = result.capsule_distance.size, 7
     JTu = clearance[2 * p:2 * p + p * n].reshape(p, n)
-    drift = clearance[2 * p + p * n:]
+    drift = clearance[2 * p + p * n:3 * p + p * n]
     d_minus, d0, d_plus = distance(-h), distance(0.0), distance(h)
     assert np.all(d0 > 0.01), "the case must keep the capsules apart"
     np.testing.assert_allclose(result.capsule_distance, d0, atol=1e-10)

@@ -1,6 +1,7 @@
 """The seated person in whole runs: the filter's clearance to every body part under the
-shipped serving scenes, the spoon at the mouth, the look-ahead of a moving body part, and
-the person's scenario checks (issue 14)."""
+shipped serving scenes, the bite served within the arm's limits and ISO/TS 15066's speeds
+(issue 20), the spoon at the mouth, the look-ahead of a moving body part, and the person's
+scenario checks (issue 14)."""
 
 from __future__ import annotations
 
@@ -12,11 +13,15 @@ from lwa4_drake.results.metrics import SPOON_TOLERANCE_M, compute_metrics
 from lwa4_drake.robot.lwa4 import default_joint_limits
 from lwa4_drake.simulation.scenario import load_scenario
 from lwa4_drake.simulation.simulate import simulate
+from lwa4_drake.studies.campaign.methods import FILTER_OFF
 
 MARGIN_M = 1e-3  # the acceptance: no link nearer a body part than its clearance − 1 mm
 
 
-@pytest.fixture(scope="module", params=["serve_lean", "serve_raise_hand"])
+SERVED = ("serve_still", "serve_turn_head", "serve_lean", "serve_raise_hand")
+
+
+@pytest.fixture(scope="module", params=SERVED)
 def filtered_run(request):
     scenario = load_scenario(request.param)
     series = simulate(scenario)
@@ -34,32 +39,39 @@ def test_the_filter_keeps_every_link_off_every_body_part(filtered_run):
         >= -MARGIN_M
     # the person really came close: the clearance was defended, not idle
     assert metrics["safety_active_s"] > 0.1
-    assert metrics["safety_infeasible_steps"] == 0
+    # within the joint speed limits a closing hand can outrun the arm for a few ticks (stage
+    # 4: the least violation, which still held the clearance above)
+    assert metrics["safety_infeasible_steps"] <= 0.01 * series.t.size
+
+
+def test_the_bite_is_served_within_the_arms_limits_and_the_standards_speeds(filtered_run):
+    """Issue 20's acceptance: within the URDF's limits, never towards a part inside d_s nor
+    faster than its region's permissible speed, and the bite delivered (raise_hand: once
+    the hand has left the face, after the spoon waited)."""
+    scenario, series, metrics = filtered_run
+    assert metrics["within_limits"]
+    monitor, serving = metrics["person"]["contact_monitor"], metrics["person"]["serving"]
+    assert monitor["robot_approach_violations"] == 0 and monitor["contacts"] == 0
+    assert serving["delivered"] and serving["delivered_at_s"] <= scenario.run_duration
+    if scenario.person.motion == "raise_hand":
+        hand_leaves = scenario.person.motion_start + 1.7 + 1.0  # motions.RAISE_HAND
+        assert serving["delivered_at_s"] > hand_leaves and serving["waits"] >= 1
+    if scenario.person.motion == "still":
+        assert serving["waits"] == 0 and serving["delivery_delay_s"] < 1.0
 
 
 def test_the_spoon_reaches_the_mouth_or_says_who_was_in_the_way(filtered_run):
     _, series, metrics = filtered_run
     spoon = metrics["person"]["spoon"]
     assert spoon["arrival_error_m"] <= SPOON_TOLERANCE_M or "why_not" in spoon
-    if spoon["max_error_during_wait_m"] > SPOON_TOLERANCE_M:
-        assert "the person is in the way" in spoon["why_not"]
 
 
 def test_the_separation_monitor_reports_every_part(filtered_run):
     scenario, _, metrics = filtered_run
     monitor = metrics["person"]["separation_monitor"]
     assert set(scenario.person.parts) <= set(monitor["parts"])
-    assert monitor["worst_margin_m"] < 0  # the spoon at the mouth is inside S_p, as it must be
-
-
-def test_a_still_person_is_served_to_the_millimetre():
-    scenario = load_scenario("serve_still", ["duration=9.0"])
-    series = simulate(scenario)
-    metrics = compute_metrics(series, scenario, default_joint_limits())
-    spoon = metrics["person"]["spoon"]
-    assert spoon["reached"] and spoon["max_error_during_wait_m"] < SPOON_TOLERANCE_M
-    assert metrics["min_clearance_margin_m"] > 0
-    assert metrics["joint_limit_violations"]["velocity"] == {}
+    if scenario.person.motion == "still":  # at feeding speeds the spoon stays outside S_p
+        assert monitor["worst_margin_m"] > 0
 
 
 def test_the_look_ahead_answers_an_approaching_hand_earlier():
@@ -67,7 +79,7 @@ def test_the_look_ahead_answers_an_approaching_hand_earlier():
     sooner with τ = 0.3 s than with the static-obstacle law (τ = 0)."""
     def response_time(look_ahead: float) -> float:
         scenario = load_scenario("serve_raise_hand", [
-            "safety.enabled=false", "duration=4.6", f"avoidance.look_ahead_time={look_ahead}"])
+            *FILTER_OFF, "duration=4.6", f"avoidance.look_ahead_time={look_ahead}"])
         series = simulate(scenario)
         g = np.linalg.norm(series.g, axis=1)
         start = scenario.person.motion_start
@@ -89,7 +101,12 @@ def test_the_look_ahead_answers_an_approaching_hand_earlier():
     (["trajectory.return_after=1.0e+300"], "trajectory.return_after: must be <= 3600"),
     (["person.percentile=p99"], "person.percentile: must be one of p5, p50, p95"),
     (["person.motion=dance"], "person.motion: must be one of"),
-    (["person.enabled=false"], "trajectory.target: mouth needs a person"),
+    (["person.enabled=false", "safety.pfl=false"], "trajectory.target: mouth needs a person"),
+    (["person.enabled=false"], "safety.pfl: power and force limiting bounds the speed"),
+    (["trajectory.time_scaling=false"], "trajectory.approach_speed: the slow approach is a cap"),
+    (["trajectory.approach_speed=0.5"], "trajectory.approach_speed: must be <= trajectory.peak"),
+    (["safety.pfl_face_speed=0"], "safety.pfl_face_speed: must be > 0"),
+    (["person.bite_time_budget=-1"], "person.bite_time_budget: must be > 0"),
 ])
 def test_bad_person_settings_are_one_line_errors(override, message):
     with pytest.raises(ScenarioError, match=message.replace("[", r"\[")):

@@ -17,9 +17,10 @@ path acceleration the block plays the trapezoid's exact piecewise polynomial, so
 which nothing intervenes is bit for bit the run without scaling. From the first change on,
 the trapezoid is state feedback towards the leg's goal g: +a up to the peak speed, then
 the braking −ṡ²/(2(g − s)) that stops exactly at g; after a stop or a back-off it resumes
-within the nominal acceleration. A speed cap along the path (a posture plan's,
-simulation/posture_plan.py) makes the schedule this feedback from the start, with the peak
-speed lowered to the cap's braking curve. The spoon waits `return_after` at the far end after it
+within the nominal acceleration. A speed cap along the way out (a posture plan's,
+simulation/posture_plan.py, or a spoon's slow approach to the mouth, SpeedCap.approach)
+makes the schedule this feedback from the start, with the peak speed lowered to the cap's
+braking curve. The spoon waits `return_after` at the far end after it
 last arrived there, then comes back.
 """
 
@@ -40,6 +41,8 @@ from lwa4_drake.control.trajectory import TrapezoidalProfile, trapezoidal_line
 PATH_STATE_SIZE = 8
 #: Arc length (m) within which the path counts as arrived at a goal.
 ARRIVAL_TOLERANCE_M = 1e-9
+#: Steps of an approach's linear slow-down (SpeedCap.approach).
+APPROACH_SEGMENTS = 10
 
 
 def segment(arc: np.ndarray, s: float) -> int:
@@ -55,6 +58,20 @@ class SpeedCap:
 
     arc: np.ndarray
     cap: np.ndarray
+
+    @classmethod
+    def approach(cls, length: float, peak_speed: float, speed: float, distance: float,
+                 segments: int = APPROACH_SEGMENTS) -> SpeedCap:
+        """The last `distance` (m) of a way out of `length` at a speed falling linearly from
+        `peak_speed` to `speed` (m/s), in `segments` steps: a spoon slowing as it nears the
+        mouth (SPEC §11)."""
+        start = max(length - distance, 0.0)
+        arc = np.concatenate([[0.0], np.linspace(start, length, segments + 1)])
+        fraction = np.arange(1, segments + 1) / segments
+        cap = np.concatenate([[peak_speed], peak_speed + (speed - peak_speed) * fraction])
+        if start == 0.0:  # the whole way out is the approach
+            arc, cap = arc[1:], cap[1:]
+        return cls(arc, np.minimum(cap, peak_speed))
 
     def speeds(self, peak_speed: float, acceleration: float, length: float) -> np.ndarray:
         """At each node, the fastest ṡ within the caps of its segments and the peak speed
@@ -82,12 +99,9 @@ class ScaledPath:
     acceleration: float
     start_time: float = 0.0
     return_after: float | None = None
-    #: A cap on ṡ along the way out; the schedule is then state feedback from the start.
+    #: A cap on ṡ along the way out (the way back keeps the peak speed); the schedule is
+    #: then state feedback from the start.
     speed_cap: SpeedCap | None = None
-
-    def __post_init__(self) -> None:
-        if self.speed_cap is not None and self.return_after is not None:
-            raise ValueError("a path speed cap covers the way out only, not a return")
 
     @cached_property
     def _cap_speeds(self) -> np.ndarray:
@@ -103,25 +117,26 @@ class ScaledPath:
         return min(cap.cap[k], self.peak_speed,
                    math.sqrt(ahead * ahead + 2.0 * self.acceleration * (cap.arc[k + 1] - s)))
 
-    @property
+    # (cached: the path block asks for these every control tick)
+    @cached_property
     def length(self) -> float:
         return float(np.linalg.norm(self.displacement))
 
-    @property
+    @cached_property
     def direction(self) -> np.ndarray:
         return self.displacement / self.length if self.length > 0 else np.zeros(3)
 
-    @property
+    @cached_property
     def end(self) -> float:
         """s_end: L, or 2L with the way back."""
         return self.length * (1.0 if self.return_after is None else 2.0)
 
-    @property
+    @cached_property
     def nominal_arrival(self) -> float:
         """When the trapezoid reaches the far end (s)."""
-        return self.start_time + self._profile(self.start_time).duration
+        return self.start_time + self._outbound.duration
 
-    @property
+    @cached_property
     def nominal_return(self) -> float:
         """When the trapezoid starts back (s; inf without a return)."""
         return math.inf if self.return_after is None else self.nominal_arrival + self.return_after
@@ -132,15 +147,22 @@ class ScaledPath:
         return trapezoidal_line(self.start, self.displacement, self.peak_speed,
                                 self.acceleration, self.start_time, self.return_after)
 
-    def _profile(self, start_time: float) -> TrapezoidalProfile:
-        return TrapezoidalProfile(self.length, self.peak_speed, self.acceleration, start_time)
+    @cached_property
+    def _outbound(self) -> TrapezoidalProfile:
+        return TrapezoidalProfile(self.length, self.peak_speed, self.acceleration,
+                                  self.start_time)
+
+    @cached_property
+    def _inbound(self) -> TrapezoidalProfile:
+        return TrapezoidalProfile(self.length, self.peak_speed, self.acceleration,
+                                  self.nominal_return)
 
     def scheduled(self, t: float) -> tuple[float, float]:
         """(s, ṡ) of the nominal trapezoid at t."""
         if t < self.nominal_return:
-            s, s_dot, _ = self._profile(self.start_time)(t)
+            s, s_dot, _ = self._outbound(t)
             return s, s_dot
-        s, s_dot, _ = self._profile(self.nominal_return)(t)
+        s, s_dot, _ = self._inbound(t)
         return self.length + s, s_dot
 
     def tangent(self, s: float, t: float, return_time: float) -> np.ndarray:

@@ -73,19 +73,40 @@ PART_REGIONS = {
 }
 
 
+def region_of(part: str) -> BodyRegion:
+    """The Table A.2 region of a body part of person/body.py."""
+    return REGIONS[PART_REGIONS[part]]
+
+
+def region_row(part: str, transient: bool, face_speed: float) -> tuple[float, float, float,
+                                                                        float]:
+    """The safety filter's row of a part's region (control/safety/contact_speed.py): [F, k,
+    m_H, cap], F doubled for a transient contact where contact is permitted; where it is
+    not, the quasi-static F and a cap at `face_speed` (m/s)."""
+    region = region_of(part)
+    if not region.contact_permitted:
+        return (region.max_force_n, region.spring_constant_n_per_m, region.body_mass_kg,
+                face_speed)
+    return (region.max_force_n * (2.0 if transient else 1.0), region.spring_constant_n_per_m,
+            region.body_mass_kg, math.inf)
+
+
 def reduced_mass(body_mass: float, robot_mass: float) -> float:
     """μ = (1/m_H + 1/m_R)⁻¹ (kg)."""
     return 1.0 / (1.0 / body_mass + 1.0 / robot_mass)
 
 
-def permissible_speed(region: BodyRegion, robot_mass: float, transient: bool = False) -> float:
-    """v_max = F / √(μ k) (m/s), F doubled for a transient contact; 0 where no contact is
-    permitted."""
+def permissible_speed(region: BodyRegion, robot_mass: float, transient: bool = False,
+                      face_speed: float = 0.0) -> float:
+    """v_max = F / √(μ k) (m/s), F doubled for a transient contact. Where no contact is
+    permitted: the quasi-static speed capped at `face_speed`, by default 0 (the standard's
+    "not permissible"; a feeding arm's cap approaches the mouth, safety.pfl_face_speed)."""
     if not region.contact_permitted:
-        return 0.0
+        transient = False
     force = region.max_force_n * (2.0 if transient else 1.0)
-    return force / math.sqrt(reduced_mass(region.body_mass_kg, robot_mass)
-                             * region.spring_constant_n_per_m)
+    speed = force / math.sqrt(reduced_mass(region.body_mass_kg, robot_mass)
+                              * region.spring_constant_n_per_m)
+    return speed if region.contact_permitted else min(speed, face_speed)
 
 
 def contact_force(region: BodyRegion, robot_mass: float, relative_speed: float) -> float:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from lwa4_drake.person.contact_monitor import ContactRules, monitor_contacts
 from lwa4_drake.person.separation_monitor import (
     MonitorParameters,
     SeparationMonitor,
@@ -19,6 +20,7 @@ from lwa4_drake.person.separation_monitor import (
 )
 from lwa4_drake.results.limit_metrics import limit_metrics
 from lwa4_drake.results.path_metrics import path_metrics, settling_time
+from lwa4_drake.results.serving_metrics import SPOON_TOLERANCE_M, serving_metrics
 from lwa4_drake.robot.info import drake_version
 from lwa4_drake.robot.lwa4 import JOINT_NAMES, JointLimits
 from lwa4_drake.simulation.diagram import line_displacement
@@ -111,7 +113,7 @@ def compute_metrics(series: TimeSeries, scenario: Scenario, limits: JointLimits,
         metrics["min_clearance_margin_m"] = float(margin.min())
     if scenario.person.enabled:
         metrics["person"] = person_metrics(
-            series, dt, separation or person_separation(series, scenario))
+            series, scenario, dt, separation or person_separation(series, scenario))
     return metrics
 
 
@@ -145,13 +147,13 @@ def safety_metrics(series: TimeSeries, error: np.ndarray, dt: float) -> dict:
     }
 
 
-#: The spoon counts as at its target within this distance (m).
-SPOON_TOLERANCE_M = 2e-3
 
-
-def person_metrics(series: TimeSeries, dt: float, separation: SeparationMonitor) -> dict:
+def person_metrics(series: TimeSeries, scenario: Scenario, dt: float,
+                   separation: SeparationMonitor) -> dict:
     """The seated person's run: per body part the least distance to any link and the least
-    margin to its clearance, the spoon at the mouth, and the ISO/TS 15066 monitor.
+    margin to its clearance, the spoon at the mouth, the bite (results/serving_metrics.py),
+    the ISO/TS 15066 power-and-force monitor (person/contact_monitor.py) and its
+    separation monitor.
 
     The spoon's target is the farthest point of the desired path; its wait is the samples
     where x_d stays there. If the spoon is not within SPOON_TOLERANCE_M of it at some time
@@ -171,7 +173,20 @@ def person_metrics(series: TimeSeries, dt: float, separation: SeparationMonitor)
         entry["min_clearance_margin_m"] = min(entry["min_clearance_margin_m"],
                                               float(margin[:, k].min()))
     return {"parts": parts, "spoon": spoon_metrics(series, keys, capsule, dt),
+            "serving": serving_metrics(series, scenario, dt),
+            "contact_monitor": monitor_contacts(
+                series.t, series.q, capsule, series.distance_rates[:, moving],
+                series.obstacle_rates[:, moving], series.critical_points[:, moving],
+                series.directions[:, moving], keys, series.pair_clearances[moving],
+                contact_rules(scenario)),
             "separation_monitor": separation_metrics(separation)}
+
+
+def contact_rules(scenario: Scenario) -> ContactRules:
+    """The ISO/TS 15066 power-and-force rules a run is judged by (whether or not its filter
+    applied them): the scenario's safety.pfl_* settings and activation distance."""
+    f = scenario.safety
+    return ContactRules(f.pfl_transient, f.pfl_face_speed, f.activation_distance)
 
 
 def person_separation(series: TimeSeries, scenario: Scenario) -> SeparationMonitor:

@@ -1,21 +1,30 @@
 name: serve_turn_head
 description: >
-  Meal serving (issue 14): a seated 50th-percentile man (person/anthropometry.py)
+  Meal serving (issues 14, 20): a seated 50th-percentile man (person/anthropometry.py)
   faces the arm across its workspace, seat 0.62 m in front of the base and 0.3 m
   below it. The spoon (the tool) starts at the bowl beside his right hand, goes to
-  7 cm in front of his mouth at 0.12 m/s, waits 3 s and comes back.
+  7 cm in front of his mouth at 0.15 m/s, slowing to 0.06 m/s over the last 0.1 m
+  (assistive feeding practice, SPEC §11), waits 3 s and comes back. The arm starts
+  inside its joint limits (joint 2 0.2 rad short of its 2.12 rad) and stays within
+  them (the filter's hard limit rows); the filter may slow, stop or back the spoon
+  along its path (time scaling, 10 s of allowed delay), and bounds the arm's speed
+  towards each body region by ISO/TS 15066's power and force limits (safety.pfl).
   He looks right and down at the bowl, then left, while the spoon arrives and waits
   (turn_head from 4.5 s).
   The escape velocity (18) with a 0.1 m decay acts on every (link, body part) pair;
   the safety filter holds 30 mm from every part, 5 mm for the tool against the head.
 duration: 12.0
-q0_deg: [-73.2, 121.5, 95.6, -81.7, 6.1, -56.3, -96.5]
+q0_deg: [-75.7, 110.0, 104.2, -81.8, 7.7, -56.2, -96.5]
 trajectory:
   target: mouth
-  peak_speed: 0.12
+  peak_speed: 0.15
   acceleration: 0.3
   start_time: 0.5
   return_after: 3.0
+  approach_speed: 0.06
+  approach_distance: 0.1
+  time_scaling: true
+  allowed_delay: 10.0
 control:
   gains: {kp: 200.0, kv: 200.0, kn: 170.0}
   nonlinear_terms: full
@@ -32,6 +41,10 @@ safety:
   enabled: true
   clearance: 0.03
   activation_distance: 0.15
+  k0: 25.0
+  k1: 10.0
+  joint_limits: true
+  pfl: true
 person:
   enabled: true
   seat_position: [0.62, 0.0, -0.3]

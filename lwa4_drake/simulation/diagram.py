@@ -64,6 +64,7 @@ from lwa4_drake.control.safety.kernels import SPEED_TARGET
 from lwa4_drake.control.safety.system import SafetyFilter, SafetySettings
 from lwa4_drake.geometry.critical_points import DistanceModel, PairTable
 from lwa4_drake.person.body import POSE_NAMES
+from lwa4_drake.person.contact_limits import region_row
 from lwa4_drake.person.motion_source import PersonMotion, seated_body
 from lwa4_drake.robot.kinematics import ChainKinematics
 from lwa4_drake.robot.lwa4 import (
@@ -127,6 +128,18 @@ def pair_clearances(scenario: Scenario, table: PairTable) -> np.ndarray:
     return np.where(tool_head, scenario.person.tool_head_clearance, scenario.safety.clearance)
 
 
+def contact_regions(scenario: Scenario, table: PairTable) -> np.ndarray:
+    """(p, 4) each pair's body region for the filter's power and force limiting (a sphere's
+    row has F = inf: none), or (0, 4) without safety.pfl."""
+    f = scenario.safety
+    if not f.pfl:
+        return np.zeros((0, 4))
+    none = (np.inf, 1.0, 1.0, np.inf)
+    return np.array([region_row(ob.name, f.pfl_transient, f.pfl_face_speed) if ob.moving
+                     else none for ob in (table.obstacles[j] for j in table.obstacle_of_pair)],
+                    dtype=float).reshape(-1, 4)
+
+
 def safety_settings(scenario: Scenario, plant: MultibodyPlant, table: PairTable | None = None
                     ) -> SafetySettings:
     """The filter's settings; without a `table`, every pair has d_s = safety.clearance."""
@@ -144,7 +157,9 @@ def safety_settings(scenario: Scenario, plant: MultibodyPlant, table: PairTable 
         hard_limits=f.joint_limits, position_lower=limits.position_lower,
         position_upper=limits.position_upper, position_k0=f.position_k0,
         position_k1=f.position_k1, scaled_path=scenario.trajectory.time_scaling,
-        path_weight=f.path_weight)
+        path_weight=f.path_weight,
+        contact_regions=contact_regions(scenario, table) if table is not None else
+        np.zeros((0, 4)))
 
 
 def distance_weight(scenario: Scenario) -> DistanceWeight:
@@ -262,10 +277,14 @@ def line_displacement(scenario: Scenario, tip0: np.ndarray) -> np.ndarray:
 def scaled_path(scenario: Scenario, tip0: np.ndarray,
                 speed_cap: SpeedCap | None = None) -> ScaledPath:
     """The scenario's line from tip0 (and back) as a path with its nominal trapezoid (and a
-    posture plan's speed cap)."""
+    posture plan's speed cap, or the slow approach of trajectory.approach_speed)."""
     t = scenario.trajectory
-    return ScaledPath(tip0, line_displacement(scenario, tip0), t.peak_speed, t.acceleration,
-                      t.start_time, t.return_after, speed_cap)
+    displacement = line_displacement(scenario, tip0)
+    if t.approach_speed is not None:
+        speed_cap = SpeedCap.approach(float(np.linalg.norm(displacement)), t.peak_speed,
+                                      t.approach_speed, t.approach_distance)
+    return ScaledPath(tip0, displacement, t.peak_speed, t.acceleration, t.start_time,
+                      t.return_after, speed_cap)
 
 
 def spoon_target(scenario: Scenario) -> np.ndarray:

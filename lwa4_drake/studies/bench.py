@@ -228,7 +228,7 @@ def safety_filter_cost(states: np.ndarray, active_rows=(1, 4, 8, 16), samples: i
             block.path_port.FixValue(context, [0.3, 0.24, 0.0, 0.6, -1.0, 0.0, 0.0, 0.3])
         rows = rng.normal(size=(k, n)) * (np.arange(n) < rng.integers(3, n + 1, (k, 1)))
         block.clearance_port.FixValue(context, np.concatenate((
-            np.full(k, 0.008), np.full(k, -0.05), rows.ravel(), np.zeros(k))))
+            np.full(k, 0.008), np.full(k, -0.05), rows.ravel(), np.zeros(2 * k))))
         block.torque_port.FixValue(context, np.zeros(n))
         block.acceleration_port.FixValue(context, np.zeros(n))
         times = []

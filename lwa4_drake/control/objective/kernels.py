@@ -30,6 +30,10 @@ from lwa4_drake.common.linalg import dot
 from lwa4_drake.geometry.critical_points_kernels import critical_points
 from lwa4_drake.robot.kinematics_kernels import chain_kinematics
 
+#: The clearance vector holds CLEARANCE_FIELDS + n numbers per pair: d, ḋ, J_cᵀn̂ (n), ḧ's
+#: drift, the robot's own part of it.
+CLEARANCE_FIELDS = 4
+
 EXPONENTIAL, RECIPROCAL, DISTANCE_SUM, DISTANCE_SQUARED = 0, 1, 2, 3
 
 
@@ -74,8 +78,8 @@ def objective_tick(q, qdot, base_rotation, base_translation, joint_rotations, jo
     """One tick of the objective block, fused: the block's two output vectors.
 
     objective = [g, ġ, d, d_capsule, surface points (3p), û (3p), ḋ (p), û·v_o (p)];
-    clearance = [d_capsule, ḋ, J_cᵀn̂ (p·n), d/dt(J_cᵀn̂)·q̇ + the obstacle's drift (p)] on
-    the exact capsules (empty unless `with_clearance`).
+    clearance = [d_capsule, ḋ, J_cᵀn̂ (p·n), d/dt(J_cᵀn̂)·q̇ + the obstacle's drift (p),
+    d/dt(J_cᵀn̂)·q̇ alone (p)] on the exact capsules (empty unless `with_clearance`).
     """
     origins, screws, rates, twists, _, _, _ = chain_kinematics(
         q, qdot, base_rotation, base_translation, joint_rotations, joint_translations,
@@ -103,9 +107,11 @@ def objective_tick(q, qdot, base_rotation, base_translation, joint_rotations, jo
     if line_model:  # spheres only: Drake's distance is the capsule model's
         exact, _, _, JTu, JTu_rate, d_rate, _, obstacle_drift = critical_points(
             *pairs, False, origins, screws, rates, twists)
-    clearance = np.empty(p * (n + 3))
+    clearance = np.empty(p * (n + CLEARANCE_FIELDS))
     clearance[:p], clearance[p:2 * p] = exact, d_rate
     clearance[2 * p:2 * p + p * n] = JTu.ravel()
     for k in range(p):
-        clearance[2 * p + p * n + k] = dot(JTu_rate[k], qdot) + obstacle_drift[k]
+        robot_drift = dot(JTu_rate[k], qdot)  # d/dt(J_cᵀn̂)·q̇: the robot's own part of ḧ
+        clearance[2 * p + p * n + k] = robot_drift + obstacle_drift[k]
+        clearance[3 * p + p * n + k] = robot_drift
     return objective, clearance

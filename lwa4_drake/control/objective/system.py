@@ -9,8 +9,10 @@ Outputs:
              in the scenario's distance model; d_capsule exact; û·v_o the
              obstacle's approach speed) is logged.
   clearance  [d_capsule (p), ḋ (p), J_cᵀn̂ (p·n, row-major), d/dt(J_cᵀn̂)·q̇ − the
-             obstacle's û·(a_o + ṫḟ) and u̇·v_o (p)] on the exact capsules, for the safety
-             filter's barrier rows (declared with `with_clearance` only).
+             obstacle's û·(a_o + ṫḟ) and u̇·v_o (p), d/dt(J_cᵀn̂)·q̇ alone (p)] on the exact
+             capsules, for the safety filter's barrier rows: the last is the rate of the
+             robot's own speed along n̂ (its power-and-force-limiting rows), besides
+             J_cᵀn̂·q̈ (declared with `with_clearance` only; CLEARANCE_FIELDS + n per pair).
 
 The same block serves the paper's exponential escape velocity (17)-(18) and
 the earlier gradient objectives (16): only the DistanceWeight differs, so a
@@ -29,7 +31,7 @@ from pydrake.geometry import QueryObject
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from lwa4_drake.common.caching import declare_result_cache
-from lwa4_drake.control.objective.kernels import objective_tick
+from lwa4_drake.control.objective.kernels import CLEARANCE_FIELDS, objective_tick
 from lwa4_drake.control.objective.weights import DistanceWeight
 from lwa4_drake.geometry.critical_points import (
     MOTION_SIZE,
@@ -106,7 +108,7 @@ class NullSpaceObjective(LeafSystem):
         no_distances = np.full(p, np.nan)
         static_motion = table.static_motion
         options = (model is DistanceModel.LINE, weight.objective.code)
-        nothing = (np.zeros(self.layout.size), np.zeros(p * (n + 3)))
+        nothing = (np.zeros(self.layout.size), np.zeros(p * (n + CLEARANCE_FIELDS)))
 
         def arithmetic(state, distance, gain, motion) -> tuple[np.ndarray, np.ndarray]:
             return objective_tick(state[:n], state[n:], *chain.constants, distance, *pairs,
@@ -133,7 +135,7 @@ class NullSpaceObjective(LeafSystem):
                 "objective", self.layout.size,
                 lambda context, out: out.SetFromVector(result.Eval(context)[0]))
             self.DeclareVectorOutputPort(
-                "clearance", p * (n + 3),
+                "clearance", p * (n + CLEARANCE_FIELDS),
                 lambda context, out: out.SetFromVector(result.Eval(context)[1]))
         else:  # the port's own cache is enough
             self._objective_port = self.DeclareVectorOutputPort(

@@ -14,6 +14,12 @@ the efforts.
   ḧ + k₁ḣ + k₀h >= 0. A row no joint can
   change (|J_cᵀn̂| ~ 0, e.g. the vertical link 1 against joint 1) is left out
   of the QP; if it is violated, it is counted as unreachable.
+* Contact speed (power and force limiting, ISO/TS 15066 Annex A; contact_speed.py): with
+  body regions, per (link, body part) pair within the activation distance, the robot's own
+  speed towards the part is at most the region's permissible speed (0 inside d_s; the
+  bound starts a little before the activation distance, falling to it there). A
+  violated row makes the filter act; the rows rank with the clearance rows and are
+  softened with them in stage 4, at CONTACT_WEIGHT_FACTOR times their weight.
 * Torque: |τ_nom + M Δ| <= τ_max (the URDF efforts; Drake's plant clips there).
 * Joint speed: d/dt(v_max ∓ q̇) + k_v (v_max ∓ q̇) >= 0, with v_max the URDF's
   limits (`use_speed_limits`: a violated row makes the filter act) or else a
@@ -54,6 +60,8 @@ import numpy as np
 
 from lwa4_drake.common.jit import jit
 from lwa4_drake.common.linalg import dot, mm, mv
+from lwa4_drake.control.objective.kernels import CLEARANCE_FIELDS
+from lwa4_drake.control.safety.contact_speed import contact_speed_rows
 from lwa4_drake.control.safety.limits import (
     joint_position_rows,
     joint_speed_rows,
@@ -65,6 +73,9 @@ from lwa4_drake.control.safety.qp import OPTIMAL, solve_qp
  LIMITS_SOFTENED) = range(7)
 #: Stage 6 softens the joint limit rows too, at this many times the clearance rows' weight.
 LIMIT_WEIGHT_FACTOR = 1e2
+#: In stages 4 and 6 a contact speed row weighs this many times a clearance row: where the
+#: clearance is lost anyway, not pushing into the person comes first.
+CONTACT_WEIGHT_FACTOR = 1e2
 #: The joint speed the hard speed rows aim at, as a fraction of the URDF's (SPEC §10).
 SPEED_TARGET = 0.98
 #: w of stage 4, tried in turn: a clearance row's violation (m/s²)² against the change's
@@ -138,28 +149,32 @@ def _least_violation(H, C, d, soft, scale):
 @jit
 def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances, gravity_only,
                   active, task_rows, gains, task_may_yield, effort, speed_limits,
-                  use_speed_limits, hard_limits, position_lower, position_upper, path):
+                  use_speed_limits, hard_limits, position_lower, position_upper, path, pfl):
     """(τ, q̈, stage, clearance rows, |J Δ| (the task's change, the path's own excluded),
     least h = d − d_s over the pairs, unreachable rows: violated clearance rows that no
-    joint can change, limit rows that made the filter act, δs).
+    joint can change, limit rows that made the filter act, δs, power-and-force-limiting
+    rows that made the filter act).
 
     state = [q; q̇]; model = [M (n²), C(q, q̇)q̇ (n), J (3n)] of the tool; clearance_terms
-    = [d (p), ḋ (p), J_cᵀn̂ (p·n), ḧ − (J_cᵀn̂)·q̈ (p)] on the exact capsules; clearances
-    = d_s of each pair (p); gains = [activation distance, k₀, k₁, yield weight, k_v,
-    inertia floor, position k₀, position k₁, path weight, control period]. `hard_limits`:
-    the joint speed and position rows (limits.py) outrank the clearance. `path` = [s, ṡ,
-    s̈_nom, s_end, p′(s) (3), …] of a scaled path (control/path_scaling.py), or empty. See
-    the module docstring.
+    = [d (p), ḋ (p), J_cᵀn̂ (p·n), ḧ − (J_cᵀn̂)·q̈ (p), d/dt(J_cᵀn̂)·q̇ (p)] on the exact
+    capsules; clearances = d_s of each pair (p); gains = [activation distance, k₀, k₁,
+    yield weight, k_v, inertia floor, position k₀, position k₁, path weight, control
+    period]. `hard_limits`: the joint speed and position rows (limits.py) outrank the
+    clearance. `path` = [s, ṡ, s̈_nom, s_end, p′(s) (3), …] of a scaled path
+    (control/path_scaling.py), or empty. `pfl` = (p, 4) rows [F, k, m_H, cap] of each
+    pair's body region (contact_speed_rows), or (0, 4) without power and force limiting.
+    See the module docstring.
     """
     n = state.size // 2
     q, qdot = state[:n], state[n:]
     M = model[:n * n].reshape(n, n)
     bias = model[n * n:n * n + n]
     J_full = model[n * n + n:].reshape(3, n)
-    p = clearance_terms.size // (n + 3)
+    p = clearance_terms.size // (n + CLEARANCE_FIELDS)
     capsule_distance, distance_rate = clearance_terms[:p], clearance_terms[p:2 * p]
     JTu = clearance_terms[2 * p:2 * p + p * n].reshape(p, n)
-    drift = clearance_terms[2 * p + p * n:]
+    drift = clearance_terms[2 * p + p * n:3 * p + p * n]
+    robot_drift = clearance_terms[3 * p + p * n:]
     activation, k0, k1, yield_weight, speed_gain, inertia_floor = (
         gains[0], gains[1], gains[2], gains[3], gains[4], gains[5])
     # The law compensates gravity only: the plant adds −M⁻¹Cq̇ to the commanded q̈.
@@ -178,13 +193,15 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     scaled = path.size > 0
     nx = na + 1 if scaled else na  # [Δ; δs]
     acc = qddot_nom + delta  # what the plant does at Δ = 0
-    num_rows = p + 2 * n + 2 * na + (2 * na if hard_limits else 0) + (2 if scaled else 0)
+    with_pfl = pfl.shape[0] > 0
+    num_rows = (p * (2 if with_pfl else 1) + 2 * n + 2 * na + (2 * na if hard_limits else 0)
+                + (2 if scaled else 0))
     C = np.zeros((num_rows, nx))
     d = np.zeros(num_rows)
     is_speed = np.zeros(num_rows, dtype=np.bool_)
     is_limit = np.zeros(num_rows, dtype=np.bool_)
     triggered = False
-    count = unreachable = limit_triggers = 0
+    count = unreachable = limit_triggers = pfl_triggers = 0
     # the least h = d − d_s of any pair (the activation distance without pairs)
     min_h = activation - (clearances.max() if p else 0.0)
     grip = np.empty(p)  # |J_cᵀn̂| of each pair
@@ -208,6 +225,16 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
         triggered = triggered or passed_on > 0.0
         count += 1
         r += 1
+    soft_rows = r
+    if with_pfl:
+        r_before = r
+        r = contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift,
+                               capsule_distance, distance_rate, clearances, grip,
+                               GRIP_TOLERANCE * reference, activation, speed_gain, pfl)
+        for i in range(r_before, r):  # a row that τ_nom, clipped, violates: a reason to act
+            pfl_triggers += d[i] - dot(C[i, :na], saturation[active]) > 0.0
+        triggered = triggered or pfl_triggers > 0
+        soft_rows = r
     for i in range(n):  # |τ_nom + M Δ| <= τ_max
         for c in range(na):
             C[r, c], C[r + 1, c] = M[i, active[c]], -M[i, active[c]]
@@ -239,7 +266,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
                       gains[9])
     C, d, no_speed = C[:r], d[:r], ~is_speed[:r]
     if not triggered:
-        return tau_nom, qddot_nom, INACTIVE, count, 0.0, min_h, unreachable, 0, 0.0
+        return tau_nom, qddot_nom, INACTIVE, count, 0.0, min_h, unreachable, 0, 0.0, 0
 
     H_x = np.zeros((nx, nx))  # the metric: kinetic energy of the change (and δs's weight)
     for a in range(na):
@@ -275,9 +302,10 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
         if ok:
             stage, x = WITHOUT_SPEED_ROWS, mv(Z, y)
     if stage == PASSED_ON:  # the least violation; in the null space unless the task may yield
-        clearance_rows = np.zeros(r, dtype=np.bool_)
-        clearance_rows[:count] = True
+        clearance_rows = np.zeros(r, dtype=np.bool_)  # and the contact speed rows
+        clearance_rows[:soft_rows] = True
         scale = np.ones(r)
+        scale[count:soft_rows] = CONTACT_WEIGHT_FACTOR
         ok, x = _least_violation_in(H, H_null, C, C_null, Z, d, clearance_rows, scale,
                                     task_may_yield)
         if ok:
@@ -291,14 +319,14 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
                 stage = LIMITS_SOFTENED
         if not ok:  # τ_nom (the plant clips it at the efforts) and its own path, δs = 0
             return tau_nom, qddot_nom, PASSED_ON, count, 0.0, min_h, unreachable, \
-                limit_triggers, 0.0
+                limit_triggers, 0.0, pfl_triggers
     step = np.zeros(n)
     for c in range(na):
         step[active[c]] = x[c]
     task_change = mv(A, x)
     return (tau_nom + mv(M, step), qddot_nom + step, stage, count,
             np.sqrt(dot(task_change, task_change)), min_h, unreachable, limit_triggers,
-            x[na] if scaled else 0.0)
+            x[na] if scaled else 0.0, pfl_triggers)
 
 
 @jit

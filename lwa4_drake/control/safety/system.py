@@ -17,8 +17,9 @@ activation distance − d_s without obstacles), unreachable rows (violated
 clearance rows no joint can change)]; stage 6 is "limits softened": with hard limits,
 not even the least clearance violation kept the joint limits within the efforts.
 
-With hard joint limits or a scaled path the log has two more entries: the limit rows
-that made the filter act, and δs (m/s²), the change of the path acceleration. A scaled
+With hard joint limits, a scaled path or power and force limiting the log has three more
+entries: the limit rows that made the filter act, δs (m/s²), the change of the path
+acceleration, and the contact speed rows that made the filter act. A scaled
 path adds the input path_state (control/path_scaling.py) and the output
 path_acceleration, s̈ = s̈_nom + δs, which the path block integrates.
 """
@@ -32,13 +33,17 @@ from pydrake.systems.framework import LeafSystem
 
 from lwa4_drake.common.caching import declare_result_cache
 from lwa4_drake.control.law.system import ControllerSettings, NonlinearTerms
+from lwa4_drake.control.objective.kernels import CLEARANCE_FIELDS
 from lwa4_drake.control.path_scaling import PATH_STATE_SIZE
+from lwa4_drake.control.safety.contact_speed import REGION_FIELDS
 from lwa4_drake.control.safety.kernels import safety_filter
 
 LOG_SIZE = 5
-#: With hard limits or a scaled path: + [limit rows that triggered, δs].
-LIMITS_LOG_SIZE = LOG_SIZE + 2
+#: With hard limits, a scaled path or contact speed rows: + [limit rows that triggered, δs,
+#: contact speed rows that triggered].
+LIMITS_LOG_SIZE = LOG_SIZE + 3
 DELTA_S_COLUMN = LOG_SIZE + 1
+CONTACT_SPEED_COLUMN = LOG_SIZE + 2
 
 
 @dataclass(frozen=True)
@@ -47,7 +52,7 @@ class SafetySettings:
     yield weight, the joint-speed barrier (gain k_v, 1/s) with its limits (rad/s), the
     metric's inertia floor ρ (kg·m²), the control period (s); with `hard_limits`, the joint
     position range (rad) and its barrier's gains; with `scaled_path`, δs's weight
-    (control/safety/limits.py)."""
+    (control/safety/limits.py); with `contact_regions`, power and force limiting."""
 
     clearances: np.ndarray
     activation_distance: float
@@ -68,6 +73,9 @@ class SafetySettings:
     position_k1: float = 8.0
     scaled_path: bool = False
     path_weight: float = 1e3
+    #: (p, REGION_FIELDS) each pair's body region [F, k, m_H, cap] for the contact speed
+    #: rows (control/safety/contact_speed.py; F = inf: none for that pair), or (0, 4): off.
+    contact_regions: np.ndarray = field(default_factory=lambda: np.zeros((0, REGION_FIELDS)))
 
 
 class SafetyFilter(LeafSystem):
@@ -79,7 +87,8 @@ class SafetyFilter(LeafSystem):
         self.torque_port = self.DeclareVectorInputPort("nominal_torque", n)
         self.acceleration_port = self.DeclareVectorInputPort("nominal_acceleration", n)
         self.model_port = self.DeclareVectorInputPort("model", n * n + 4 * n)
-        self.clearance_port = self.DeclareVectorInputPort("clearance", p * (n + 3))
+        self.clearance_port = self.DeclareVectorInputPort("clearance",
+                                                          p * (n + CLEARANCE_FIELDS))
         self.path_port = (self.DeclareVectorInputPort("path_state", PATH_STATE_SIZE)
                           if s.scaled_path else None)
         active, _, rows = control.selection
@@ -93,21 +102,25 @@ class SafetyFilter(LeafSystem):
         if s.hard_limits and not (lower.shape == upper.shape == (n,)):
             raise ValueError(f"hard joint limits need the {n} joints' position range, got "
                              f"{lower.shape} and {upper.shape}")
+        regions = np.asarray(s.contact_regions, dtype=float).reshape(-1, REGION_FIELDS)
+        if regions.shape[0] not in (0, p):
+            raise ValueError(f"contact_regions needs a row for each of the {p} pairs, got "
+                             f"{regions.shape[0]}")
         no_path = np.zeros(0)
-        extended = s.hard_limits or s.scaled_path
+        extended = s.hard_limits or s.scaled_path or regions.shape[0] > 0
 
         def compute(context):
             path = no_path if self.path_port is None else self.path_port.Eval(context)
-            tau, _, stage, count, task_change, min_h, unreachable, limit_rows, delta_s = \
-                safety_filter(
+            tau, _, stage, count, task_change, min_h, unreachable, limit_rows, delta_s, \
+                contact_rows = safety_filter(
                     self.state_port.Eval(context), self.model_port.Eval(context),
                     self.acceleration_port.Eval(context), self.torque_port.Eval(context),
                     self.clearance_port.Eval(context), clearances, gravity_only, active, rows,
                     gains, s.task_may_yield, s.effort, s.speed_limits, s.joint_speed_limits,
-                    s.hard_limits, lower, upper, path)
+                    s.hard_limits, lower, upper, path, regions)
             log = [stage, count, task_change, min_h, unreachable]
             if extended:
-                log += [limit_rows, delta_s]
+                log += [limit_rows, delta_s, contact_rows]
             s_ddot = path[2] + delta_s if path.size else 0.0
             return tau, np.array(log), np.array([s_ddot])
 

@@ -131,6 +131,14 @@ class SafetySpec:
     path_weight on its change (s⁻⁴ against the kinetic metric); SPEC §10 gives soft
     clearance gains (k0 = 25, k1 = 10) for that case, since braking along the path must
     start ṡ²/2a before the boundary.
+
+    pfl adds power and force limiting (ISO/TS 15066 Annex A, issue 20;
+    control/safety/contact_speed.py): within the activation distance of a body part the
+    robot's own speed towards it stays below its region's permissible speed (Table A.2,
+    person/contact_limits.py), twice the quasi-static force's where a transient contact is
+    permitted (pfl_transient), and 0 inside the clearance. The face, skull and forehead
+    permit no contact: the robot approaches them at pfl_face_speed (m/s) at most (0.06 m/s
+    is the speed at which assistive feeding brings a spoon to the mouth, SPEC §11).
     """
 
     enabled: bool = False
@@ -148,6 +156,9 @@ class SafetySpec:
     position_k0: float = 16.0
     position_k1: float = 8.0
     path_weight: float = 1e3
+    pfl: bool = False
+    pfl_transient: bool = True
+    pfl_face_speed: float = 0.06
 
 
 def check_control(c: ControlSpec, check: RangeCheck) -> None:
@@ -201,6 +212,7 @@ def check_safety(f: SafetySpec, check: RangeCheck) -> None:
         check.fail("safety.position_k1", f"must be <= safety.speed_gain ({f.speed_gain}): a "
                                          "stiffer position barrier fights the speed rows")
     check.positive("safety.path_weight", f.path_weight)
+    check.positive("safety.pfl_face_speed", f.pfl_face_speed)
 
 
 def check_diffik(k: DiffIkSpec, check: RangeCheck) -> None:

@@ -48,7 +48,9 @@ class PersonSpec:
     drawn from seed with part speeds up to max_speed (m/s). The spoon (the tool) stops
     spoon_standoff (m) in front of the mouth (trajectory.target: mouth), and the tool's
     capsule (link 4) keeps tool_head_clearance (m) from the head instead of
-    safety.clearance: it must come near the mouth, the other links must not.
+    safety.clearance: it must come near the mouth, the other links must not. A bite counts
+    as delivered when the spoon reaches the mouth's standoff within bite_time_budget (s) of
+    the path's start (results/serving_metrics.py).
     """
 
     enabled: bool = False
@@ -62,6 +64,7 @@ class PersonSpec:
     max_speed: float = DEFAULT_MAX_SPEED_M_S
     spoon_standoff: float = 0.07
     tool_head_clearance: float = 0.005
+    bite_time_budget: float = 15.0
     monitor: MonitorSpec = field(default_factory=MonitorSpec)
 
 
@@ -83,6 +86,7 @@ def check_person(h: PersonSpec, check: RangeCheck) -> None:
                    f"must be distinct body parts among {', '.join(PART_NAMES)}")
     check.positive("person.spoon_standoff", h.spoon_standoff)
     check.non_negative("person.tool_head_clearance", h.tool_head_clearance)
+    check.positive("person.bite_time_budget", h.bite_time_budget)
     m = h.monitor
     check.positive("person.monitor.reaction_time", m.reaction_time)
     if m.human_speed is not None:

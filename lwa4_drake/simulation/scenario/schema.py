@@ -87,6 +87,9 @@ def check_scenario(s: Scenario, source: str) -> None:
     if s.safety.joint_limits and not s.safety.enabled:
         check.fail("safety.joint_limits", "the limits are rows of the safety filter: they "
                                           "need safety.enabled: true")
+    if s.safety.pfl and not (s.safety.enabled and s.person.enabled):
+        check.fail("safety.pfl", "power and force limiting bounds the speed towards a person's "
+                                 "body regions: it needs safety.enabled and person.enabled")
     if s.avoidance.posture_plan:
         check_posture_plan(s, check)
     if s.trajectory.target == TrajectoryTarget.MOUTH.value and not s.person.enabled:
@@ -108,6 +111,8 @@ def check_posture_plan(s: Scenario, check: RangeCheck) -> None:
          "three task axes"),
         (s.controller == ControllerKind.TASK_SPACE.value,
          "the plan steers our controller's null space, not drake_diffik's"),
+        (s.trajectory.approach_speed is None, "the plan caps the path speed itself: leave "
+                                              "trajectory.approach_speed empty"),
     )
     for holds, why in needs:
         if not holds:

@@ -45,6 +45,11 @@ class TrajectorySpec:
     #: With time_scaling, the run lasts this much longer (s) than `duration`, so that a
     #: slowed task can still finish.
     allowed_delay: float = 0.0
+    #: With time_scaling, the last approach_distance (m) of the way out at a speed falling
+    #: linearly from peak_speed to approach_speed (m/s): a spoon slowing as it nears the
+    #: mouth (assistive feeding: 0.15 m/s, then 0.06 m/s near the mouth, SPEC §11).
+    approach_speed: float | None = None
+    approach_distance: float = 0.1
 
 
 def check_obstacles(obstacles: list[ObstacleSpec], check: RangeCheck) -> None:
@@ -68,3 +73,12 @@ def check_trajectory(t: TrajectorySpec, check: RangeCheck) -> None:
     check.time("trajectory.start_time", t.start_time)
     check.time("trajectory.return_after", t.return_after or 0.0)
     check.time("trajectory.allowed_delay", t.allowed_delay)
+    check.positive("trajectory.approach_distance", t.approach_distance)
+    if t.approach_speed is not None:
+        check.positive("trajectory.approach_speed", t.approach_speed)
+        if t.approach_speed > t.peak_speed:
+            check.fail("trajectory.approach_speed", f"must be <= trajectory.peak_speed "
+                                                    f"({t.peak_speed}), got {t.approach_speed}")
+        if not t.time_scaling:
+            check.fail("trajectory.approach_speed", "the slow approach is a cap on the scaled "
+                                                    "path: it needs trajectory.time_scaling: true")

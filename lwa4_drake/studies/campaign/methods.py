@@ -15,11 +15,13 @@ escape velocity where one reaches the path's end.
 A preset whose overrides the current Scenario rejects (a section this version
 of the schema does not have) is left out of the default method list with a note.
 
-PERSON_METHODS are the presets of the "person" family (campaign/person_scenes.py):
-the serving scene's own escape velocity (v_m = 1, λ = 0.1 m) under the static
-law (τ = 0) and with the look-ahead (τ = 0.3 s), each without and with the
-filter, and no avoidance at all. The sphere presets' v_m = 20 belongs to the
-paper's λ = 1 m; DiffIK cannot see a moving person.
+PERSON_METHODS are the presets of the "person" and "adversarial" families
+(campaign/person_scenes.py): `serve` is the shipped serving scene (its escape velocity,
+v_m = 1, λ = 0.1 m, τ = 0.3 s; the filter with the joint limits, the scaled path, the slow
+approach and power and force limiting, issue 20); `serve_no_pfl` the same without power and
+force limiting; `serve_unlimited` issue 14's filter (stiff gains, no joint limits, the
+schedule held); `serve_none` no avoidance and no filter. The sphere presets' v_m = 20
+belongs to the paper's λ = 1 m; DiffIK cannot see a moving person.
 """
 
 from __future__ import annotations
@@ -70,20 +72,23 @@ LIMITS_VARIANTS["plan+safety+limits"] = (*BASE_METHODS["exp_vm20"], *LIMITS,
                                          "avoidance.posture_plan=true")
 
 _SERVE = (*CORRECTED_LAW, *_EXPONENTIAL)
+#: The filter and everything that is a row of it, off (the serving scenes ship them on).
+FILTER_OFF = ("safety.enabled=false", "safety.joint_limits=false", "safety.pfl=false",
+              "trajectory.time_scaling=false", "trajectory.approach_speed=null")
 PERSON_METHODS: dict[str, tuple[str, ...]] = {
-    "serve_none": (*CORRECTED_LAW, "avoidance.escape_velocity=0", "safety.enabled=false"),
-    "serve_static": (*_SERVE, "avoidance.look_ahead_time=0", "safety.enabled=false"),
-    "serve_look_ahead": (*_SERVE, "avoidance.look_ahead_time=0.3", "safety.enabled=false"),
-    "serve_static+safety": (*_SERVE, "avoidance.look_ahead_time=0", "safety.enabled=true"),
-    "serve_look_ahead+safety": (*_SERVE, "avoidance.look_ahead_time=0.3",
-                                "safety.enabled=true"),
+    "serve": _SERVE,
+    "serve_no_pfl": (*_SERVE, "safety.pfl=false"),
+    "serve_unlimited": (*_SERVE, "safety.joint_limits=false", "safety.pfl=false",
+                        "trajectory.time_scaling=false", "trajectory.approach_speed=null",
+                        "safety.k0=2500", "safety.k1=100"),
+    "serve_none": (*CORRECTED_LAW, "avoidance.escape_velocity=0", *FILTER_OFF),
 }
 
 METHODS: dict[str, tuple[str, ...]] = {**BASE_METHODS, **SAFETY_VARIANTS, **LIMITS_VARIANTS,
                                        **PERSON_METHODS}
 #: The presets each scene family runs by default (when they are supported).
 FAMILY_METHODS = {"spheres": [*BASE_METHODS, *SAFETY_VARIANTS, *LIMITS_VARIANTS],
-                  "person": [*PERSON_METHODS]}
+                  "person": [*PERSON_METHODS], "adversarial": [*PERSON_METHODS]}
 
 
 def unsupported_reason(name: str, family: str = "spheres") -> str | None:

@@ -1,6 +1,7 @@
 """Seeded random scenes: a straight task and sphere obstacles beside the arm's path.
 
-(This is the "spheres" family; the "person" family is campaign/person_scenes.py.)
+(This is the "spheres" family; the "person" and "adversarial" families are
+campaign/person_scenes.py.)
 
 Scene i of seed S depends on (S, i) only (`numpy.random.default_rng([S, i])`), so a
 campaign of N scenes is the first N of any larger one, and a scene is rebuilt
@@ -176,18 +177,21 @@ def _tip_at_q0(scenario: Scenario) -> np.ndarray:
     return tool.CalcPoseInWorld(context).translation()
 
 
-#: Scene families: how a campaign draws its scenes.
-FAMILIES = ("spheres", "person")
+#: Scene families: how a campaign draws its scenes (the person's motion of each person
+#: family, campaign/person_scenes.py).
+PERSON_FAMILIES = {"person": "meal", "adversarial": "random"}
+FAMILIES = ("spheres", *PERSON_FAMILIES)
 
 
 def write_scene(seed: int, index: int, folder: Path, family: str = "spheres") -> Path:
     """Generate scene `index` of `family` and save it as `folder`/scene_NNNN.yaml; returns
     the path."""
     path = Path(folder) / f"{scene_name(index)}.yaml"
-    if family == "person":
+    if family in PERSON_FAMILIES:
         from lwa4_drake.studies.campaign.person_scenes import person_scene_document
 
-        document = person_scene_document(seed, index, scene_name(index))
+        document = person_scene_document(seed, index, scene_name(index),
+                                         PERSON_FAMILIES[family])
     else:
         document = scene_document(seed, index)
     write_text_atomically(path, yaml_dump(document))

@@ -1,0 +1,83 @@
+"""Power and force limiting as barrier rows of the safety filter (compiled; ISO/TS 15066:2016
+Annex A, SPEC §11; issue 20).
+
+Per (link, body part) pair within the activation distance, the robot's own speed towards the
+part, −n̂ᵀJ_c q̇ = −(J_cᵀn̂)·q̇ (n̂ from the part towards the link), is bounded by the part's
+region's permissible speed
+
+    v_max = min(F / √(μ k), cap),   μ = (1/m_H + 1/m_R)⁻¹,   m_R = 1 / (n̂ᵀ J_c M⁻¹ J_cᵀ n̂),
+
+F the region's force (2F where a transient contact is permitted), k its spring constant, m_H
+its effective mass (Table A.2, person/contact_limits.py keeps the table and the same formula
+for the metrics; a test holds the two equal), and m_R the robot's effective mass at the
+critical point along n̂, from its own dynamics at this tick (the tool's mass, and a payload's,
+are in M and J_c: the plant's last body carries them). `cap` bounds regions where no contact
+is permissible (the face, skull and forehead) by a feeding speed instead. Inside the
+clearance d_s the bound is 0: the robot may not move towards the part at all.
+
+So that the robot is no faster than v_max when it reaches the activation distance d_a, the
+bound starts LEAD_DISTANCE_M before it and falls to v_max there:
+v = CONTACT_SPEED_TARGET · v_max + κ max(0, d − d_a) with κ = LEAD_SLOPE (1/s) (the target
+below 1 so that the 1 ms hold stays within v_max). The row is a first-order barrier on
+b = v + (J_cᵀn̂)·q̇ >= 0 with the filter's speed gain k_v: ḃ + k_v b >= 0,
+ḃ = (J_cᵀn̂)·q̈ + d/dt(J_cᵀn̂)·q̇ + κ ḋ (outside d_a; v_max's own rate neglected: m_R
+changes with the posture only).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from lwa4_drake.common.jit import jit
+from lwa4_drake.common.linalg import dot
+
+#: The fraction of v_max the rows aim at (the hold lets the speed pass a row a little).
+CONTACT_SPEED_TARGET = 0.95
+#: The bound's lead before the activation distance (m) and its slope there (1/s): at the lead's
+#: start it allows v_max + 0.1 m/s, so a spoon at the feeding speed of 0.15 m/s is slowed to
+#: the face's 0.06 m/s at a deceleration of at most κ·0.15 = 0.3 m/s².
+LEAD_DISTANCE_M = 0.05
+LEAD_SLOPE = 2.0
+#: Columns of a pair's region row: [F (N; inf: no row), k (N/m), m_H (kg), cap (m/s)].
+REGION_FIELDS = 4
+
+
+@jit
+def permissible_contact_speed(force, spring, body_mass, cap, robot_mass):
+    """v_max = min(F / √(μ k), cap) (m/s), μ = (1/m_H + 1/m_R)⁻¹ (Annex A)."""
+    mu = 1.0 / (1.0 / body_mass + 1.0 / robot_mass)
+    return min(force / math.sqrt(mu * spring), cap)
+
+
+@jit
+def robot_effective_mass(M, JTu):
+    """m_R = 1 / (n̂ᵀ J_c M⁻¹ J_cᵀ n̂) (kg) of J_cᵀn̂ = JTu; inf where no joint moves it."""
+    mobility = dot(JTu, np.linalg.solve(M, JTu))
+    return 1.0 / mobility if mobility > 0.0 else np.inf
+
+
+@jit
+def contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift, distance,
+                       distance_rate, clearances, grip, min_grip, activation, gain, regions):
+    """One row per pair with a region (finite F), within `activation` + LEAD_DISTANCE_M and
+    with a grip (|J_cᵀn̂| > min_grip), on the active joints' Δ; returns the next free row."""
+    for k in range(regions.shape[0]):
+        if distance[k] >= activation + LEAD_DISTANCE_M or not np.isfinite(regions[k, 0]) \
+                or grip[k] <= min_grip:
+            continue
+        bound, bound_rate = 0.0, 0.0
+        if distance[k] >= clearances[k]:
+            bound = CONTACT_SPEED_TARGET * permissible_contact_speed(
+                regions[k, 0], regions[k, 1], regions[k, 2], regions[k, 3],
+                robot_effective_mass(M, JTu[k]))
+        if distance[k] > activation:
+            bound += LEAD_SLOPE * (distance[k] - activation)
+            bound_rate = LEAD_SLOPE * distance_rate[k]
+        for c in range(active.size):
+            C[r, c] = JTu[k, active[c]]
+        d[r] = -(dot(JTu[k], acc) + robot_drift[k] + bound_rate
+                 + gain * (dot(JTu[k], qdot) + bound))
+        r += 1
+    return r

@@ -1,0 +1,188 @@
+"""Power and force limiting judged on a logged run (ISO/TS 15066 Annex A; issue 20): the
+robot's approach to each body region, and every contact, with its cause. Post-processing
+only, like person/separation_monitor.py.
+
+Per (link, body part) pair and sample, the robot's own speed towards the part is
+v_r = −(J_cᵀn̂)·q̇ = −(ḋ + n̂·v_o) (n̂ from the part towards the link), the part's
+v_h = n̂·v_o, and the closing speed v_rel = −ḋ = v_r + v_h.
+
+* Approach violations: samples (ticks) where, for some pair, the robot moves towards a part
+  closer than its clearance d_s (v_r > APPROACH_TOLERANCE_M_S), or towards a part within the
+  activation distance faster than its region's permissible speed (person/contact_limits.py,
+  with the robot's effective mass at that sample; the face, skull and forehead at the
+  feeding cap). m_R is only computed where v_r exceeds the least v_max any mass could give.
+  Those during a contact (some d < 0: the filter then holds what it can, stage 4) are
+  counted apart too.
+* Contacts: each interval with d < 0 on a pair, at its first sample: the region, v_rel,
+  m_R, the estimated transient force √(μk)·v_rel against the region's limit (2F where a
+  transient contact is permitted; none is for the face, skull and forehead), and its cause:
+  - robot-caused: the robot moved towards the part (v_r > APPROACH_TOLERANCE_M_S);
+  - person-caused, avoidable: the part closed in (its largest v_h over the
+    CLOSING_WINDOW_S before) more slowly than the arm's fastest retreat from that critical
+    point within its joint speed limits, Σᵢ |(J_cᵀn̂)ᵢ| v_max,i (an upper bound: less with
+    the task held), and contact still happened;
+  - person-caused, unavoidable: it closed in faster, or onto a link no joint can move
+    away (a retreat below RETREAT_FLOOR_M_S, such as the base column).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from lwa4_drake.person.contact_limits import (
+    contact_force,
+    effective_mass,
+    permissible_speed,
+    region_of,
+)
+from lwa4_drake.robot.kinematics import ChainKinematics
+from lwa4_drake.robot.lwa4 import (
+    PAPER_LINK_BODY,
+    TOOL_FRAME,
+    arm_plant,
+    default_joint_limits,
+)
+
+#: A robot speed towards a part below this (m/s) is not an approach (the filter's rows hold
+#: speeds to about 1e-4 m/s; integration and the hold move the arm by less).
+APPROACH_TOLERANCE_M_S = 1e-3
+#: The part's closing speed before a contact is its largest over this window (s).
+CLOSING_WINDOW_S = 0.2
+#: A retreat slower than this (m/s) is no retreat: no joint moves the link away.
+RETREAT_FLOOR_M_S = 1e-3
+#: Contacts listed in full at most (the counts cover all).
+MAX_LISTED_CONTACTS = 50
+
+ROBOT_CAUSED = "robot-caused"
+AVOIDABLE = "person-caused, avoidable"
+UNAVOIDABLE = "person-caused, unavoidable"
+CAUSES = (ROBOT_CAUSED, AVOIDABLE, UNAVOIDABLE)
+
+
+@dataclass(frozen=True)
+class ContactRules:
+    """The standard's settings a run is judged by: transient contact allowed at 2F where
+    permitted (safety.pfl_transient), the face's feeding cap (m/s), the activation distance
+    (m) within which the permissible speeds hold."""
+
+    transient: bool
+    face_speed: float
+    activation_distance: float
+
+    def limit_speed(self, part: str, robot_mass: float) -> float:
+        """The robot's permissible speed towards `part` (m/s)."""
+        return permissible_speed(region_of(part), robot_mass, self.transient, self.face_speed)
+
+    def force_limit(self, part: str) -> float | None:
+        """The force a contact with `part` may reach (N); None where none is permitted."""
+        region = region_of(part)
+        if not region.contact_permitted:
+            return None
+        return region.max_force_n * (2.0 if self.transient else 1.0)
+
+
+class ArmAtSample:
+    """J_cᵀn̂ and M of the arm at a logged posture, for any link's critical point."""
+
+    def __init__(self) -> None:
+        self.plant = arm_plant()
+        self.context = self.plant.CreateDefaultContext()
+        self.chain = ChainKinematics(self.plant, self.plant.GetFrameByName(TOOL_FRAME))
+        self.speed_limits = default_joint_limits().velocity
+
+    def point_jacobian(self, q: np.ndarray, link: int, point: np.ndarray) -> np.ndarray:
+        """J_c (3 × n) of `point` on paper link `link` (the joints up to its body move it):
+        column j is z_j × (c − o_j). A point of the capsule's surface serves for J_cᵀn̂:
+        n̂ᵀ(ω × r n̂) = 0."""
+        kinematics = self.chain(q, np.zeros(q.size))
+        body = PAPER_LINK_BODY[link]
+        z, m = kinematics.screws[:, :3], kinematics.screws[:, 3:]
+        J = np.zeros((3, q.size))
+        J[:, :body] = (np.cross(z[:body], point) + m[:body]).T
+        return J
+
+    def effective_mass(self, q: np.ndarray, J: np.ndarray, normal: np.ndarray) -> float:
+        self.plant.SetPositions(self.context, q)
+        return effective_mass(self.plant.CalcMassMatrix(self.context), J, normal)
+
+    def retreat_speed(self, jtu: np.ndarray) -> float:
+        """Σᵢ |(J_cᵀn̂)ᵢ| v_max,i: the fastest the point can move away along n̂."""
+        return float(np.abs(jtu) @ self.speed_limits)
+
+
+def monitor_contacts(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance_rate: np.ndarray,
+                     obstacle_rate: np.ndarray, points: np.ndarray, directions: np.ndarray,
+                     keys: Sequence[str], clearances: np.ndarray, rules: ContactRules) -> dict:
+    """The run's approach violations and contacts (module docstring) over its body-part pairs:
+    arrays (T, p) (points, directions (T, p, 3)), keys "link{k}/{part}", d_s (p,)."""
+    arm = ArmAtSample()
+    links = [int(key.split("/")[0].removeprefix("link")) for key in keys]
+    parts = [key.split("/", 1)[1] for key in keys]
+    robot_speed = -(distance_rate + obstacle_rate)
+    violating = np.zeros(t.size, dtype=bool)
+    inside = (capsule < clearances) & (robot_speed > APPROACH_TOLERANCE_M_S)
+    violating |= inside.any(axis=1)
+    worst = {"ratio": 0.0}
+    for k, part in enumerate(parts):
+        least = rules.limit_speed(part, np.inf)  # the lowest v_max any robot mass gives
+        candidates = np.flatnonzero((capsule[:, k] < rules.activation_distance)
+                                    & (capsule[:, k] >= clearances[k])
+                                    & (robot_speed[:, k] > least))
+        for i in candidates:
+            J = arm.point_jacobian(q[i], links[k], points[i, k])
+            limit = rules.limit_speed(part, arm.effective_mass(q[i], J, directions[i, k]))
+            ratio = robot_speed[i, k] / limit if limit > 0 else np.inf
+            if ratio > 1.0:
+                violating[i] = True
+            if ratio > worst["ratio"]:
+                worst = {"ratio": float(ratio), "pair": keys[k], "time_s": float(t[i]),
+                         "robot_speed_m_s": float(robot_speed[i, k]),
+                         "permissible_speed_m_s": float(limit)}
+    contacts = []
+    for k, part in enumerate(parts):
+        touching = capsule[:, k] < 0.0
+        starts = np.flatnonzero(touching & ~np.concatenate([[False], touching[:-1]]))
+        ends = np.flatnonzero(touching & ~np.concatenate([touching[1:], [False]])) + 1
+        for i, end in zip(starts, ends, strict=True):
+            contact = _contact(arm, t, q, i, k, links[k], part, keys[k], distance_rate,
+                               obstacle_rate, robot_speed, points, directions, rules)
+            contact["duration_s"] = float(t[end - 1] - t[i])
+            contact["depth_m"] = float(-capsule[i:end, k].min())
+            contacts.append(contact)
+    contacts.sort(key=lambda c: c["time_s"])
+    counts = {cause: sum(c["cause"] == cause for c in contacts) for cause in CAUSES}
+    in_contact = (capsule < 0.0).any(axis=1)
+    return {"robot_approach_violations": int(violating.sum()),
+            "robot_approach_violations_in_contact": int((violating & in_contact).sum()),
+            "worst_approach": worst if worst["ratio"] > 0 else None,
+            "contacts": len(contacts), "contacts_by_cause": counts,
+            "contact_list": contacts[:MAX_LISTED_CONTACTS]}
+
+
+def _contact(arm: ArmAtSample, t, q, i, k, link, part, key, distance_rate, obstacle_rate,
+             robot_speed, points, directions, rules: ContactRules) -> dict:
+    """One contact at its first sample i on pair k (module docstring)."""
+    J = arm.point_jacobian(q[i], link, points[i, k])
+    mass = arm.effective_mass(q[i], J, directions[i, k])
+    retreat = arm.retreat_speed(J.T @ directions[i, k])
+    window = (t >= t[i] - CLOSING_WINDOW_S) & (t <= t[i])
+    closing = float(obstacle_rate[window, k].max())
+    relative = max(float(-distance_rate[i, k]), 0.0)
+    if robot_speed[i, k] > APPROACH_TOLERANCE_M_S:
+        cause = ROBOT_CAUSED
+    elif retreat < RETREAT_FLOOR_M_S or closing > retreat:
+        cause = UNAVOIDABLE
+    else:
+        cause = AVOIDABLE
+    region = region_of(part)
+    limit = rules.force_limit(part)
+    force = contact_force(region, mass, relative)
+    return {"time_s": float(t[i]), "pair": key, "region": region.name, "cause": cause,
+            "relative_speed_m_s": relative, "robot_speed_m_s": float(robot_speed[i, k]),
+            "part_closing_speed_m_s": closing, "arm_retreat_speed_m_s": retreat,
+            "robot_effective_mass_kg": mass, "estimated_force_n": force,
+            "force_limit_n": limit,
+            "within_force_limit": bool(limit is not None and force <= limit)}

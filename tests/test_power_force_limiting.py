@@ -1,0 +1,190 @@
+"""Power and force limiting in the safety filter (control/safety/contact_speed.py) and on a
+logged run (person/contact_monitor.py): the robot's effective mass against the plant's own
+impulse response at a link's critical point, the filter's row against v_max worked out by
+hand from ISO/TS 15066 Table A.2, the spoon's slow approach, and the causes of contacts."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.analysis import Simulator
+
+from lwa4_drake.control.path_scaling import ScaledPath, SpeedCap
+from lwa4_drake.control.safety.contact_speed import (
+    CONTACT_SPEED_TARGET,
+    LEAD_DISTANCE_M,
+    LEAD_SLOPE,
+    contact_speed_rows,
+    permissible_contact_speed,
+    robot_effective_mass,
+)
+from lwa4_drake.person.body import PART_NAMES
+from lwa4_drake.person.contact_limits import permissible_speed, region_of, region_row
+from lwa4_drake.person.contact_monitor import (
+    AVOIDABLE,
+    ROBOT_CAUSED,
+    UNAVOIDABLE,
+    ArmAtSample,
+    ContactRules,
+    monitor_contacts,
+)
+from lwa4_drake.robot.lwa4 import PAPER_LINK_BODY, arm_plant
+
+Q = np.array([0.3, 0.6, -0.4, 1.1, 0.2, -0.5, 0.4])
+
+
+def _link_point(arm: ArmAtSample, link: int, along: float = 0.5) -> np.ndarray:
+    """A point on paper link `link`'s axis (between its body's origin and the next's)."""
+    origins = arm.chain(Q, np.zeros(7)).origins
+    body = PAPER_LINK_BODY[link]
+    end = origins[body] if body < 7 else arm.chain(Q, np.zeros(7)).tip
+    return origins[body - 1] + along * (end - origins[body - 1])
+
+
+@pytest.mark.parametrize("link", [2, 3, 4])
+def test_the_effective_mass_is_the_plants_impulse_response_at_a_critical_point(link):
+    """An impulse P along n̂ at a point of a link changes the point's speed along n̂ by
+    P / m_R: the plant, simulated through a 1 ms push, against the filter's m_R."""
+    arm = ArmAtSample()
+    point = _link_point(arm, link)
+    n = np.array([0.3, -0.8, 0.5]) / np.linalg.norm([0.3, -0.8, 0.5])
+    J = arm.point_jacobian(Q, link, point)
+    plant = arm_plant()
+    body = plant.GetBodyByName(f"arm_{PAPER_LINK_BODY[link]}_link")
+
+    def speed_change(force: float) -> float:
+        context = plant.CreateDefaultContext()
+        plant.SetPositions(context, Q)
+        X_WB = plant.EvalBodyPoseInWorld(context, body)
+        applied = ExternallyAppliedSpatialForce()
+        applied.body_index, applied.p_BoBq_B = body.index(), X_WB.inverse() @ point
+        applied.F_Bq_W = SpatialForce(np.zeros(3), force * n)
+        plant.get_applied_spatial_force_input_port().FixValue(context, [applied])
+        plant.get_actuation_input_port().FixValue(context, np.zeros(7))
+        simulator = Simulator(plant, context)
+        simulator.get_mutable_integrator().set_target_accuracy(1e-10)
+        simulator.AdvanceTo(1e-3)
+        return float(n @ J @ context.get_continuous_state().get_generalized_velocity()
+                     .CopyToVector())
+
+    impulse = 50.0 * 1e-3  # 50 N for 1 ms
+    response = (speed_change(50.0) - speed_change(0.0)) / impulse  # gravity cancels
+    plant_context = plant.CreateDefaultContext()
+    plant.SetPositions(plant_context, Q)
+    M = plant.CalcMassMatrix(plant_context)
+    assert robot_effective_mass(M, J.T @ n) == pytest.approx(1.0 / response, rel=2e-3)
+
+
+def _region_rows(part: str, distance: float, clearance: float = 0.03):
+    """The filter's one contact speed row for a pair of `part` at `distance` (m)."""
+    arm = ArmAtSample()
+    plant = arm_plant()
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, Q)
+    M = plant.CalcMassMatrix(context)
+    n = np.array([0.0, 0.6, -0.8])
+    jtu = arm.point_jacobian(Q, 3, _link_point(arm, 3)) .T @ n
+    qdot, acc, drift, rate = 0.1 * np.ones(7), np.linspace(-1, 1, 7), 0.07, -0.05
+    C, d = np.zeros((1, 7)), np.zeros(1)
+    r = contact_speed_rows(C, d, 0, M, acc, qdot, np.arange(7), jtu[None, :], np.array([drift]),
+                           np.array([distance]), np.array([rate]), np.array([clearance]),
+                           np.array([1.0]), 1e-9, 0.15, 20.0,
+                           np.array([region_row(part, True, 0.06)]))
+    return r, C[0], d[0], M, jtu, qdot, acc, drift, rate
+
+
+@pytest.mark.parametrize("part, force, spring, body_mass, cap", [
+    ("head", 65.0, 75e3, 4.4, 0.06),         # the face: no contact allowed, quasi-static F
+    ("hand_right", 2 * 140.0, 75e3, 0.6, math.inf)])  # hands: transient, 2F
+def test_the_filter_row_bounds_the_speed_towards_a_region_by_its_hand_computed_v_max(
+        part, force, spring, body_mass, cap):
+    r, C, d, M, jtu, qdot, acc, drift, rate = _region_rows(part, 0.1)
+    m_r = 1.0 / (jtu @ np.linalg.solve(M, jtu))
+    mu = 1.0 / (1.0 / body_mass + 1.0 / m_r)
+    v_max = min(force / math.sqrt(mu * spring), cap)
+    assert r == 1 and np.allclose(C, jtu)
+    # ḃ + k_v b >= 0 on b = 0.95 v_max + (J_cᵀn̂)·q̇: (J_cᵀn̂)·Δ >= −(...)
+    assert d == pytest.approx(-(jtu @ acc + drift + 20.0 * (jtu @ qdot
+                                                            + CONTACT_SPEED_TARGET * v_max)))
+    assert permissible_speed(region_of(part), m_r, True, 0.06) == pytest.approx(v_max)
+    # inside d_s nothing towards the part; before the activation distance, the lead
+    *_, d_inside = _region_rows(part, 0.02)[:3]
+    assert d_inside == pytest.approx(-(jtu @ acc + drift + 20.0 * (jtu @ qdot)))
+    lead = 0.02
+    _, _, d_lead, *_ = _region_rows(part, 0.15 + lead)
+    assert d_lead == pytest.approx(-(jtu @ acc + drift + LEAD_SLOPE * rate + 20.0 * (
+        jtu @ qdot + CONTACT_SPEED_TARGET * v_max + LEAD_SLOPE * lead)))
+    assert _region_rows(part, 0.15 + LEAD_DISTANCE_M + 1e-3)[0] == 0  # beyond: no row
+
+
+def test_the_compiled_formula_is_the_standards_for_every_part():
+    for part in PART_NAMES:
+        for m_r in (0.5, 3.6, 40.0):
+            row = region_row(part, True, 0.06)
+            assert permissible_contact_speed(*row, m_r) == pytest.approx(
+                permissible_speed(region_of(part), m_r, True, 0.06))
+
+
+def test_the_spoon_slows_linearly_to_the_approach_speed_and_still_arrives():
+    L = 0.5
+    path = ScaledPath(np.zeros(3), np.array([L, 0.0, 0.0]), 0.15, 0.3, 0.0, 3.0,
+                      SpeedCap.approach(L, 0.15, 0.06, 0.1))
+    s, s_dot, t, h, peak_near = 0.0, 0.0, 0.0, 1e-3, 0.0
+    while s < L - 1e-9 and t < 20.0:
+        s_ddot = path.nominal_acceleration(s, s_dot, t, path.nominal_return, h)
+        s, s_dot, t = s + s_dot * h + 0.5 * s_ddot * h * h, s_dot + s_ddot * h, t + h
+        ramp = 0.15 + (0.06 - 0.15) * (s - (L - 0.1)) / 0.1
+        assert s_dot <= max(min(0.15, ramp), 0.06) + 2e-3 or s < L - 0.1
+        if s > L - 0.01:
+            peak_near = max(peak_near, s_dot)
+    assert s >= L - 1e-6 and peak_near <= 0.06 + 1e-3
+    assert path.allowed_speed(L + 0.2) == 0.15  # the way back keeps the peak speed
+
+
+def _contact_arrays(link: int, normal: np.ndarray, robot_speed: float, part_speed: float):
+    """A 1 kHz log of one pair whose distance goes below 0 at t = 0.1 s."""
+    arm = ArmAtSample()
+    t = np.arange(0.0, 0.2, 1e-3)
+    point = _link_point(arm, link)
+    capsule = (0.1 - t)[:, None] * 0.05
+    rate = -(robot_speed + part_speed) * np.ones((t.size, 1))
+    return (t, np.tile(Q, (t.size, 1)), capsule, rate, part_speed * np.ones((t.size, 1)),
+            np.tile(point, (t.size, 1, 1)), np.tile(normal, (t.size, 1, 1)))
+
+
+@pytest.mark.parametrize("link, robot_speed, part_speed, cause", [
+    (4, 0.05, 0.0, ROBOT_CAUSED),     # the arm moved into a still hand
+    (4, 0.0, 0.01, AVOIDABLE),        # the hand crept in more slowly than the arm can leave
+    (4, 0.0, 5.0, UNAVOIDABLE),       # faster than any retreat within the speed limits
+])
+def test_contacts_are_classified_by_who_closed_in(link, robot_speed, part_speed, cause):
+    arm = ArmAtSample()
+    n = np.array([0.6, 0.0, 0.8])
+    arrays = _contact_arrays(link, n, robot_speed, part_speed)
+    result = monitor_contacts(*arrays, ["link4/hand_right"], np.array([0.03]),
+                              ContactRules(True, 0.06, 0.15))
+    contact = result["contact_list"][0]
+    assert result["contacts"] == 1 and contact["cause"] == cause
+    assert contact["region"] == "hands and fingers" and contact["force_limit_n"] == 280.0
+    jtu = arm.point_jacobian(Q, link, arrays[5][0, 0]).T @ n
+    assert contact["arm_retreat_speed_m_s"] == pytest.approx(np.abs(jtu) @ arm.speed_limits)
+    assert result["robot_approach_violations"] == (robot_speed > 0) * int(
+        (arrays[2][:, 0] < 0.03).sum())
+
+
+def test_a_part_pressing_on_the_base_column_is_unavoidable():
+    """Link 1 turns about the vertical only: a part pushing at it horizontally, towards its
+    axis, meets a point no joint can move away."""
+    arm = ArmAtSample()
+    radial = np.array([1.0, 0.0, 0.0])
+    point = _link_point(arm, 1) + 0.05 * radial  # on the column's surface
+    arrays = list(_contact_arrays(1, radial, 0.0, 0.01))
+    arrays[5] = np.tile(point, (arrays[0].size, 1, 1))
+    result = monitor_contacts(*arrays, ["link1/hand_left"], np.array([0.03]),
+                              ContactRules(True, 0.06, 0.15))
+    assert result["contact_list"][0]["cause"] == UNAVOIDABLE
+    assert result["contact_list"][0]["arm_retreat_speed_m_s"] < 1e-6
