@@ -49,6 +49,13 @@ def part(body: SeatedBody, pose: np.ndarray, name: str) -> np.ndarray:
     return np.array([in_seat(body, row[:3]), in_seat(body, row[3:6])])
 
 
+def assert_still(body: SeatedBody, motion: KeyframeMotion, name: str) -> None:
+    """Part `name` stays where the neutral pose has it, all through `motion`."""
+    for tk in np.linspace(motion.times[0], motion.times[-1], 40):
+        assert part(body, motion(tk)[0], name) == pytest.approx(part(body, NEUTRAL, name),
+                                                                abs=1e-12)
+
+
 def nearest_on(segment: np.ndarray, point: np.ndarray) -> np.ndarray:
     a, e = segment[0], segment[1] - segment[0]
     return a + np.clip((point - a) @ e / (e @ e), 0.0, 1.0) * e
@@ -147,10 +154,7 @@ def test_reach_cup_brings_the_left_hand_from_the_table_to_the_mouth_and_back(per
     release = part(body, motion((t[5] + t[6]) / 2)[0], "hand_left")
     assert release == pytest.approx(grasp, abs=1e-12)
     assert part(body, motion(t[-1])[0], "hand_left") == pytest.approx(neutral_hand, abs=1e-12)
-    # the right hand (the bowl's side) stays where it is
-    for tk in np.linspace(t[0], t[-1], 40):
-        assert part(body, motion(tk)[0], "hand_right") == pytest.approx(
-            part(body, NEUTRAL, "hand_right"), abs=1e-12)
+    assert_still(body, motion, "hand_right")  # the bowl's side
 
 
 @pytest.mark.parametrize("percentile", list(Percentile))
@@ -177,10 +181,7 @@ def test_wipe_mouth_strokes_sideways_across_the_mouth(percentile):
     moved = {POSE_NAMES[i] for i in np.flatnonzero(np.abs(wipe).max(axis=0) > 0)}
     assert moved == {"shoulder_abduction_right", "shoulder_rotation_right"}
     assert np.degrees(np.abs(wipe).max()) <= 12.0
-    # the left hand stays on its armrest
-    for tk in np.linspace(t[0], t[-1], 40):
-        assert part(body, motion(tk)[0], "hand_left") == pytest.approx(
-            part(body, NEUTRAL, "hand_left"), abs=1e-12)
+    assert_still(body, motion, "hand_left")  # on its armrest
 
 
 @pytest.mark.parametrize("percentile", list(Percentile))

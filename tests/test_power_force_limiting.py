@@ -87,7 +87,7 @@ def _region_rows(part: str, distance: float, clearance: float = 0.03):
     plant.SetPositions(context, Q)
     M = plant.CalcMassMatrix(context)
     n = np.array([0.0, 0.6, -0.8])
-    jtu = arm.point_jacobian(Q, 3, _link_point(arm, 3)) .T @ n
+    jtu = arm.point_jacobian(Q, 3, _link_point(arm, 3)).T @ n
     qdot, acc, drift, rate = 0.1 * np.ones(7), np.linspace(-1, 1, 7), 0.07, -0.05
     C, d = np.zeros((1, 7)), np.zeros(1)
     r = contact_speed_rows(C, d, 0, M, acc, qdot, np.arange(7), jtu[None, :], np.array([drift]),

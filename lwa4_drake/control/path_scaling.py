@@ -39,6 +39,8 @@ from lwa4_drake.control.trajectory import TrapezoidalProfile, trapezoidal_line
 
 #: path_state port: [s, ṡ, s̈_nom, s_end, p′(s) (3), the nominal schedule's s at t].
 PATH_STATE_SIZE = 8
+#: Where the nominal schedule's s sits in it.
+SCHEDULED_S_INDEX = 7
 #: Arc length (m) within which the path counts as arrived at a goal.
 ARRIVAL_TOLERANCE_M = 1e-9
 #: Steps of an approach's linear slow-down (SpeedCap.approach).

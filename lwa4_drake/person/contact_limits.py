@@ -78,17 +78,20 @@ def region_of(part: str) -> BodyRegion:
     return REGIONS[PART_REGIONS[part]]
 
 
+def permissible_force(region: BodyRegion, transient: bool) -> float:
+    """The force a contact with `region` may reach (N): F, doubled for a transient contact
+    where contact is permitted at all (the quasi-static F elsewhere)."""
+    return region.max_force_n * (2.0 if transient and region.contact_permitted else 1.0)
+
+
 def region_row(part: str, transient: bool, face_speed: float) -> tuple[float, float, float,
                                                                         float]:
     """The safety filter's row of a part's region (control/safety/contact_speed.py): [F, k,
-    m_H, cap], F doubled for a transient contact where contact is permitted; where it is
-    not, the quasi-static F and a cap at `face_speed` (m/s)."""
+    m_H, cap] with F of permissible_force, and where no contact is permitted a cap at
+    `face_speed` (m/s)."""
     region = region_of(part)
-    if not region.contact_permitted:
-        return (region.max_force_n, region.spring_constant_n_per_m, region.body_mass_kg,
-                face_speed)
-    return (region.max_force_n * (2.0 if transient else 1.0), region.spring_constant_n_per_m,
-            region.body_mass_kg, math.inf)
+    return (permissible_force(region, transient), region.spring_constant_n_per_m,
+            region.body_mass_kg, math.inf if region.contact_permitted else face_speed)
 
 
 def reduced_mass(body_mass: float, robot_mass: float) -> float:
@@ -101,11 +104,8 @@ def permissible_speed(region: BodyRegion, robot_mass: float, transient: bool = F
     """v_max = F / √(μ k) (m/s), F doubled for a transient contact. Where no contact is
     permitted: the quasi-static speed capped at `face_speed`, by default 0 (the standard's
     "not permissible"; a feeding arm's cap approaches the mouth, safety.pfl_face_speed)."""
-    if not region.contact_permitted:
-        transient = False
-    force = region.max_force_n * (2.0 if transient else 1.0)
-    speed = force / math.sqrt(reduced_mass(region.body_mass_kg, robot_mass)
-                              * region.spring_constant_n_per_m)
+    speed = permissible_force(region, transient) / math.sqrt(
+        reduced_mass(region.body_mass_kg, robot_mass) * region.spring_constant_n_per_m)
     return speed if region.contact_permitted else min(speed, face_speed)
 
 

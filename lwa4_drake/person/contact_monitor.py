@@ -32,12 +32,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lwa4_drake.common.runs import true_runs
 from lwa4_drake.person.contact_limits import (
     contact_force,
     effective_mass,
+    permissible_force,
     permissible_speed,
     region_of,
 )
+from lwa4_drake.person.separation_monitor import pair_part
 from lwa4_drake.robot.kinematics import ChainKinematics
 from lwa4_drake.robot.lwa4 import (
     PAPER_LINK_BODY,
@@ -79,9 +82,7 @@ class ContactRules:
     def force_limit(self, part: str) -> float | None:
         """The force a contact with `part` may reach (N); None where none is permitted."""
         region = region_of(part)
-        if not region.contact_permitted:
-            return None
-        return region.max_force_n * (2.0 if self.transient else 1.0)
+        return permissible_force(region, self.transient) if region.contact_permitted else None
 
 
 class ArmAtSample:
@@ -120,7 +121,7 @@ def monitor_contacts(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance
     arrays (T, p) (points, directions (T, p, 3)), keys "link{k}/{part}", d_s (p,)."""
     arm = ArmAtSample()
     links = [int(key.split("/")[0].removeprefix("link")) for key in keys]
-    parts = [key.split("/", 1)[1] for key in keys]
+    parts = [pair_part(key) for key in keys]
     robot_speed = -(distance_rate + obstacle_rate)
     violating = np.zeros(t.size, dtype=bool)
     inside = (capsule < clearances) & (robot_speed > APPROACH_TOLERANCE_M_S)
@@ -143,10 +144,7 @@ def monitor_contacts(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance
                          "permissible_speed_m_s": float(limit)}
     contacts = []
     for k, part in enumerate(parts):
-        touching = capsule[:, k] < 0.0
-        starts = np.flatnonzero(touching & ~np.concatenate([[False], touching[:-1]]))
-        ends = np.flatnonzero(touching & ~np.concatenate([touching[1:], [False]])) + 1
-        for i, end in zip(starts, ends, strict=True):
+        for i, end in true_runs(capsule[:, k] < 0.0):
             contact = _contact(arm, t, q, i, k, links[k], part, keys[k], distance_rate,
                                obstacle_rate, robot_speed, points, directions, rules)
             contact["duration_s"] = float(t[end - 1] - t[i])

@@ -331,32 +331,41 @@ def _random(body: SeatedBody, start_time: float, seed: int, max_speed: float) ->
         holds.append(rng.uniform(*RANDOM_HOLD_S))
         previous = target
     holds[-1] = 0.0  # the final neutral pose holds for ever anyway
-    for _ in range(20):
+
+    def build(stretched_moves: list[float]) -> KeyframeMotion:
         strokes = []
-        for move, hold, target in zip(moves, holds, targets, strict=True):
+        for move, hold, target in zip(stretched_moves, holds, targets, strict=True):
             strokes.append((move, target))
             if hold > 0:
                 strokes.append((hold, target))
-        motion = _scripted(start_time, strokes)
+        return _scripted(start_time, strokes)
+
+    # the fine sampling may find a peak the stroke's 201 samples missed: then the moves stretch
+    return _slowed(body, moves, build, max_speed, "the random motion")[0]
+
+
+def _slowed(body: SeatedBody, durations: list[float], build, max_speed: float,
+            what: str) -> tuple[KeyframeMotion, list[float]]:
+    """(build(durations), durations) with `durations` stretched, each by 1 % more than the
+    motion's peak part-end speed over max_speed (speeds scale as 1/duration), until the
+    motion keeps max_speed."""
+    for _ in range(20):
+        motion = build(durations)
         peak = motion.peak_speed(body)
         if peak <= max_speed:
-            return motion
-        # the fine sampling found a peak the stroke's 201 samples missed: stretch the strokes
-        moves = [move * 1.01 * peak / max_speed for move in moves]
-    raise RuntimeError("could not keep the random motion under the speed bound")
+            return motion, durations
+        durations = [duration * 1.01 * peak / max_speed for duration in durations]
+    raise RuntimeError(f"could not keep {what} under the speed bound")
 
 
 def _stretched(body: SeatedBody, strokes, max_speed: float):
-    """`strokes` with every duration scaled by the least factor (at least 1) that keeps the
-    motion's part ends at or under max_speed; the poses are kept."""
-    factor = 1.0
-    for _ in range(20):
-        scaled = tuple((duration * factor, pose) for duration, pose in strokes)
-        peak = _scripted(0.0, scaled).peak_speed(body)
-        if peak <= max_speed:
-            return scaled
-        factor *= 1.01 * peak / max_speed  # speeds scale as 1/factor
-    raise RuntimeError("could not keep a meal motion under the speed bound")
+    """`strokes` with their durations stretched until the motion's part ends keep max_speed
+    (not at all if they do); the poses are kept."""
+    poses = [pose for _, pose in strokes]
+    _, durations = _slowed(body, [duration for duration, _ in strokes],
+                           lambda scaled: _scripted(0.0, tuple(zip(scaled, poses))), max_speed,
+                           "a meal motion")
+    return tuple(zip(durations, poses))
 
 
 def _meal(body: SeatedBody, start_time: float, seed: int,
@@ -369,22 +378,27 @@ def _meal(body: SeatedBody, start_time: float, seed: int,
     kinds = [MEAL_KINDS[i] for i in rng.choice(len(MEAL_KINDS), size=count, replace=False)]
     rests = [float(r) for r in rng.uniform(*MEAL_REST_S, size=count - 1)]
     items = [_stretched(body, SCRIPTED[kind], max_speed) for kind in kinds]
-    for _ in range(20):
-        strokes, firsts = [], []
+    firsts, position = [], 0  # the keyframe each motion starts from
+    for k, item in enumerate(items):
+        position += k > 0  # after a rest
+        firsts.append(position)
+        position += len(item)
+
+    def build(durations: list[float]) -> KeyframeMotion:
+        strokes, taken = [], 0
         for k, item in enumerate(items):
             if k > 0:
                 strokes.append((rests[k - 1], NEUTRAL))  # a rest: a hold at the neutral pose
-            firsts.append(len(strokes))  # the keyframe the motion starts from
-            strokes.extend(item)
-        motion = _scripted(start_time, strokes)
-        peak = motion.peak_speed(body)
-        if peak <= max_speed:
-            return [(kind.value, float(motion.times[i]))
-                    for kind, i in zip(kinds, firsts, strict=True)], motion
-        # the whole motion's sampling grid found a peak the items' own grids missed
-        items = [tuple((duration * 1.01 * peak / max_speed, pose) for duration, pose in item)
-                 for item in items]
-    raise RuntimeError("could not keep the meal motion under the speed bound")
+            strokes += [(duration, pose) for duration, (_, pose) in
+                        zip(durations[taken:taken + len(item)], item, strict=True)]
+            taken += len(item)
+        return _scripted(start_time, strokes)
+
+    # the whole motion's sampling grid may find a peak the items' own grids missed
+    motion, _ = _slowed(body, [duration for item in items for duration, _ in item], build,
+                        max_speed, "the meal motion")
+    return [(kind.value, float(motion.times[i]))
+            for kind, i in zip(kinds, firsts, strict=True)], motion
 
 
 def meal_plan(start_time: float, seed: int, max_speed: float,

@@ -15,6 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from lwa4_drake.common.atomic import write_atomically  # noqa: E402
+from lwa4_drake.control.path_scaling import SCHEDULED_S_INDEX  # noqa: E402
 from lwa4_drake.person.separation_monitor import SeparationMonitor  # noqa: E402
 from lwa4_drake.simulation.timeseries import TimeSeries  # noqa: E402
 
@@ -121,7 +122,8 @@ def path_progress(series: TimeSeries, path: Path) -> Path:
     """s(t) of a scaled path against the nominal schedule's, and the path speed: where the
     filter slowed, stopped or backed off the task (control/path_scaling.py)."""
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
-    top.plot(series.t, series.path[:, 7], "--", color="0.5", label="nominal schedule")
+    top.plot(series.t, series.path[:, SCHEDULED_S_INDEX], "--", color="0.5",
+             label="nominal schedule")
     top.plot(series.t, series.path[:, 0], label="scaled path")
     top.set(ylabel="s (m)", title="Path-speed scaling")
     top.legend(fontsize=8)

@@ -14,6 +14,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from lwa4_drake.common.runs import true_runs
+from lwa4_drake.control.path_scaling import (
+    ARRIVAL_TOLERANCE_M,
+    SCHEDULED_S_INDEX,
+    ScaledPath,
+    advance,
+)
 from lwa4_drake.person.body import POSE_NAMES
 from lwa4_drake.person.motion_source import seated_body
 from lwa4_drake.simulation.diagram import scaled_path, spoon_target
@@ -28,13 +35,6 @@ MOUTH_STILL_M_S = 0.02
 WAIT_SPEED_M_S = 1e-3
 #: Samples farther than this from the neutral mouth's standoff point (m) are not looked at.
 SEARCH_RADIUS_M = 0.1
-
-
-def intervals(mask: np.ndarray) -> list[tuple[int, int]]:
-    """[start, end) index pairs of the runs of True in `mask`."""
-    padded = np.concatenate([[False], mask, [False]])
-    edges = np.flatnonzero(padded[1:] != padded[:-1])
-    return list(zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True))
 
 
 def serving_metrics(series: TimeSeries, scenario: Scenario, dt: float) -> dict:
@@ -59,7 +59,8 @@ def serving_metrics(series: TimeSeries, scenario: Scenario, dt: float) -> dict:
                     and np.linalg.norm(mouth[1]) <= MOUTH_STILL_M_S):
                 delivered_at = float(t[i])
                 break
-    unhindered = unhindered_arrival(scenario, series.x_desired[0])
+    path = scaled_path(scenario, series.x_desired[0])
+    unhindered = unhindered_arrival(path, scenario)
     result |= {
         "delivered": delivered_at is not None,
         "delivered_at_s": delivered_at,
@@ -69,27 +70,24 @@ def serving_metrics(series: TimeSeries, scenario: Scenario, dt: float) -> dict:
     }
     if series.path.size:
         s, s_dot = series.path[:, 0], series.path[:, 1]
-        length = series.path[0, 3] / (2.0 if scenario.trajectory.return_after is not None
-                                      else 1.0)
-        away_from_ends = ((s > 1e-3) | (series.path[:, 7] > 1e-3)) & \
-            (np.abs(s - length) > 1e-3) & (s < series.path[0, 3] - 1e-3)
+        away_from_ends = ((s > 1e-3) | (series.path[:, SCHEDULED_S_INDEX] > 1e-3)) & \
+            (np.abs(s - path.length) > 1e-3) & (s < path.end - 1e-3)
         held = (s_dot < WAIT_SPEED_M_S) & away_from_ends & (t >= start)
-        waits = intervals(held)
+        waits = true_runs(held)
         result |= {"waits": len(waits), "wait_time_s": float(held.sum() * dt),
                    "wait_starts_s": [float(t[a]) for a, _ in waits][:20]}
     return result
 
 
-def unhindered_arrival(scenario: Scenario, tip0: np.ndarray) -> float:
+def unhindered_arrival(path: ScaledPath, scenario: Scenario) -> float:
     """When the spoon reaches the mouth with nothing in the way: the schedule's own arrival,
-    the slow approach's included (the path block's feedback played alone)."""
-    path = scaled_path(scenario, tip0)
+    the slow approach's included (the path block's feedback and update played alone)."""
     if path.speed_cap is None:
         return path.nominal_arrival
     period = scenario.control.period
-    s, s_dot, t = 0.0, 0.0, 0.0
-    while s < path.length - 1e-9 and t < scenario.run_duration:
-        s_ddot = path.nominal_acceleration(s, s_dot, t, path.nominal_return, period)
-        s, s_dot = s + s_dot * period + 0.5 * s_ddot * period ** 2, s_dot + s_ddot * period
+    state, t = np.array([0.0, 0.0, 1.0, path.nominal_return]), 0.0
+    while state[0] < path.length - ARRIVAL_TOLERANCE_M and t < scenario.run_duration:
+        s_ddot = path.nominal_acceleration(state[0], state[1], t, state[3], period)
+        state = advance(path, state, s_ddot, s_ddot, t, period)
         t += period
     return t

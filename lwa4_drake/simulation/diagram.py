@@ -60,6 +60,7 @@ from lwa4_drake.control.objective.guide import PostureGuide, PosturePlan
 from lwa4_drake.control.objective.system import NullSpaceObjective
 from lwa4_drake.control.objective.weights import DistanceWeight, Objective
 from lwa4_drake.control.path_scaling import PathScaling, ScaledPath, SpeedCap
+from lwa4_drake.control.safety.contact_speed import REGION_FIELDS
 from lwa4_drake.control.safety.kernels import SPEED_TARGET
 from lwa4_drake.control.safety.system import SafetyFilter, SafetySettings
 from lwa4_drake.geometry.critical_points import DistanceModel, PairTable
@@ -128,16 +129,16 @@ def pair_clearances(scenario: Scenario, table: PairTable) -> np.ndarray:
     return np.where(tool_head, scenario.person.tool_head_clearance, scenario.safety.clearance)
 
 
-def contact_regions(scenario: Scenario, table: PairTable) -> np.ndarray:
-    """(p, 4) each pair's body region for the filter's power and force limiting (a sphere's
-    row has F = inf: none), or (0, 4) without safety.pfl."""
+def contact_regions(scenario: Scenario, table: PairTable | None) -> np.ndarray:
+    """(p, REGION_FIELDS) each pair's body region for the filter's power and force limiting
+    (a sphere's row has F = inf: none), or none without safety.pfl or a table."""
     f = scenario.safety
-    if not f.pfl:
-        return np.zeros((0, 4))
+    if not f.pfl or table is None:
+        return np.zeros((0, REGION_FIELDS))
     none = (np.inf, 1.0, 1.0, np.inf)
     return np.array([region_row(ob.name, f.pfl_transient, f.pfl_face_speed) if ob.moving
                      else none for ob in (table.obstacles[j] for j in table.obstacle_of_pair)],
-                    dtype=float).reshape(-1, 4)
+                    dtype=float).reshape(-1, REGION_FIELDS)
 
 
 def safety_settings(scenario: Scenario, plant: MultibodyPlant, table: PairTable | None = None
@@ -157,9 +158,7 @@ def safety_settings(scenario: Scenario, plant: MultibodyPlant, table: PairTable 
         hard_limits=f.joint_limits, position_lower=limits.position_lower,
         position_upper=limits.position_upper, position_k0=f.position_k0,
         position_k1=f.position_k1, scaled_path=scenario.trajectory.time_scaling,
-        path_weight=f.path_weight,
-        contact_regions=contact_regions(scenario, table) if table is not None else
-        np.zeros((0, 4)))
+        path_weight=f.path_weight, contact_regions=contact_regions(scenario, table))
 
 
 def distance_weight(scenario: Scenario) -> DistanceWeight:

@@ -116,6 +116,16 @@ def _attempt(H, C, d, keep):
 
 
 @jit
+def _violated_by_nominal(C, d, start, stop, na, shortfall):
+    """How many of the rows start..stop the clipped τ_nom violates (x = its shortfall): each a
+    reason for the filter to act."""
+    count = 0
+    for i in range(start, stop):
+        count += d[i] - dot(C[i, :na], shortfall) > 0.0
+    return count
+
+
+@jit
 def _least_violation(H, C, d, soft, scale):
     """(solved, y) of stages 4 and 6: min ½yᵀHy + ½w Σ scale_i σ_i² with the `soft` rows
     C y + σ >= d and the other rows held; the weights w of VIOLATION_WEIGHTS in turn. (No
@@ -201,7 +211,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     is_speed = np.zeros(num_rows, dtype=np.bool_)
     is_limit = np.zeros(num_rows, dtype=np.bool_)
     triggered = False
-    count = unreachable = limit_triggers = pfl_triggers = 0
+    count = unreachable = limit_triggers = pfl_triggers = 0  # rows: reasons to act
     # the least h = d − d_s of any pair (the activation distance without pairs)
     min_h = activation - (clearances.max() if p else 0.0)
     grip = np.empty(p)  # |J_cᵀn̂| of each pair
@@ -225,16 +235,15 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
         triggered = triggered or passed_on > 0.0
         count += 1
         r += 1
-    soft_rows = r
+    shortfall = saturation[active]  # what the clipped τ_nom leaves of q̈_nom, on x
+    first_contact = r
     if with_pfl:
-        r_before = r
         r = contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift,
                                capsule_distance, distance_rate, clearances, grip,
                                GRIP_TOLERANCE * reference, activation, speed_gain, pfl)
-        for i in range(r_before, r):  # a row that τ_nom, clipped, violates: a reason to act
-            pfl_triggers += d[i] - dot(C[i, :na], saturation[active]) > 0.0
+        pfl_triggers = _violated_by_nominal(C, d, first_contact, r, na, shortfall)
         triggered = triggered or pfl_triggers > 0
-        soft_rows = r
+    soft_rows = r  # the clearance and contact speed rows: stage 4 softens them
     for i in range(n):  # |τ_nom + M Δ| <= τ_max
         for c in range(na):
             C[r, c], C[r + 1, c] = M[i, active[c]], -M[i, active[c]]
@@ -253,8 +262,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
             d[first + i] = max(d[first + i], d[r + i])
         C[r:end] = 0.0
         is_limit[first:r] = True
-        for i in range(first, r):  # a limit row that τ_nom, clipped, violates: a reason to act
-            limit_triggers += d[i] - dot(C[i, :na], saturation[active]) > 0.0
+        limit_triggers = _violated_by_nominal(C, d, first, r, na, shortfall)
         triggered = triggered or limit_triggers > 0
     else:
         is_speed[first:r] = True

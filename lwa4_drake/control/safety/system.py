@@ -43,7 +43,6 @@ LOG_SIZE = 5
 #: contact speed rows that triggered].
 LIMITS_LOG_SIZE = LOG_SIZE + 3
 DELTA_S_COLUMN = LOG_SIZE + 1
-CONTACT_SPEED_COLUMN = LOG_SIZE + 2
 
 
 @dataclass(frozen=True)

@@ -72,15 +72,15 @@ LIMITS_VARIANTS["plan+safety+limits"] = (*BASE_METHODS["exp_vm20"], *LIMITS,
                                          "avoidance.posture_plan=true")
 
 _SERVE = (*CORRECTED_LAW, *_EXPONENTIAL)
-#: The filter and everything that is a row of it, off (the serving scenes ship them on).
-FILTER_OFF = ("safety.enabled=false", "safety.joint_limits=false", "safety.pfl=false",
-              "trajectory.time_scaling=false", "trajectory.approach_speed=null")
+#: Everything that is a row of the filter, off (the serving scenes ship them on) ...
+FILTER_ROWS_OFF = ("safety.joint_limits=false", "safety.pfl=false",
+                   "trajectory.time_scaling=false", "trajectory.approach_speed=null")
+#: ... and the filter itself.
+FILTER_OFF = ("safety.enabled=false", *FILTER_ROWS_OFF)
 PERSON_METHODS: dict[str, tuple[str, ...]] = {
     "serve": _SERVE,
     "serve_no_pfl": (*_SERVE, "safety.pfl=false"),
-    "serve_unlimited": (*_SERVE, "safety.joint_limits=false", "safety.pfl=false",
-                        "trajectory.time_scaling=false", "trajectory.approach_speed=null",
-                        "safety.k0=2500", "safety.k1=100"),
+    "serve_unlimited": (*_SERVE, *FILTER_ROWS_OFF, "safety.k0=2500", "safety.k1=100"),
     "serve_none": (*CORRECTED_LAW, "avoidance.escape_velocity=0", *FILTER_OFF),
 }
 

@@ -56,8 +56,8 @@ def person_scene_document(seed: int, index: int, name: str, motion: str = "meal"
                                    * np.array([1.0, 1.0, 0.0])]
         person.update(motion=motion, seed=int(rng.integers(2**31)),
                       motion_start=round(float(rng.uniform(*MOTION_START_S)), 3))
-        speed = round(float(rng.uniform(*MAX_SPEED_M_S)), 3)
-        if motion == "random":
+        speed = round(float(rng.uniform(*MAX_SPEED_M_S)), 3)  # drawn for both families, so
+        if motion == "random":  # that they share every other draw
             person["max_speed"] = speed
         if _feasible(document):
             return document
@@ -69,8 +69,8 @@ def _feasible(document: dict) -> bool:
     scenario = scenario_from_document(  # (the overrides are applied to the document)
         copy.deepcopy(document), "person scene",
         ["person.motion=still", f"duration={FEASIBILITY_RUN_S}", "trajectory.allowed_delay=0"])
-    free = simulate(scenario)
-    moving = free.body_part_pairs
-    if free.status != "ok" or free.capsule_distances[0, moving].min() < START_CLEARANCE_M:
+    served = simulate(scenario)
+    moving = served.body_part_pairs
+    if served.status != "ok" or served.capsule_distances[0, moving].min() < START_CLEARANCE_M:
         return False
-    return serving_metrics(free, scenario, scenario.log_period)["delivered"]
+    return serving_metrics(served, scenario, scenario.log_period)["delivered"]
