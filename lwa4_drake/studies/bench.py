@@ -284,12 +284,14 @@ def sweep_speedup(values: tuple[float, ...]) -> dict:
 
 
 def person_scene_speed(name: str = "serve_raise_hand", repeats: int = 2) -> dict:
-    """Wall time of a whole serving run (the person's 48 pairs, the filter on)."""
+    """Wall time of a whole serving run (the person's 48 pairs, the filter on), over the
+    simulated time it covers (the allowed delay included)."""
     scenario = load_scenario(name)
     series = simulate(scenario)
     wall = _median_time(lambda: simulate(scenario), repeats)
-    return {"scenario": name, "pairs": len(series.pair_keys), "sim_time_s": scenario.duration,
-            "wall_time_s": wall, "real_time_factor": scenario.duration / wall}
+    return {"scenario": name, "pairs": len(series.pair_keys),
+            "sim_time_s": scenario.run_duration, "wall_time_s": wall,
+            "real_time_factor": scenario.run_duration / wall}
 
 
 def run_bench(repeats: int = 5, tick_samples: int = 2000,
