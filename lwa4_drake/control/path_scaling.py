@@ -50,7 +50,8 @@ APPROACH_SEGMENTS = 10
 def segment(arc: np.ndarray, s: float) -> int:
     """k with arc[k] <= s < arc[k+1] on a grid of two or more arc lengths (the first or last
     segment outside it)."""
-    return int(np.clip(np.searchsorted(arc, s, side="right") - 1, 0, arc.size - 2))
+    # (plain ints: np.clip on a scalar costs microseconds, and the path block asks each tick)
+    return min(max(int(np.searchsorted(arc, s, side="right")) - 1, 0), arc.size - 2)
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,23 @@ OK, NOT_FINITE, TOO_FAST = 0, 1, 2
 
 
 @jit
+def saturated_objective(objective: np.ndarray, limits: np.ndarray) -> np.ndarray:
+    """The objective vector with g clipped to ±limits and ġ zero where g is clipped (or not
+    finite); a NaN g stays NaN. Compiled: it runs every tick of the limits presets."""
+    n = limits.size
+    out = objective.copy()
+    for i in range(n):
+        g = objective[i]
+        if not abs(g) < limits[i]:
+            out[n + i] = 0.0
+        if g > limits[i]:
+            out[i] = limits[i]
+        elif g < -limits[i]:
+            out[i] = -limits[i]
+    return out
+
+
+@jit
 def pseudo_inverse(J: np.ndarray, threshold: float, max_damping: float):
     """(J⁺, A⁻¹, σ_min, μ²) of eq. (8) with damped least squares below σ_min = threshold."""
     A = mm(J, J.T)

@@ -40,7 +40,12 @@ from lwa4_drake.common.caching import (
     declare_scratch_plant_context,
 )
 from lwa4_drake.control.law.damping import Damping
-from lwa4_drake.control.law.kernels import NOT_FINITE, OK, controller_tick
+from lwa4_drake.control.law.kernels import (
+    NOT_FINITE,
+    OK,
+    controller_tick,
+    saturated_objective,
+)
 from lwa4_drake.robot.kinematics import ChainKinematics
 
 
@@ -184,16 +189,6 @@ class TaskSpaceController(LeafSystem):
     def log(self, context) -> dict[str, np.ndarray]:
         """The controller_log vector at `context`, unpacked."""
         return unpack_log(self._tick.Eval(context).log, self.settings.num_joints)
-
-
-def saturated_objective(objective: np.ndarray, limits: np.ndarray) -> np.ndarray:
-    """The objective vector with g clipped to ±limits and ġ zero where g is clipped."""
-    n = limits.size
-    g, g_dot = objective[:n], objective[n:2 * n]
-    out = objective.copy()
-    out[:n] = np.clip(g, -limits, limits)
-    out[n:2 * n] = np.where(np.abs(g) < limits, g_dot, 0.0)
-    return out
 
 
 def model_vector(M: np.ndarray, bias: np.ndarray, J: np.ndarray) -> np.ndarray:
