@@ -21,12 +21,14 @@ from lwa4_drake.simulation.scenario import (
 from lwa4_drake.simulation.simulate import simulate
 from lwa4_drake.studies.campaign.execute import CampaignConfig, run_campaign
 from lwa4_drake.studies.campaign.methods import FAMILY_METHODS, METHODS, default_methods
+from lwa4_drake.studies.campaign.report import meal_section
 from lwa4_drake.studies.campaign.scenes import GAP_M, START_CLEARANCE, scene_document
 from lwa4_drake.studies.campaign.table import (
     COLUMNS,
     TIMING_COLUMNS,
     append_row,
     format_line,
+    meal_cells,
     read_rows,
     row_from_folder,
 )
@@ -219,6 +221,41 @@ def test_presets_the_scenario_rejects_are_skipped_and_bad_arguments_are_one_line
         assert len(capsys.readouterr().err.strip().splitlines()) == 1, arguments
     assert main(["validate", "benchmark", "--set", "controller=magic"]) == 2
     assert "controller: must be one of" in capsys.readouterr().err
+
+
+def test_a_table_of_older_columns_is_rewritten_before_a_row_is_added(tmp_path):
+    path = tmp_path / "results.csv"
+    path.write_text("scene,method,status\nscene_0000,none,ok\n")
+    append_row(path, {"scene": "scene_0001", "method": "none", "status": "ok", "waits": 2})
+    rows = read_rows(path)
+    assert path.read_text().splitlines()[0] == ",".join(COLUMNS)
+    assert [(r["scene"], r["status"], r["waits"]) for r in rows] == [
+        ("scene_0000", "ok", ""), ("scene_0001", "ok", "2")]
+
+
+def test_the_meal_section_counts_bites_and_contacts_by_cause(tmp_path):
+    """A person run's row carries its bite and its contacts; campaign.md counts them per
+    method and lists every contact with its region, speed and force against the limit."""
+    contact = {"time_s": 3.81, "pair": "link2/hand_right", "region": "hands and fingers",
+               "cause": "person-caused, unavoidable", "relative_speed_m_s": 0.478,
+               "estimated_force_n": 96.3, "force_limit_n": 280.0}
+    def person(delivered, contacts):
+        return {"serving": {"delivered": delivered, "delivery_delay_s": 2.0 if delivered
+                            else None, "waits": 1},
+                "contact_monitor": {"robot_approach_violations": 0, "contact_list": contacts,
+                                    "contacts_by_cause": {
+                                        "robot-caused": 0, "person-caused, avoidable": 0,
+                                        "person-caused, unavoidable": len(contacts)}}}
+    path = tmp_path / "results.csv"
+    for scene, delivered, contacts in (("scene_0000", True, []),
+                                       ("scene_0001", False, [contact])):
+        append_row(path, {"scene": scene, "method": "serve", "status": "ok",
+                          "within_limits": True, **meal_cells(person(delivered, contacts))})
+    text = "\n".join(meal_section(read_rows(path)))
+    assert "| `serve` | 2 | 50 % | 2.00 | 100 % | 0 | 0 / 0 / 1 |" in text
+    assert ("scene_0001: 3.81 s link2/hand_right (hands and fingers, person-caused, "
+            "unavoidable): 0.48 m/s, 96 N / 280 N") in text
+    assert meal_section([{"method": "none", "bite_delivered": ""}]) == []
 
 
 def test_person_scenes_are_reproducible_feasible_and_run_their_presets(tmp_path, capsys):

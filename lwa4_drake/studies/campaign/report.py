@@ -7,6 +7,7 @@ of the path curve and arrived; table.success_within_limits), collision, frozen a
 failed (error, failed or diverged) rates, median and worst min capsule distance and
 task error, the median delay against the nominal schedule of the runs that arrived,
 median tick cost.
+With a person: the meal (bites delivered, delays, contacts by cause, each contact listed).
 Figures: CDF of the min distance per method, success against the number of
 obstacles, task error against min distance.
 """
@@ -22,6 +23,7 @@ import numpy as np
 from lwa4_drake.common.atomic import write_text_atomically
 from lwa4_drake.studies.campaign.methods import METHODS
 from lwa4_drake.studies.campaign.table import (
+    CAUSE_COLUMNS,
     CLEARANCE_TOLERANCE_M,
     FAILED_STATUSES,
     TASK_ERROR_SUCCESS_M,
@@ -174,6 +176,41 @@ def failure_kinds(rows: Sequence[dict]) -> list[str]:
     return lines
 
 
+#: Contacts listed per method in campaign.md at most (results.csv has them all).
+LISTED_CONTACTS = 30
+
+
+def meal_section(rows: Sequence[dict]) -> list[str]:
+    """With a person (issue 20), per method: the bites delivered, the median delay of those,
+    runs within the limits, runs with approach violations, contacts by cause; then each
+    method's contacts with region, cause, relative speed and estimated force against the
+    limit (person/contact_monitor.py)."""
+    meals = [row for row in rows if row.get("bite_delivered")]
+    if not meals:
+        return []
+    lines = ["## The meal", "",
+             "| method | runs | bite delivered | median delay | within limits | runs with "
+             "approach violations | contacts robot-caused / person-caused avoidable / "
+             "unavoidable |", "|---|---|---|---|---|---|---|"]
+    listed = []
+    for method, group in _by_method(meals).items():
+        delay = _column([r for r in group if r["bite_delivered"] == "true"], "delivery_delay_s")
+        causes = " / ".join(str(int(np.nansum(_column(group, f"contacts_{short}"))))
+                            for short in CAUSE_COLUMNS.values())
+        violating = sum(number(r["robot_approach_violations"]) > 0 for r in group)
+        lines.append(f"| `{method}` | {len(group)} | {_pct(_rate(group, 'bite_delivered'))} | "
+                     f"{_seconds(_nan_stat(np.median, delay))} | "
+                     f"{_pct(_rate(group, 'within_limits'))} | {violating} | {causes} |")
+        contacts = [f"  - {row['scene']}: {contact}" for row in group if row["contacts"]
+                    for contact in row["contacts"].split("; ")]
+        if contacts:
+            listed += [f"- `{method}`, {len(contacts)} contacts:", *contacts[:LISTED_CONTACTS]]
+            if len(contacts) > LISTED_CONTACTS:
+                listed.append(f"  - and {len(contacts) - LISTED_CONTACTS} more (results.csv)")
+    return [*lines, "", "Contacts (time, pair, region, cause: relative speed, estimated "
+            "transient force against the region's limit):", "", *listed, ""]
+
+
 def _readings(summary: dict[str, dict[str, float]]) -> list[str]:
     """What follows from the table: the method for each need, ours against the peer."""
     lines = []
@@ -228,6 +265,7 @@ def write_report(rows: Sequence[dict], out: Path) -> Path:
         *_readings(summary),
         "",
         *failure_kinds(rows),
+        *meal_section(rows),
         *[f"![{name}](figures/{name})" for name in FIGURES],
         "",
         "A row is rerun alone with `lwa4-sim run scenes/SCENE.yaml --set KEY=VALUE ...` and "

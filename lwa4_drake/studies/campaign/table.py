@@ -18,10 +18,15 @@ from pathlib import Path
 
 import numpy as np
 
+from lwa4_drake.common.atomic import write_text_atomically
+from lwa4_drake.person.contact_monitor import AVOIDABLE, ROBOT_CAUSED, UNAVOIDABLE
 from lwa4_drake.results.run_folder import SCENARIO_FILE, load_metrics, load_series
 from lwa4_drake.simulation.scenario import Scenario, load_scenario
 from lwa4_drake.studies.path_feasibility import path_feasibility
 
+#: The contact causes' columns (contacts_<short>).
+CAUSE_COLUMNS = {ROBOT_CAUSED: "robot_caused", AVOIDABLE: "avoidable",
+                 UNAVOIDABLE: "unavoidable"}
 #: Success: no penetration and the task error below this (m).
 TASK_ERROR_SUCCESS_M = 1e-3
 #: Success within limits (issue 19): clearance >= d_s − this (m), within the URDF's limits
@@ -30,6 +35,11 @@ TASK_ERROR_SUCCESS_M = 1e-3
 CLEARANCE_TOLERANCE_M = 1e-3
 #: Statuses of a run that did not finish its duration, or raised.
 FAILED_STATUSES = ("error", "failed", "diverged")
+#: With a person (issue 20): the bite (results/serving_metrics.py) and the contacts by cause
+#: (person/contact_monitor.py), each contact as "time pair (region, cause): v_rel, force /
+#: limit" in `contacts`.
+MEAL_COLUMNS = ("bite_delivered", "delivery_delay_s", "waits", "robot_approach_violations",
+                *(f"contacts_{short}" for short in CAUSE_COLUMNS.values()), "contacts")
 #: Columns that measure the machine, not the method: left out when runs are compared.
 TIMING_COLUMNS = ("tick_cost_us", "wall_time_s", "run_time_s", "finished_utc")
 COLUMNS = (
@@ -39,9 +49,8 @@ COLUMNS = (
     "effort_violation_max_nm", "position_violation_s", "position_violation_max_rad",
     "max_joint_speed_rad_s", "max_abs_torque_nm", "within_limits", "max_joint_speed_ratio",
     "min_position_limit_margin_rad", "min_clearance_margin_m", "max_path_error_m", "completed",
-    "delay_s", "time_scaling_active_s", "max_back_off_m", "path_blocked", "tick_cost_us",
-    "wall_time_s",
-    "run_time_s", "error", "finished_utc",
+    "delay_s", "time_scaling_active_s", "max_back_off_m", "path_blocked",
+    *MEAL_COLUMNS, "tick_cost_us", "wall_time_s", "run_time_s", "error", "finished_utc",
 )
 
 
@@ -88,9 +97,29 @@ def row_from_folder(scene: str, method: str, folder: Path) -> dict:
             "min_clearance_margin_m", "max_path_error_m", "completed", "delay_s",
             "time_scaling_active_s", "max_back_off_m")},
         "path_blocked": path_blocked(scenario, metrics),
+        **meal_cells(metrics.get("person")),
         "tick_cost_us": 1e6 * metrics["wall_time_s"] / steps if steps else None,
         "wall_time_s": metrics["wall_time_s"],
         "error": metrics["message"],
+    }
+
+
+def meal_cells(person: dict | None) -> dict:
+    """The MEAL_COLUMNS of a run with a person (none without)."""
+    if person is None or "serving" not in person:
+        return {}
+    serving, monitor = person["serving"], person["contact_monitor"]
+    return {
+        "bite_delivered": serving["delivered"], "delivery_delay_s": serving["delivery_delay_s"],
+        "waits": serving.get("waits"),
+        "robot_approach_violations": monitor["robot_approach_violations"],
+        **{f"contacts_{short}": monitor["contacts_by_cause"][cause]
+           for cause, short in CAUSE_COLUMNS.items()},
+        "contacts": "; ".join(
+            f"{c['time_s']:.2f} s {c['pair']} ({c['region']}, {c['cause']}): "
+            f"{c['relative_speed_m_s']:.2f} m/s, {c['estimated_force_n']:.0f} N / "
+            + (f"{c['force_limit_n']:.0f} N" if c["force_limit_n"] is not None
+               else "no contact permitted") for c in monitor["contact_list"]),
     }
 
 
@@ -147,10 +176,19 @@ def append_row(path: Path, row: dict) -> None:
     text = format_line(row)
     if not path.exists() or path.stat().st_size == 0:
         text = ",".join(COLUMNS) + "\n" + text
+    elif _header(path) != list(COLUMNS):  # written by a version with other columns
+        rows = read_rows(path)
+        write_text_atomically(path, ",".join(COLUMNS) + "\n"
+                              + "".join(format_line(r) for r in rows))
     with open(path, "a", encoding="utf-8") as stream:
         stream.write(text)
         stream.flush()
         os.fsync(stream.fileno())
+
+
+def _header(path: Path) -> list[str]:
+    with open(path, encoding="utf-8", newline="") as stream:
+        return next(csv.reader(stream), [])
 
 
 def read_rows(path: Path) -> list[dict[str, str]]:
@@ -176,9 +214,11 @@ def read_rows(path: Path) -> list[dict[str, str]]:
 
 #: Parquet column types other than float64 (typed, so an all-empty column keeps its type).
 _ARROW_TYPES = {
-    **{key: "string" for key in ("scene", "method", "status", "error", "finished_utc")},
+    **{key: "string" for key in ("scene", "method", "status", "error", "finished_utc",
+                                 "contacts")},
     **{key: "bool" for key in ("success", "success_within_limits", "collided", "frozen",
-                               "within_limits", "completed", "path_blocked")},
+                               "within_limits", "completed", "path_blocked",
+                               "bite_delivered")},
     "obstacles": "int64",
 }
 
