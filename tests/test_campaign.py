@@ -29,6 +29,7 @@ from lwa4_drake.studies.campaign.table import (
     append_row,
     format_line,
     meal_cells,
+    path_blocked,
     read_rows,
     row_from_folder,
 )
@@ -231,6 +232,13 @@ def test_a_table_of_older_columns_is_rewritten_before_a_row_is_added(tmp_path):
     assert path.read_text().splitlines()[0] == ",".join(COLUMNS)
     assert [(r["scene"], r["status"], r["waits"]) for r in rows] == [
         ("scene_0000", "ok", ""), ("scene_0001", "ok", "2")]
+
+
+def test_a_served_person_is_not_put_to_the_static_ik_check():
+    """The check searches postures among static spheres; a serving run that stopped short
+    (a scaled path, a moving person) is not checked, rather than failing its row."""
+    stopped = {"completed": False, "status": "ok"}
+    assert path_blocked(load_scenario("serve_still"), stopped) is None
 
 
 def test_the_meal_section_counts_bites_and_contacts_by_cause(tmp_path):

@@ -124,11 +124,12 @@ def meal_cells(person: dict | None) -> dict:
 
 
 def path_blocked(scenario: Scenario, metrics: dict) -> bool | None:
-    """For a scaled path that stopped short within its clearance: whether a static IK check
-    finds no posture along the path that keeps d_s (studies/path_feasibility.py); None for
-    every other run (not checked)."""
+    """For a scaled path among spheres that stopped short within its clearance: whether a
+    static IK check finds no posture along the path that keeps d_s
+    (studies/path_feasibility.py); None for every other run (not checked; a moving person
+    is no static scene)."""
     if not scenario.trajectory.time_scaling or metrics.get("completed") or \
-            metrics["status"] != "ok":
+            metrics["status"] != "ok" or scenario.person.enabled:
         return None
     return path_feasibility(scenario).blocked
 
