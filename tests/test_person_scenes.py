@@ -135,8 +135,26 @@ def test_replays_show_the_person_and_do_not_mix(tmp_path):
     plain_paths = _replay_paths((tmp_path / "plain.html").read_text())
     assert "/drake/visualizer/hand_right/person_hand_right" in served_paths
     assert "/critical/link2_hand_right/band0" in served_paths
+    assert {"/person_state/hand_right/near", "/person_state/head/contact"} <= served_paths
     assert not any("hand_right" in path for path in plain_paths)
     assert "/critical/link2_ob/band0" in plain_paths
+
+
+def test_a_body_part_is_near_within_the_activation_distance_and_in_contact_inside_a_link():
+    from lwa4_drake.results.replay import person_states
+
+    scenario = load_scenario("serve_still", ["duration=0.05"])
+    series = simulate(scenario)
+    k = series.pair_keys.index("link3/hand_right")
+    series.capsule_distances = series.capsule_distances.copy()
+    series.capsule_distances[:, k] = np.linspace(0.3, -0.01, series.t.size)
+    states = person_states(series, scenario)["hand_right"]
+    nearest = series.capsule_distances[:, series.body_part_pairs][
+        :, [key.endswith("/hand_right") for key in series.body_part_keys]].min(axis=1)
+    assert list(states[nearest >= 0.15]) == [""] * int((nearest >= 0.15).sum())
+    assert set(states[(nearest < 0.15) & (nearest >= 0)]) == {"near"}
+    assert states[-1] == "contact"
+    assert set(person_states(series, scenario)) == set(scenario.person.parts)
 
 
 def test_a_replay_off_the_main_thread_is_a_reported_failure_not_a_crash(tmp_path):

@@ -13,7 +13,9 @@ filter, a sphere at the tip shows the ticks where it acts: violet while it
 changes the null-space motion only, red while the task yields, black while no
 stage holds every clearance row. Where the path's speed was scaled, a cube at
 the reference point x_d shows how: yellow while slowed below the schedule's speed,
-orange while stopped, red while backing off. `Meshcat.StaticHtml()` then inlines
+orange while stopped, red while backing off. With a person, a shell over each body part
+shows its state: amber within the filter's activation distance (where its ISO/TS 15066
+power and force limits hold), red in contact. `Meshcat.StaticHtml()` then inlines
 everything into one file.
 """
 
@@ -29,6 +31,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.geometry import (
     Box,
+    Capsule,
     Cylinder,
     Meshcat,
     MeshcatVisualizer,
@@ -41,6 +44,9 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
 
 from lwa4_drake.common.atomic import write_text_atomically
+from lwa4_drake.person.body import POSE_NAMES
+from lwa4_drake.person.motion_source import seated_body
+from lwa4_drake.person.separation_monitor import pair_part
 from lwa4_drake.results.path_metrics import nominal_speed
 from lwa4_drake.simulation.scenario import Scenario
 from lwa4_drake.simulation.scene import add_scene
@@ -68,8 +74,12 @@ PATH_MARKER_SIZE_M = 0.025
 STOPPED_SPEED_M_S = 1e-3
 SLOWED_FRACTION = 0.95
 FILTER_MARKER_RADIUS_M = 0.03
+#: A body part's state (person_states) -> the colour of a shell drawn over it (clear: none).
+PART_STATE_COLOURS = {"near": Rgba(1.0, 0.75, 0.1, 0.45), "contact": Rgba(0.9, 0.1, 0.1, 0.7)}
+#: The shell's radius beyond the part's (m).
+PART_SHELL_MARGIN_M = 0.003
 #: Every Meshcat path a replay draws under: the visualizer's and ours.
-REPLAY_ROOTS = ("/drake", "/paths", "/critical", "/safety_filter")
+REPLAY_ROOTS = ("/drake", "/paths", "/critical", "/safety_filter", "/person_state")
 
 
 def _segment_pose(start: np.ndarray, end: np.ndarray) -> tuple[RigidTransform, float]:
@@ -118,6 +128,16 @@ def record_replay(series: TimeSeries, scenario: Scenario, meshcat: Meshcat) -> N
         if path_state is not None:
             meshcat.SetObject(f"/paths/{name}", Box(*3 * [PATH_MARKER_SIZE_M]), rgba)
 
+    parts = person_states(series, scenario)
+    body = seated_body(scenario.person) if parts else None
+    if body is not None:
+        for part in body.parts:
+            radius = part.radius + PART_SHELL_MARGIN_M
+            for state, rgba in PART_STATE_COLOURS.items():
+                if part.name in parts:
+                    meshcat.SetObject(f"/person_state/{part.name}/{state}", Capsule(
+                        radius, part.length) if part.length > 0 else Sphere(radius), rgba)
+
     moving = series.body_part_pairs
     meshcat.StartRecording(FRAMES_PER_SECOND, set_visualizations_while_recording=False)
     end = series.t[-1] if series.t.size else 0.0
@@ -140,6 +160,16 @@ def record_replay(series: TimeSeries, scenario: Scenario, meshcat: Meshcat) -> N
             for marker_stage, path in markers.items():
                 meshcat.SetTransform(path, RigidTransform(series.tip_position[i]), t)
                 meshcat.SetProperty(path, "visible", marker_stage == stage, t)
+        if body is not None:
+            rotations, origins = body.frames(series.person_pose[i, :len(POSE_NAMES)])
+            for row, part in enumerate(body.parts):
+                if part.name not in parts:
+                    continue
+                X = RigidTransform(RotationMatrix(rotations[row]), origins[row])
+                for state in PART_STATE_COLOURS:
+                    meshcat.SetTransform(f"/person_state/{part.name}/{state}", X, t)
+                    meshcat.SetProperty(f"/person_state/{part.name}/{state}", "visible",
+                                        parts[part.name][i] == state, t)
         if path_state is not None:
             for name in PATH_MARKERS:
                 meshcat.SetTransform(f"/paths/{name}", RigidTransform(series.x_desired[i]), t)
@@ -147,6 +177,22 @@ def record_replay(series: TimeSeries, scenario: Scenario, meshcat: Meshcat) -> N
     meshcat.StopRecording()
     meshcat.PublishRecording()
     _frame_the_arm(meshcat, series)
+
+
+def person_states(series: TimeSeries, scenario: Scenario) -> dict[str, np.ndarray]:
+    """Per avoided body part, its state at each sample: "contact" (some link's capsule
+    inside it), "near" (within the filter's activation distance, where its power and force
+    limits hold) or "" (clear); empty without a person."""
+    keys = series.body_part_keys
+    if not keys:
+        return {}
+    capsule = series.capsule_distances[:, series.body_part_pairs]
+    activation = scenario.safety.activation_distance
+    states = {}
+    for part in dict.fromkeys(pair_part(key) for key in keys):
+        nearest = capsule[:, [pair_part(key) == part for key in keys]].min(axis=1)
+        states[part] = np.select([nearest < 0.0, nearest < activation], ["contact", "near"], "")
+    return states
 
 
 def path_states(series: TimeSeries, scenario: Scenario) -> np.ndarray | None:
