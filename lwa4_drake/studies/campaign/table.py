@@ -105,9 +105,9 @@ def row_from_folder(scene: str, method: str, folder: Path) -> dict:
 
 
 def meal_cells(person: dict | None) -> dict:
-    """The MEAL_COLUMNS of a run with a person (none without)."""
+    """The MEAL_COLUMNS of a run with a person (empty cells without)."""
     if person is None or "serving" not in person:
-        return {}
+        return dict.fromkeys(MEAL_COLUMNS)
     serving, monitor = person["serving"], person["contact_monitor"]
     return {
         "bite_delivered": serving["delivered"], "delivery_delay_s": serving["delivery_delay_s"],
