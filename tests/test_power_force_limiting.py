@@ -16,6 +16,7 @@ from pydrake.systems.analysis import Simulator
 from lwa4_drake.control.path_scaling import ScaledPath, SpeedCap
 from lwa4_drake.control.safety.contact_speed import (
     CONTACT_SPEED_TARGET,
+    CLEARANCE_SLOPE,
     LEAD_DISTANCE_M,
     LEAD_SLOPE,
     contact_speed_rows,
@@ -89,11 +90,12 @@ def _region_rows(part: str, distance: float, clearance: float = 0.03):
     n = np.array([0.0, 0.6, -0.8])
     jtu = arm.point_jacobian(Q, 3, _link_point(arm, 3)).T @ n
     qdot, acc, drift, rate = 0.1 * np.ones(7), np.linspace(-1, 1, 7), 0.07, -0.05
-    C, d = np.zeros((1, 7)), np.zeros(1)
+    C, d, touching = np.zeros((1, 7)), np.zeros(1), np.zeros(1, dtype=bool)
     r = contact_speed_rows(C, d, 0, M, acc, qdot, np.arange(7), jtu[None, :], np.array([drift]),
                            np.array([distance]), np.array([rate]), np.array([clearance]),
                            np.array([1.0]), 1e-9, 0.15, 20.0,
-                           np.array([region_row(part, True, 0.06)]))
+                           np.array([region_row(part, True, 0.06)]), touching)
+    assert touching[0] == (r == 1 and distance < 0.0)
     return r, C[0], d[0], M, jtu, qdot, acc, drift, rate
 
 
@@ -106,18 +108,29 @@ def test_the_filter_row_bounds_the_speed_towards_a_region_by_its_hand_computed_v
     m_r = 1.0 / (jtu @ np.linalg.solve(M, jtu))
     mu = 1.0 / (1.0 / body_mass + 1.0 / m_r)
     v_max = min(force / math.sqrt(mu * spring), cap)
-    assert r == 1 and np.allclose(C, jtu)
-    # ḃ + k_v b >= 0 on b = 0.95 v_max + (J_cᵀn̂)·q̇: (J_cᵀn̂)·Δ >= −(...)
-    assert d == pytest.approx(-(jtu @ acc + drift + 20.0 * (jtu @ qdot
-                                                            + CONTACT_SPEED_TARGET * v_max)))
     assert permissible_speed(region_of(part), m_r, True, 0.06) == pytest.approx(v_max)
-    # inside d_s nothing towards the part; before the activation distance, the lead
+
+    def row_bound(distance):  # the bound and its rate (v and v̇ of contact_speed.py)
+        near = CLEARANCE_SLOPE * (distance - 0.03)
+        bound, bound_rate = ((near, CLEARANCE_SLOPE * rate) if near < CONTACT_SPEED_TARGET * v_max
+                             else (CONTACT_SPEED_TARGET * v_max, 0.0))
+        lead = max(distance - 0.15, 0.0)
+        return bound + LEAD_SLOPE * lead, bound_rate + (LEAD_SLOPE * rate if lead else 0.0)
+
+    # ḃ + k_v b >= 0 on b = v + (J_cᵀn̂)·q̇: (J_cᵀn̂)·Δ >= −(J_cᵀn̂·q̈ + drift + v̇ + k_v b)
+    assert r == 1 and np.allclose(C, jtu)
+    for distance in (0.1, 0.03 + 0.5 * CONTACT_SPEED_TARGET * v_max / CLEARANCE_SLOPE,
+                     0.15 + 0.02):
+        bound, bound_rate = row_bound(distance)
+        _, _, d_at, *_ = _region_rows(part, distance)
+        assert d_at == pytest.approx(-(jtu @ acc + drift + bound_rate
+                                       + 20.0 * (jtu @ qdot + bound)))
+    assert row_bound(0.1)[0] == pytest.approx(  # the face at v_max, a hand still slower
+        CONTACT_SPEED_TARGET * v_max if part == "head" else CLEARANCE_SLOPE * 0.07)
+    # inside d_s nothing towards the part (the bound above is continuous there)
     *_, d_inside = _region_rows(part, 0.02)[:3]
     assert d_inside == pytest.approx(-(jtu @ acc + drift + 20.0 * (jtu @ qdot)))
-    lead = 0.02
-    _, _, d_lead, *_ = _region_rows(part, 0.15 + lead)
-    assert d_lead == pytest.approx(-(jtu @ acc + drift + LEAD_SLOPE * rate + 20.0 * (
-        jtu @ qdot + CONTACT_SPEED_TARGET * v_max + LEAD_SLOPE * lead)))
+    assert _region_rows(part, -0.01)[0] == 1  # in contact: a row, marked touching
     assert _region_rows(part, 0.15 + LEAD_DISTANCE_M + 1e-3)[0] == 0  # beyond: no row
 
 
@@ -165,7 +178,7 @@ def test_contacts_are_classified_by_who_closed_in(link, robot_speed, part_speed,
     arm = ArmAtSample()
     n = np.array([0.6, 0.0, 0.8])
     arrays = _contact_arrays(link, n, robot_speed, part_speed)
-    result = monitor_contacts(*arrays, ["link4/hand_right"], np.array([0.03]),
+    result = monitor_contacts(*arrays, ["link4/hand_right"], np.array([0.03]), np.array([0.04]),
                               ContactRules(True, 0.06, 0.15))
     contact = result["contact_list"][0]
     assert result["contacts"] == 1 and contact["cause"] == cause
@@ -174,6 +187,21 @@ def test_contacts_are_classified_by_who_closed_in(link, robot_speed, part_speed,
     assert contact["arm_retreat_speed_m_s"] == pytest.approx(np.abs(jtu) @ arm.speed_limits)
     assert result["robot_approach_violations"] == (robot_speed > 0) * int(
         (arrays[2][:, 0] < 0.03).sum())
+    assert result["pass_through_samples"] == 0 and not contact["passed_through"]
+
+
+def test_a_part_through_the_link_is_not_judged_past_its_own_radius():
+    """The contact of _contact_arrays reaches 5 mm deep; a part of 2 mm radius then has its
+    axis inside the link: from there on its samples are pass-through, not approach."""
+    arrays = _contact_arrays(4, np.array([0.6, 0.0, 0.8]), 0.05, 0.0)
+    capsule = arrays[2][:, 0]
+    result = monitor_contacts(*arrays, ["link4/hand_right"], np.array([0.03]), np.array([0.002]),
+                              ContactRules(True, 0.06, 0.15))
+    through = int((capsule < -0.002).sum())
+    assert through > 0 and result["pass_through_samples"] == through
+    assert result["robot_approach_violations"] == int((capsule < 0.03).sum()) - through
+    assert result["contact_list"][0]["passed_through"]
+    assert result["contact_list"][0]["cause"] == ROBOT_CAUSED  # judged at its start
 
 
 def test_a_part_pressing_on_the_base_column_is_unavoidable():
@@ -184,7 +212,7 @@ def test_a_part_pressing_on_the_base_column_is_unavoidable():
     point = _link_point(arm, 1) + 0.05 * radial  # on the column's surface
     arrays = list(_contact_arrays(1, radial, 0.0, 0.01))
     arrays[5] = np.tile(point, (arrays[0].size, 1, 1))
-    result = monitor_contacts(*arrays, ["link1/hand_left"], np.array([0.03]),
+    result = monitor_contacts(*arrays, ["link1/hand_left"], np.array([0.03]), np.array([0.04]),
                               ContactRules(True, 0.06, 0.15))
     assert result["contact_list"][0]["cause"] == UNAVOIDABLE
     assert result["contact_list"][0]["arm_retreat_speed_m_s"] < 1e-6

@@ -13,16 +13,13 @@ v_h = n̂·v_o, and the closing speed v_rel = −ḋ = v_r + v_h.
   feeding cap). m_R is only computed where v_r exceeds the least v_max any mass could give.
   Those during a contact (some d < 0: the filter then holds what it can, stage 4) are
   counted apart too.
-* Contacts: each interval with d < 0 on a pair, at its first sample: the region, v_rel,
-  m_R, the estimated transient force √(μk)·v_rel against the region's limit (2F where a
-  transient contact is permitted; none is for the face, skull and forehead), and its cause:
-  - robot-caused: the robot moved towards the part (v_r > APPROACH_TOLERANCE_M_S);
-  - person-caused, avoidable: the part closed in (its largest v_h over the
-    CLOSING_WINDOW_S before) more slowly than the arm's fastest retreat from that critical
-    point within its joint speed limits, Σᵢ |(J_cᵀn̂)ᵢ| v_max,i (an upper bound: less with
-    the task held), and contact still happened;
-  - person-caused, unavoidable: it closed in faster, or onto a link no joint can move
-    away (a retreat below RETREAT_FLOOR_M_S, such as the base column).
+* Pass-through: a contact deeper than the part's own radius has the part's axis (its
+  bone) inside the link's capsule, which no body allows: the simulated person is kinematic
+  and nothing stops him at the arm. From then on n̂ turns about the link's axis and reverses
+  once the part's axis crosses it, so the robot's unchanged motion away from the part reads
+  as motion towards it; from that sample to the contact's end, that pair's samples are
+  counted as `pass_through_samples` and not judged. The contact itself is listed
+  (`passed_through`) and judged at its start like any other.
 """
 
 from __future__ import annotations
@@ -116,16 +113,18 @@ class ArmAtSample:
 
 def monitor_contacts(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance_rate: np.ndarray,
                      obstacle_rate: np.ndarray, points: np.ndarray, directions: np.ndarray,
-                     keys: Sequence[str], clearances: np.ndarray, rules: ContactRules) -> dict:
+                     keys: Sequence[str], clearances: np.ndarray, part_radii: np.ndarray,
+                     rules: ContactRules) -> dict:
     """The run's approach violations and contacts (module docstring) over its body-part pairs:
-    arrays (T, p) (points, directions (T, p, 3)), keys "link{k}/{part}", d_s (p,)."""
+    arrays (T, p) (points, directions (T, p, 3)), keys "link{k}/{part}", d_s and the parts'
+    radii (p,)."""
     arm = ArmAtSample()
     links = [int(key.split("/")[0].removeprefix("link")) for key in keys]
     parts = [pair_part(key) for key in keys]
     robot_speed = -(distance_rate + obstacle_rate)
-    violating = np.zeros(t.size, dtype=bool)
+    passed = _passed_through(capsule, part_radii)
     inside = (capsule < clearances) & (robot_speed > APPROACH_TOLERANCE_M_S)
-    violating |= inside.any(axis=1)
+    violating = (inside & ~passed).any(axis=1)
     worst = {"ratio": 0.0}
     for k, part in enumerate(parts):
         least = rules.limit_speed(part, np.inf)  # the lowest v_max any robot mass gives
@@ -149,15 +148,29 @@ def monitor_contacts(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance
                                obstacle_rate, robot_speed, points, directions, rules)
             contact["duration_s"] = float(t[end - 1] - t[i])
             contact["depth_m"] = float(-capsule[i:end, k].min())
+            contact["passed_through"] = bool(passed[i:end, k].any())
             contacts.append(contact)
     contacts.sort(key=lambda c: c["time_s"])
     counts = {cause: sum(c["cause"] == cause for c in contacts) for cause in CAUSES}
     in_contact = (capsule < 0.0).any(axis=1)
     return {"robot_approach_violations": int(violating.sum()),
             "robot_approach_violations_in_contact": int((violating & in_contact).sum()),
+            "pass_through_samples": int(passed.any(axis=1).sum()),
             "worst_approach": worst if worst["ratio"] > 0 else None,
             "contacts": len(contacts), "contacts_by_cause": counts,
             "contact_list": contacts[:MAX_LISTED_CONTACTS]}
+
+
+def _passed_through(capsule: np.ndarray, part_radii: np.ndarray) -> np.ndarray:
+    """(T, p): the samples of each contact from its depth's first exceeding the part's
+    radius on (module docstring)."""
+    passed = np.zeros(capsule.shape, dtype=bool)
+    for k in range(capsule.shape[1]):
+        for i, end in true_runs(capsule[:, k] < 0.0):
+            through = capsule[i:end, k] < -part_radii[k]
+            if through.any():
+                passed[i + int(np.argmax(through)):end, k] = True
+    return passed
 
 
 def _contact(arm: ArmAtSample, t, q, i, k, link, part, key, distance_rate, obstacle_rate,

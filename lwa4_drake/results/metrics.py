@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from lwa4_drake.person.contact_monitor import ContactRules, monitor_contacts
+from lwa4_drake.person.motion_source import seated_body
 from lwa4_drake.person.separation_monitor import (
     MonitorParameters,
     SeparationMonitor,
@@ -178,8 +179,14 @@ def person_metrics(series: TimeSeries, scenario: Scenario, dt: float,
                 series.t, series.q, capsule, series.distance_rates[:, moving],
                 series.obstacle_rates[:, moving], series.critical_points[:, moving],
                 series.directions[:, moving], keys, series.pair_clearances[moving],
-                contact_rules(scenario)),
+                part_radii(scenario, keys), contact_rules(scenario)),
             "separation_monitor": separation_metrics(separation)}
+
+
+def part_radii(scenario: Scenario, keys) -> np.ndarray:
+    """The radius of each pair's body part (m), keys "link{k}/{part}"."""
+    radius = {part.name: part.radius for part in seated_body(scenario.person).parts}
+    return np.array([radius[pair_part(key)] for key in keys])
 
 
 def contact_rules(scenario: Scenario) -> ContactRules:

@@ -13,15 +13,19 @@ for the metrics; a test holds the two equal), and m_R the robot's effective mass
 critical point along n̂, from its own dynamics at this tick (the tool's mass, and a payload's,
 are in M and J_c: the plant's last body carries them). `cap` bounds regions where no contact
 is permissible (the face, skull and forehead) by a feeding speed instead. Inside the
-clearance d_s the bound is 0: the robot may not move towards the part at all.
+clearance d_s the bound is 0: the robot may not move towards the part at all. So that the
+bound has no step at d_s (a step no bounded torque can follow: the robot would cross d_s at
+v_max and only then brake), it falls to 0 over the last stretch before d_s at
+CLEARANCE_SLOPE: v = min(CONTACT_SPEED_TARGET · v_max, CLEARANCE_SLOPE · (d − d_s)); by its
+own motion the robot then nears d_s no faster than exponentially, and never crosses it.
 
 So that the robot is no faster than v_max when it reaches the activation distance d_a, the
 bound starts LEAD_DISTANCE_M before it and falls to v_max there:
 v = CONTACT_SPEED_TARGET · v_max + κ max(0, d − d_a) with κ = LEAD_SLOPE (1/s) (the target
 below 1 so that the 1 ms hold stays within v_max). The row is a first-order barrier on
 b = v + (J_cᵀn̂)·q̇ >= 0 with the filter's speed gain k_v: ḃ + k_v b >= 0,
-ḃ = (J_cᵀn̂)·q̈ + d/dt(J_cᵀn̂)·q̇ + κ ḋ (outside d_a; v_max's own rate neglected: m_R
-changes with the posture only).
+ḃ = (J_cᵀn̂)·q̈ + d/dt(J_cᵀn̂)·q̇ + v̇, v̇ = κ ḋ (outside d_a) or CLEARANCE_SLOPE · ḋ (near
+d_s) (v_max's own rate neglected: m_R changes with the posture only).
 """
 
 from __future__ import annotations
@@ -40,6 +44,9 @@ CONTACT_SPEED_TARGET = 0.95
 #: the face's 0.06 m/s at a deceleration of at most κ·0.15 = 0.3 m/s².
 LEAD_DISTANCE_M = 0.05
 LEAD_SLOPE = 2.0
+#: The bound's slope (1/s) over its last stretch before d_s: 0.1 m/s at 10 mm from d_s, so
+#: the face's 0.057 m/s holds down to 5.7 mm from it and a hand's 0.4 m/s down to 40 mm.
+CLEARANCE_SLOPE = 10.0
 #: Columns of a pair's region row: [F (N; inf: no row), k (N/m), m_H (kg), cap (m/s)].
 REGION_FIELDS = 4
 
@@ -60,9 +67,11 @@ def robot_effective_mass(M, JTu):
 
 @jit
 def contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift, distance,
-                       distance_rate, clearances, grip, min_grip, activation, gain, regions):
+                       distance_rate, clearances, grip, min_grip, activation, gain, regions,
+                       touching):
     """One row per pair with a region (finite F), within `activation` + LEAD_DISTANCE_M and
-    with a grip (|J_cᵀn̂| > min_grip), on the active joints' Δ; returns the next free row."""
+    with a grip (|J_cᵀn̂| > min_grip), on the active joints' Δ; marks `touching` the rows of
+    pairs in contact (d < 0); returns the next free row."""
     for k in range(regions.shape[0]):
         if distance[k] >= activation + LEAD_DISTANCE_M or not np.isfinite(regions[k, 0]) \
                 or grip[k] <= min_grip:
@@ -72,12 +81,16 @@ def contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift, distance
             bound = CONTACT_SPEED_TARGET * permissible_contact_speed(
                 regions[k, 0], regions[k, 1], regions[k, 2], regions[k, 3],
                 robot_effective_mass(M, JTu[k]))
+            near = CLEARANCE_SLOPE * (distance[k] - clearances[k])
+            if near < bound:
+                bound, bound_rate = near, CLEARANCE_SLOPE * distance_rate[k]
         if distance[k] > activation:
             bound += LEAD_SLOPE * (distance[k] - activation)
-            bound_rate = LEAD_SLOPE * distance_rate[k]
+            bound_rate += LEAD_SLOPE * distance_rate[k]
         for c in range(active.size):
             C[r, c] = JTu[k, active[c]]
         d[r] = -(dot(JTu[k], acc) + robot_drift[k] + bound_rate
                  + gain * (dot(JTu[k], qdot) + bound))
+        touching[r] = distance[k] < 0.0
         r += 1
     return r

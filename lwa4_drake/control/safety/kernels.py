@@ -18,8 +18,11 @@ the efforts.
   body regions, per (link, body part) pair within the activation distance, the robot's own
   speed towards the part is at most the region's permissible speed (0 inside d_s; the
   bound starts a little before the activation distance, falling to it there). A
-  violated row makes the filter act; the rows rank with the clearance rows and are
-  softened with them in stage 4, at CONTACT_WEIGHT_FACTOR times their weight.
+  violated row makes the filter act; the rows rank with the clearance rows. Stage 4
+  softens the clearance rows and the contact speed rows of parts in contact (d < 0), these
+  at CONTACT_WEIGHT_FACTOR times the clearance rows' weight, and holds the others: the
+  robot does not move towards a part it is not touching even where a clearance is lost.
+  Only if that fails are all contact speed rows softened.
 * Torque: |τ_nom + M Δ| <= τ_max (the URDF efforts; Drake's plant clips there).
 * Joint speed: d/dt(v_max ∓ q̇) + k_v (v_max ∓ q̇) >= 0, with v_max the URDF's
   limits (`use_speed_limits`: a violated row makes the filter act) or else a
@@ -210,6 +213,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     d = np.zeros(num_rows)
     is_speed = np.zeros(num_rows, dtype=np.bool_)
     is_limit = np.zeros(num_rows, dtype=np.bool_)
+    touching = np.zeros(num_rows, dtype=np.bool_)  # contact speed rows of pairs in contact
     triggered = False
     count = unreachable = limit_triggers = pfl_triggers = 0  # rows: reasons to act
     # the least h = d − d_s of any pair (the activation distance without pairs)
@@ -240,7 +244,8 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     if with_pfl:
         r = contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift,
                                capsule_distance, distance_rate, clearances, grip,
-                               GRIP_TOLERANCE * reference, activation, speed_gain, pfl)
+                               GRIP_TOLERANCE * reference, activation, speed_gain, pfl,
+                               touching)
         pfl_triggers = _violated_by_nominal(C, d, first_contact, r, na, shortfall)
         triggered = triggered or pfl_triggers > 0
     soft_rows = r  # the clearance and contact speed rows: stage 4 softens them
@@ -310,16 +315,19 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
         if ok:
             stage, x = WITHOUT_SPEED_ROWS, mv(Z, y)
     if stage == PASSED_ON:  # the least violation; in the null space unless the task may yield
-        clearance_rows = np.zeros(r, dtype=np.bool_)  # and the contact speed rows
-        clearance_rows[:soft_rows] = True
+        soft = touching[:r].copy()  # the clearance rows and the contact speed rows of parts
+        soft[:first_contact] = True  # in contact; the others held
         scale = np.ones(r)
-        scale[count:soft_rows] = CONTACT_WEIGHT_FACTOR
-        ok, x = _least_violation_in(H, H_null, C, C_null, Z, d, clearance_rows, scale,
-                                    task_may_yield)
+        scale[first_contact:soft_rows] = CONTACT_WEIGHT_FACTOR
+        ok, x = _least_violation_in(H, H_null, C, C_null, Z, d, soft, scale, task_may_yield)
+        if not ok and not soft[:soft_rows].all():  # all contact speed rows softened
+            soft[:soft_rows] = True
+            ok, x = _least_violation_in(H, H_null, C, C_null, Z, d, soft, scale,
+                                        task_may_yield)
         if ok:
             stage = LEAST_VIOLATION
         elif hard_limits:  # the limits at odds with the efforts: soften them too, above all
-            soft = clearance_rows | is_limit[:r]
+            soft |= is_limit[:r]
             scale[is_limit[:r]] = LIMIT_WEIGHT_FACTOR
             ok, x = _least_violation_in(H, H_null, C, C_null, Z, d, soft, scale,
                                         task_may_yield)
