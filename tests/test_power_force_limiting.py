@@ -15,8 +15,8 @@ from pydrake.systems.analysis import Simulator
 
 from lwa4_drake.control.path_scaling import ScaledPath, SpeedCap
 from lwa4_drake.control.safety.contact_speed import (
-    CONTACT_SPEED_TARGET,
     CLEARANCE_SLOPE,
+    CONTACT_SPEED_TARGET,
     LEAD_DISTANCE_M,
     LEAD_SLOPE,
     contact_speed_rows,
