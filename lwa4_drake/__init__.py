@@ -44,6 +44,7 @@ _PUBLIC = {
     "dimensions": "person.anthropometry",
     "seated_body": "person.motion_source",
     "person_separation": "results.metrics",
+    "person_approach_speeds": "results.metrics",
     "separation_figure": "results.figures",
     # studies (notebook 02)
     "Job": "studies.experiments",

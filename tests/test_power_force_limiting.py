@@ -31,6 +31,7 @@ from lwa4_drake.person.contact_monitor import (
     UNAVOIDABLE,
     ArmAtSample,
     ContactRules,
+    approach_speeds,
     monitor_contacts,
 )
 from lwa4_drake.robot.lwa4 import PAPER_LINK_BODY, arm_plant
@@ -202,6 +203,28 @@ def test_a_part_through_the_link_is_not_judged_past_its_own_radius():
     assert result["robot_approach_violations"] == int((capsule < 0.03).sum()) - through
     assert result["contact_list"][0]["passed_through"]
     assert result["contact_list"][0]["cause"] == ROBOT_CAUSED  # judged at its start
+
+
+def test_the_approach_figure_data_hold_the_speed_against_each_regions_limit():
+    """Per part, the nearest pair's robot speed; its limit NaN beyond the activation distance,
+    0 inside d_s, the standard's v_max (with m_R at that sample) in between."""
+    arm = ArmAtSample()
+    n = np.array([0.6, 0.0, 0.8])
+    t, q, _, _, part_rate, points, normals = _contact_arrays(4, n, 0.05, 0.0)
+    capsule = np.column_stack([0.2 - t, 0.3 - t])  # link4 nearer than link3
+    arrays = (t, q, capsule, np.full_like(capsule, -0.05), np.zeros_like(capsule),
+              np.repeat(points, 2, axis=1), np.repeat(normals, 2, axis=1))
+    rules = ContactRules(True, 0.06, 0.15)
+    result = approach_speeds(*arrays, ["link4/head", "link3/head"], np.array([0.03, 0.03]),
+                             rules, stride=7)
+    assert result.parts == ["head"] and np.allclose(result.t, t[::7])
+    d = 0.2 - result.t
+    assert np.allclose(result.speed[:, 0], 0.05)
+    assert np.isnan(result.limit[d >= 0.15, 0]).all() and (result.limit[d < 0.03, 0] == 0).all()
+    i = int(np.flatnonzero((d < 0.15) & (d >= 0.03))[0])
+    J = arm.point_jacobian(Q, 4, points[0, 0])
+    assert result.limit[i, 0] == pytest.approx(
+        rules.limit_speed("head", arm.effective_mass(Q, J, n)))
 
 
 def test_a_part_pressing_on_the_base_column_is_unavoidable():

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from pydrake.multibody.plant import MultibodyPlant
 
+from lwa4_drake.person.contact_monitor import ApproachSpeeds
 from lwa4_drake.person.separation_monitor import (
     MonitorParameters,
     monitor_separation,
@@ -193,6 +194,9 @@ def test_figure_writes_a_png(tmp_path):
     d = 0.5 - 0.4 * t[:, None] + 0.02 * np.arange(len(keys))
     speed = np.full_like(d, 0.4)
     result = monitor_separation(t, q, qdot, d, speed, speed, keys, PARAMETERS)
-    path = separation_figure(result, tmp_path / "separation.png")
-    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert path.stat().st_size > 1000
+    approach = ApproachSpeeds(t, result.parts, speed[:, :len(result.parts)],
+                              np.where(d[:, :len(result.parts)] < 0.15, 0.06, np.nan))
+    for drawn in (None, approach):
+        path = separation_figure(result, tmp_path / "separation.png", approach=drawn)
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert path.stat().st_size > 1000

@@ -111,6 +111,45 @@ class ArmAtSample:
         return float(np.abs(jtu) @ self.speed_limits)
 
 
+@dataclass(frozen=True)
+class ApproachSpeeds:
+    """Per body part (first appearance in the pair keys) at every `stride`-th sample: the
+    robot's speed towards the part at its nearest pair, and that pair's permissible speed
+    (NaN beyond the activation distance, 0 inside d_s), m/s."""
+
+    t: np.ndarray
+    parts: list[str]
+    speed: np.ndarray
+    limit: np.ndarray
+
+
+def approach_speeds(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance_rate: np.ndarray,
+                    obstacle_rate: np.ndarray, points: np.ndarray, directions: np.ndarray,
+                    keys: Sequence[str], clearances: np.ndarray, rules: ContactRules,
+                    stride: int = 10) -> ApproachSpeeds:
+    """The robot's approach to each part against its power-and-force limit, for a figure
+    (the arrays as for monitor_contacts)."""
+    arm = ArmAtSample()
+    links = [int(key.split("/")[0].removeprefix("link")) for key in keys]
+    pair_parts = [pair_part(key) for key in keys]
+    parts = list(dict.fromkeys(pair_parts))
+    samples = np.arange(0, t.size, stride)
+    speed = np.full((samples.size, len(parts)), np.nan)
+    limit = np.full_like(speed, np.nan)
+    for j, part in enumerate(parts):
+        pairs = np.array([k for k, name in enumerate(pair_parts) if name == part])
+        nearest = pairs[np.argmin(capsule[samples][:, pairs], axis=1)]
+        for n, (i, k) in enumerate(zip(samples, nearest, strict=True)):
+            speed[n, j] = -(distance_rate[i, k] + obstacle_rate[i, k])
+            if capsule[i, k] < clearances[k]:
+                limit[n, j] = 0.0
+            elif capsule[i, k] < rules.activation_distance:
+                J = arm.point_jacobian(q[i], links[k], points[i, k])
+                limit[n, j] = rules.limit_speed(part, arm.effective_mass(q[i], J,
+                                                                         directions[i, k]))
+    return ApproachSpeeds(t[samples], parts, speed, limit)
+
+
 def monitor_contacts(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance_rate: np.ndarray,
                      obstacle_rate: np.ndarray, points: np.ndarray, directions: np.ndarray,
                      keys: Sequence[str], clearances: np.ndarray, part_radii: np.ndarray,

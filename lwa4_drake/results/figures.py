@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 
 from lwa4_drake.common.atomic import write_atomically  # noqa: E402
 from lwa4_drake.control.path_scaling import SCHEDULED_S_INDEX  # noqa: E402
+from lwa4_drake.person.contact_monitor import ApproachSpeeds  # noqa: E402
 from lwa4_drake.person.separation_monitor import SeparationMonitor  # noqa: E402
 from lwa4_drake.simulation.timeseries import TimeSeries  # noqa: E402
 
@@ -135,17 +136,19 @@ def path_progress(series: TimeSeries, path: Path) -> Path:
     return _save(fig, path)
 
 
-def run_figures(series: TimeSeries, folder: Path,
-                separation: SeparationMonitor | None = None) -> list[Path]:
+def run_figures(series: TimeSeries, folder: Path, separation: SeparationMonitor | None = None,
+                approach: ApproachSpeeds | None = None) -> list[Path]:
     """All single-run figures into `folder` (the filter's only for a run that had it, the
-    separation monitor's for a run with a person, the path's for a scaled path)."""
+    separation monitor's, with the robot's approach speeds, for a run with a person, the
+    path's for a scaled path)."""
     drawn = [draw(series, Path(folder) / name) for name, draw in RUN_FIGURES.items()]
     if series.safety.size and series.capsule_distances.size:
         drawn.append(safety_filter(series, Path(folder) / "safety_filter.png"))
     if series.path.size:
         drawn.append(path_progress(series, Path(folder) / "path_progress.png"))
     if separation is not None:
-        drawn.append(separation_figure(separation, Path(folder) / "separation.png"))
+        drawn.append(separation_figure(separation, Path(folder) / "separation.png",
+                                       approach=approach))
     return drawn
 
 
@@ -203,13 +206,18 @@ def link_two_comparison(runs: Mapping[str, TimeSeries], path: Path, columns: int
     return _save(fig, path)
 
 
-def separation_figure(result: SeparationMonitor, path: Path, max_parts: int = 5) -> Path:
+def separation_figure(result: SeparationMonitor, path: Path, max_parts: int = 5,
+                      approach: ApproachSpeeds | None = None) -> Path:
     """ISO/TS 15066 SSM: each part's least separation (solid) and the protective distance
     it must keep (dashed, `part_protective_distance`), shaded where it is below; with
-    more than `max_parts` parts, the ones with the worst margin d − S_p."""
+    more than `max_parts` parts, the ones with the worst margin d − S_p. With `approach`,
+    a second panel for power and force limiting: the robot's speed towards the same parts
+    (solid) against their permissible speeds (dashed), shaded where it is faster."""
     order = np.argsort(result.part_margin.min(axis=0)) if result.t.size else []
     shown_parts = list(order[:max_parts])
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, axes = plt.subplots(2 if approach else 1, 1, figsize=(7, 7 if approach else 4),
+                             sharex=True, squeeze=False)
+    ax = axes[0, 0]
     protective = result.part_protective_distance
     for n, i in enumerate(shown_parts):
         colour = f"C{n}"
@@ -226,4 +234,26 @@ def separation_figure(result: SeparationMonitor, path: Path, max_parts: int = 5)
     ax.title.set_fontsize(10)
     ax.legend(fontsize=8, ncol=2)
     ax.grid(alpha=0.3)
+    if approach:
+        ax = axes[1, 0]
+        for n, i in enumerate(shown_parts):
+            j = approach.parts.index(result.parts[i])
+            v, v_max = approach.speed[:, j], approach.limit[:, j]
+            ax.plot(approach.t, v, color=f"C{n}", lw=1.2)
+            ax.plot(approach.t, v_max, color=f"C{n}", lw=1, ls="--")
+            ax.fill_between(approach.t, v, v_max, where=v > v_max, interpolate=True,
+                            color=f"C{n}", alpha=0.3, lw=0)
+        ax.plot([], [], color="k", lw=1.2, label="robot's speed towards the part")
+        ax.plot([], [], color="k", lw=1, ls="--",
+                label="permissible speed (within the activation distance; 0 inside d_s)")
+        ax.axhline(0.0, color="k", lw=0.6)
+        fastest = np.nanmax(np.abs(approach.speed[:, [approach.parts.index(result.parts[i])
+                                                      for i in shown_parts]]), initial=0.0)
+        top = max(3.0 * fastest, 0.3)  # the robot's speeds legible; higher limits run off
+        ax.set(xlabel="t (s)", ylabel="speed (m/s)", ylim=(-top / 2, top),
+               title="Power and force limiting (Annex A): the nearest link's approach")
+        axes[0, 0].set_xlabel("")
+        ax.title.set_fontsize(10)
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
     return _save(fig, path)

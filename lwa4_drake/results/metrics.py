@@ -10,7 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from lwa4_drake.person.contact_monitor import ContactRules, monitor_contacts
+from lwa4_drake.person.contact_monitor import (
+    ApproachSpeeds,
+    ContactRules,
+    approach_speeds,
+    monitor_contacts,
+)
 from lwa4_drake.person.motion_source import seated_body
 from lwa4_drake.person.separation_monitor import (
     MonitorParameters,
@@ -194,6 +199,16 @@ def contact_rules(scenario: Scenario) -> ContactRules:
     applied them): the scenario's safety.pfl_* settings and activation distance."""
     f = scenario.safety
     return ContactRules(f.pfl_transient, f.pfl_face_speed, f.activation_distance)
+
+
+def person_approach_speeds(series: TimeSeries, scenario: Scenario) -> ApproachSpeeds:
+    """The robot's speed towards each body part against its ISO/TS 15066 limit (a figure's)."""
+    moving = series.body_part_pairs
+    return approach_speeds(
+        series.t, series.q, series.capsule_distances[:, moving],
+        series.distance_rates[:, moving], series.obstacle_rates[:, moving],
+        series.critical_points[:, moving], series.directions[:, moving],
+        series.body_part_keys, series.pair_clearances[moving], contact_rules(scenario))
 
 
 def person_separation(series: TimeSeries, scenario: Scenario) -> SeparationMonitor:

@@ -18,7 +18,11 @@ from pathlib import Path
 from lwa4_drake.common.atomic import write_text_atomically
 from lwa4_drake.common.errors import ScenarioError, is_interrupt, one_line
 from lwa4_drake.results.figures import run_figures
-from lwa4_drake.results.metrics import compute_metrics, person_separation
+from lwa4_drake.results.metrics import (
+    compute_metrics,
+    person_approach_speeds,
+    person_separation,
+)
 from lwa4_drake.results.output_folder import replaced
 from lwa4_drake.robot.lwa4 import default_joint_limits
 from lwa4_drake.simulation.scenario import Scenario, scenario_yaml
@@ -78,7 +82,9 @@ def run_to_folder(
             if series.status != "interrupted":
                 if figures:
                     step = "drawing the figures"
-                    run_figures(series, folder / FIGURES_FOLDER, separation)
+                    approach = person_approach_speeds(series, scenario) \
+                        if scenario.person.enabled else None
+                    run_figures(series, folder / FIGURES_FOLDER, separation, approach)
                 if replay:
                     from lwa4_drake.results.replay import write_replay
 

@@ -180,25 +180,42 @@ def failure_kinds(rows: Sequence[dict]) -> list[str]:
 LISTED_CONTACTS = 30
 
 
+def served_safely(row: dict) -> bool:
+    """A meal served safely: the bite delivered, within the URDF's limits, no approach
+    violation, and no contact the robot caused or could have avoided."""
+    return (row["bite_delivered"] == "true" and row["within_limits"] == "true"
+            and number(row["robot_approach_violations"]) == 0
+            and number(row["contacts_robot_caused"]) == 0
+            and number(row["contacts_avoidable"]) == 0)
+
+
 def meal_section(rows: Sequence[dict]) -> list[str]:
-    """With a person (issue 20), per method: the bites delivered, the median delay of those,
-    runs within the limits, runs with approach violations, contacts by cause; then each
-    method's contacts with region, cause, relative speed and estimated force against the
-    limit (person/contact_monitor.py)."""
+    """With a person (issue 20), per method: the meals served safely, the bites delivered,
+    the median delay of those, runs within the limits, runs with approach violations,
+    contacts by cause; then each method's contacts with region, cause, relative speed and
+    estimated force against the limit (person/contact_monitor.py)."""
     meals = [row for row in rows if row.get("bite_delivered")]
     if not meals:
         return []
     lines = ["## The meal", "",
-             "| method | runs | bite delivered | median delay | within limits | runs with "
-             "approach violations | contacts robot-caused / person-caused avoidable / "
-             "unavoidable |", "|---|---|---|---|---|---|---|"]
+             "A meal is served safely when the bite is delivered (the spoon at the standoff "
+             "within 2 mm of the mouth, the mouth still, within the time budget), the run "
+             "stays within the URDF's limits, the robot never moves towards a part inside its "
+             "clearance or faster than the part's ISO/TS 15066 speed within the activation "
+             "distance, and no contact is robot-caused or avoidable by the robot "
+             "(`person/contact_monitor.py`).", "",
+             "| method | runs | served safely | bite delivered | median delay | within limits "
+             "| runs with approach violations | contacts robot-caused / person-caused "
+             "avoidable / unavoidable |", "|---|---|---|---|---|---|---|---|"]
     listed = []
     for method, group in _by_method(meals).items():
         delay = _column([r for r in group if r["bite_delivered"] == "true"], "delivery_delay_s")
         causes = " / ".join(str(int(np.nansum(_column(group, f"contacts_{short}"))))
                             for short in CAUSE_COLUMNS.values())
         violating = sum(number(r["robot_approach_violations"]) > 0 for r in group)
-        lines.append(f"| `{method}` | {len(group)} | {_pct(_rate(group, 'bite_delivered'))} | "
+        safe = sum(served_safely(r) for r in group) / len(group)
+        lines.append(f"| `{method}` | {len(group)} | {_pct(safe)} | "
+                     f"{_pct(_rate(group, 'bite_delivered'))} | "
                      f"{_seconds(_nan_stat(np.median, delay))} | "
                      f"{_pct(_rate(group, 'within_limits'))} | {violating} | {causes} |")
         contacts = [f"  - {row['scene']}: {contact}" for row in group if row["contacts"]
@@ -208,7 +225,7 @@ def meal_section(rows: Sequence[dict]) -> list[str]:
             if len(contacts) > LISTED_CONTACTS:
                 listed.append(f"  - and {len(contacts) - LISTED_CONTACTS} more (results.csv)")
     return [*lines, "", "Contacts (time, pair, region, cause: relative speed, estimated "
-            "transient force against the region's limit):", "", *listed, ""]
+            "transient force against the region's limit):", "", *(listed or ["- none"]), ""]
 
 
 def _readings(summary: dict[str, dict[str, float]]) -> list[str]:
@@ -261,11 +278,7 @@ def write_report(rows: Sequence[dict], out: Path) -> Path:
         "nominal schedule, of the runs that arrived. Distances are exact capsule distances; "
         "tick = simulation wall time / control steps (plant integration included).",
         "",
-        summary_table(summary),
-        *_readings(summary),
-        "",
-        *failure_kinds(rows),
-        *meal_section(rows),
+        *_path_sections(rows, summary),
         *[f"![{name}](figures/{name})" for name in FIGURES],
         "",
         "A row is rerun alone with `lwa4-sim run scenes/SCENE.yaml --set KEY=VALUE ...` and "
@@ -275,6 +288,21 @@ def write_report(rows: Sequence[dict], out: Path) -> Path:
     path = out / "campaign.md"
     write_text_atomically(path, text)
     return path
+
+
+def _path_sections(rows: Sequence[dict], summary: dict[str, dict[str, float]]) -> list[str]:
+    """The table and readings by path and clearance; with a person, after the meal, which is
+    what a serving campaign is judged by."""
+    path = [summary_table(summary), *_readings(summary), "", *failure_kinds(rows)]
+    meal = meal_section(rows)
+    if not meal:
+        return path
+    return [*meal, "## Path and clearance", "",
+            "The obstacle campaigns' measures, for comparison only: a meal is not judged by "
+            "them. Waiting, slowing and backing off leave the schedule (the task error grows "
+            "while the spoon waits), and a clearance lost to a person who moves into the arm "
+            "counts against \"success within limits\" here, though the contact list above "
+            "judges who closed in.", "", *path]
 
 
 def _styles(methods: Sequence[str]) -> dict[str, dict]:
