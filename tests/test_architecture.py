@@ -16,7 +16,7 @@ LAYERS = [
     {"common", "scenarios"},
     {"robot"},
     {"geometry"},
-    {"control", "person"},
+    {"control", "person", "perception"},
     {"simulation"},
     {"results"},
     {"studies"},

@@ -22,6 +22,12 @@ simulation/posture_plan.py, or a spoon's slow approach to the mouth, SpeedCap.ap
 makes the schedule this feedback from the start, with the peak speed lowered to the cap's
 braking curve. The spoon waits `return_after` at the far end after it
 last arrived there, then comes back.
+
+A protective stop (input `protective_stop`, when the block has a stop deceleration: a stale
+view of the scene, perception/observer.py) brakes the path to standstill at that deceleration
+and holds it there (ISO 10218-1's category 2: a controlled stop, the drives
+powered, standstill kept); once the input clears, the feedback above resumes towards the
+leg's goal.
 """
 
 from __future__ import annotations
@@ -208,12 +214,25 @@ class ScaledPath:
         return min(accelerate, 2.0 * (remaining - s_dot * period) / (period * period))
 
 
+def stopping_acceleration(deceleration: float, s_dot: float, period: float) -> float:
+    """s̈ of a protective stop: towards ṡ = 0 at `deceleration`, exactly there."""
+    return -math.copysign(min(deceleration, abs(s_dot) / period), s_dot)
+
+
 def path_state(path: ScaledPath, polynomial: PiecewisePolynomial, state: np.ndarray, t: float,
-               period: float) -> tuple[np.ndarray, np.ndarray]:
+               period: float, stop_deceleration: float | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
     """([x_d, ẋ_d, ẍ_d], [s, ṡ, s̈_nom, s_end, p′(s), scheduled s]) at `state` and t: the
-    trapezoid's own polynomial while on schedule, the state feedback once scaled."""
+    trapezoid's own polynomial while on schedule, the state feedback once scaled, and the
+    brake to standstill at `stop_deceleration` during a protective stop."""
     s, s_dot, mode, return_time = state
-    if mode == 0.0:
+    if stop_deceleration is not None:
+        if mode == 0.0:
+            s, s_dot = path.scheduled(t)
+        tangent = path.tangent(s, t, return_time)
+        s_ddot = stopping_acceleration(stop_deceleration, s_dot, period)
+        motion = np.concatenate([path.point(s), tangent * s_dot, tangent * s_ddot])
+    elif mode == 0.0:
         s, s_dot = path.scheduled(t)
         tangent = path.direction if t < path.nominal_return else -path.direction
         motion = np.concatenate([polynomial.EvalDerivative(t, k).ravel() for k in range(3)])
@@ -227,13 +246,13 @@ def path_state(path: ScaledPath, polynomial: PiecewisePolynomial, state: np.ndar
 
 
 def advance(path: ScaledPath, state: np.ndarray, nominal_s_ddot: float, s_ddot: float,
-            t: float, period: float) -> np.ndarray:
+            t: float, period: float, stopping: bool = False) -> np.ndarray:
     """The path state one tick on, under the s̈ the filter chose: on schedule until the first
-    tick it differs from s̈_nom, then integrated; within [0, s_end], and held at the far end
-    until the return."""
+    tick it differs from s̈_nom or a stop begins, then integrated; within [0, s_end], and
+    held at the far end until the return."""
     s, s_dot, mode, return_time = state
     if mode == 0.0:
-        if s_ddot == nominal_s_ddot:
+        if s_ddot == nominal_s_ddot and not stopping:
             return state.copy()
         (s, s_dot), mode = path.scheduled(t), 1.0
     s_next = s + s_dot * period + 0.5 * s_ddot * period * period
@@ -253,22 +272,34 @@ def advance(path: ScaledPath, state: np.ndarray, nominal_s_ddot: float, s_ddot: 
 class PathScaling(LeafSystem):
     """The scaled path as a block: discrete state [s, ṡ, mode (0 on schedule, 1 scaled),
     the earliest return time], updated every control period from the input
-    `path_acceleration` (the filter's s̈); outputs `desired_motion` [x_d, ẋ_d, ẍ_d] (9) and
+    `path_acceleration` (the filter's s̈) and, with a `stop_deceleration` (m/s²),
+    `protective_stop` (> 0.5: stop); outputs `desired_motion` [x_d, ẋ_d, ẍ_d] (9) and
     `path_state` [s, ṡ, s̈_nom, s_end, p′(s), the nominal schedule's s] (PATH_STATE_SIZE),
     from the state and the time only (no direct feedthrough), computed once a tick."""
 
-    def __init__(self, path: ScaledPath, period: float) -> None:
+    def __init__(self, path: ScaledPath, period: float,
+                 stop_deceleration: float | None = None) -> None:
         super().__init__()
         self.path = path
         polynomial = path.polynomial()
         mode = 0.0 if path.speed_cap is None else 1.0  # a capped schedule: feedback at once
         self.DeclareDiscreteState(BasicVector([0.0, 0.0, mode, path.nominal_return]))
         self.acceleration_port = self.DeclareVectorInputPort("path_acceleration", 1)
+        stoppable = stop_deceleration is not None
+        self.stop_port = self.DeclareVectorInputPort("protective_stop", 1) if stoppable \
+            else None
         tickets = {self.xd_ticket(), self.time_ticket()}
+        if stoppable:
+            tickets.add(self.stop_port.ticket())
+
+        def stopping(context) -> bool:
+            return stoppable and self.stop_port.Eval(context)[0] > 0.5
+
         outputs = declare_result_cache(
             self, "path_outputs", lambda context: path_state(
                 path, polynomial, context.get_discrete_state_vector().value(),
-                context.get_time(), period), tickets)
+                context.get_time(), period, stop_deceleration if stopping(context) else None),
+            tickets)
         self.DeclareVectorOutputPort(
             "desired_motion", 9, lambda c, out: out.SetFromVector(outputs.Eval(c)[0]),
             prerequisites_of_calc={outputs.ticket()})
@@ -282,6 +313,7 @@ class PathScaling(LeafSystem):
             if not math.isfinite(s_ddot):
                 s_ddot = nominal
             discrete_state.set_value(advance(path, context.get_discrete_state_vector().value(),
-                                             nominal, s_ddot, context.get_time(), period))
+                                             nominal, s_ddot, context.get_time(), period,
+                                             stopping(context)))
 
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, update)

@@ -84,6 +84,9 @@ class PairTable:
     obstacles: tuple[Obstacle, ...]  # the static ones first, then the moving ones
     link_of_pair: np.ndarray  # (p,) index into links
     obstacle_of_pair: np.ndarray  # (p,) index into obstacles
+    #: Every obstacle as perceived (perception/observer.py): its motion row comes from the
+    #: tracker, static or not, and its distance from the kernel's closed form, not Drake's.
+    perceived: bool = False
 
     @classmethod
     def all_pairs(cls, links, obstacles) -> PairTable:
@@ -121,6 +124,12 @@ class PairTable:
     def num_moving(self) -> int:
         return sum(ob.moving for ob in self.obstacles)
 
+    @property
+    def num_motion_rows(self) -> int:
+        """The motion rows an input supplies each tick: the moving obstacles', or every
+        obstacle's when perceived."""
+        return len(self.obstacles) if self.perceived else self.num_moving
+
     @cached_property
     def geometry(self) -> dict[str, np.ndarray]:
         """Per-pair static arrays: body index (0-based; joints 0..body move it), lengths, link
@@ -133,8 +142,8 @@ class PairTable:
             "link_radius": np.array([link.radius for link in links]),
             "obstacle": self.obstacle_of_pair.astype(np.int64),
             "obstacle_radius": np.array([ob.radius for ob in self.obstacles]),
-            "from_drake": np.array([not self.obstacles[j].moving for j in self.obstacle_of_pair],
-                                   dtype=np.bool_),
+            "from_drake": np.array([not (self.obstacles[j].moving or self.perceived)
+                                    for j in self.obstacle_of_pair], dtype=np.bool_),
         }
 
     @cached_property
@@ -145,12 +154,16 @@ class PairTable:
 
     def obstacle_motion(self, moving: np.ndarray | None = None) -> np.ndarray:
         """(m, 18) motion rows of all obstacles: the static rows, then `moving` (the body
-        parts' rows, in the table's order of the moving obstacles)."""
-        if not self.num_moving:
+        parts' rows, in the table's order of the moving obstacles); when perceived, `moving`
+        holds every obstacle's row."""
+        rows = self.num_motion_rows
+        if not rows:
             return self.static_motion
-        if moving is None or moving.size != MOTION_SIZE * self.num_moving:
-            raise ValueError(f"the table's {self.num_moving} moving obstacles need their motion "
-                             "rows")
+        if moving is None or moving.size != MOTION_SIZE * rows:
+            raise ValueError(f"the table's {rows} {'perceived' if self.perceived else 'moving'} "
+                             "obstacles need their motion rows")
+        if self.perceived:
+            return moving.reshape(-1, MOTION_SIZE)
         return np.concatenate([self.static_motion, moving.reshape(-1, MOTION_SIZE)])
 
 

@@ -26,6 +26,15 @@ in the scene graph and feeds their motion to the objective block:
 
     PersonMotion ──geometry_pose──► scene graph;  ──body_motion──► NullSpaceObjective
 
+With `perception.enabled`, the control sees the scene through an ObservedScene
+(perception/observer.py; simulation/perceived_scene.py wires it): every obstacle's motion,
+static or not, comes from the tracker, the filter's clearances grow by its margin, and a
+stale view stops the path. A second objective block on the truth, which drives nothing,
+gives the logged distances: metrics, figures and the replay judge the truth.
+
+    truth ──true_motion──► ObservedScene ──estimated_motion──► NullSpaceObjective
+    ObservedScene ──pair_margin──► SafetyFilter;  ──stale──► PathScaling
+
 Vector ports only. The controller's (or the filter's) torque is sampled and held every control
 period, as a digital controller would (the paper: 10 ms; our default: 1 ms);
 the plant is continuous (time_step = 0) and exact. Three loggers record the
@@ -35,7 +44,7 @@ objective's vector too (and a fourth the filter's log).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, SceneGraph
@@ -64,6 +73,7 @@ from lwa4_drake.control.safety.contact_speed import REGION_FIELDS
 from lwa4_drake.control.safety.kernels import SPEED_TARGET
 from lwa4_drake.control.safety.system import SafetyFilter, SafetySettings
 from lwa4_drake.geometry.critical_points import DistanceModel, PairTable
+from lwa4_drake.perception.observer import ObservedScene
 from lwa4_drake.person.body import POSE_NAMES
 from lwa4_drake.person.contact_limits import region_row
 from lwa4_drake.person.motion_source import PersonMotion, seated_body
@@ -74,6 +84,7 @@ from lwa4_drake.robot.lwa4 import (
     default_joint_limits,
     joint_limits,
 )
+from lwa4_drake.simulation.perceived_scene import add_observer
 from lwa4_drake.simulation.posture_plan import plan_postures
 from lwa4_drake.simulation.scenario import AXES, Scenario, TrajectoryTarget
 from lwa4_drake.simulation.scene import add_scene
@@ -99,6 +110,9 @@ class Handles:
     person: PersonMotion | None = None
     pair_clearances: np.ndarray | None = None  # (p,) d_s of each pair
     posture_plan: PosturePlan | None = None  # with avoidance.posture_plan
+    #: With perception: the objective block on the true scene (logged, drives nothing).
+    true_objective: NullSpaceObjective | None = None
+    observer: ObservedScene | None = None
 
 
 def controller_settings(scenario: Scenario) -> ControllerSettings:
@@ -158,7 +172,8 @@ def safety_settings(scenario: Scenario, plant: MultibodyPlant, table: PairTable 
         hard_limits=f.joint_limits, position_lower=limits.position_lower,
         position_upper=limits.position_upper, position_k0=f.position_k0,
         position_k1=f.position_k1, scaled_path=scenario.trajectory.time_scaling,
-        path_weight=f.path_weight, contact_regions=contact_regions(scenario, table))
+        path_weight=f.path_weight, contact_regions=contact_regions(scenario, table),
+        margin_input=scenario.perception.enabled)
 
 
 def distance_weight(scenario: Scenario) -> DistanceWeight:
@@ -186,23 +201,26 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     line = scaled_path(scenario, tip0, SpeedCap(
         plan.arc, plan.speed_cap(joint_limits(plant).velocity)) if followed else None)
     path = line.polynomial()
+    perceived = scenario.perception.enabled
     if t.time_scaling:
         trajectory = builder.AddNamedSystem("scaled_path", PathScaling(
-            line, scenario.control.period))
+            line, scenario.control.period,
+            scenario.perception.stop_deceleration if perceived else None))
         motion_port = trajectory.GetOutputPort("desired_motion")
     else:
         trajectory = builder.AddNamedSystem(
             "trapezoidal_trajectory", TrajectorySource(path, output_derivative_order=2))
         motion_port = trajectory.get_output_port()
-    objective = builder.AddNamedSystem(
-        f"{scenario.avoidance.objective}_objective (17)",
-        NullSpaceObjective(
-            chain, table, distance_weight(scenario),
+
+    def objective_block(name: str, pairs: PairTable, with_clearance: bool) -> NullSpaceObjective:
+        return builder.AddNamedSystem(name, NullSpaceObjective(
+            chain, pairs, distance_weight(scenario),
             DistanceModel(scenario.avoidance.distance_model), scenario.avoidance.escape_velocity,
-            with_clearance=scenario.safety.enabled,
-            look_ahead=scenario.avoidance.look_ahead_time,
-        ),
-    )
+            with_clearance=with_clearance, look_ahead=scenario.avoidance.look_ahead_time))
+
+    objective = objective_block(f"{scenario.avoidance.objective}_objective (17)",
+                                replace(table, perceived=True) if perceived else table,
+                                scenario.safety.enabled)
     controller = builder.AddNamedSystem(
         "task_space_controller (11)",
         TaskSpaceController(plant, chain, q0, controller_settings(scenario),
@@ -228,8 +246,20 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     builder.Connect(objective_port, controller.objective_port)
     logged = {"state": state, "torque": hold.get_output_port(),
               "controller": controller.GetOutputPort("controller_log")}
+    true_objective = observer = None
+    if perceived:
+        observer = add_observer(builder, scenario, table, scene.person)
+        builder.Connect(observer.GetOutputPort("estimated_motion"), objective.motion_port)
+        true_objective = objective_block("true_distances", table, False)
+        builder.Connect(state, true_objective.state_port)
+        builder.Connect(scene_graph.get_query_output_port(), true_objective.query_port)
+        logged |= {"truth": true_objective.GetOutputPort("objective"),
+                   "perception": observer.GetOutputPort("perception_log"),
+                   "margin": observer.GetOutputPort("pair_margin")}
+        builder.Connect(observer.GetOutputPort("stale"), trajectory.stop_port)
     if scene.person is not None:
-        builder.Connect(scene.person.GetOutputPort("body_motion"), objective.motion_port)
+        builder.Connect(scene.person.GetOutputPort("body_motion"),
+                        (true_objective or objective).motion_port)
         logged["person"] = scene.person.GetOutputPort("pose")
     torque = controller.GetOutputPort("torque")
     safety = None
@@ -241,6 +271,8 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
         builder.Connect(controller.GetOutputPort("acceleration"), safety.acceleration_port)
         builder.Connect(controller.GetOutputPort("model"), safety.model_port)
         builder.Connect(objective.GetOutputPort("clearance"), safety.clearance_port)
+        if perceived:
+            builder.Connect(observer.GetOutputPort("pair_margin"), safety.margin_port)
         torque = safety.GetOutputPort("torque")
         logged["safety"] = safety.GetOutputPort("safety_log")
         if t.time_scaling:
@@ -261,7 +293,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     diagram.set_name(scenario.name)
     return diagram, Handles(plant, scene_graph, controller, objective, trajectory, path, hold,
                             safety, table, chain, loggers, q0, tip0, scene.person,
-                            pair_clearances(scenario, table), plan)
+                            pair_clearances(scenario, table), plan, true_objective, observer)
 
 
 def line_displacement(scenario: Scenario, tip0: np.ndarray) -> np.ndarray:

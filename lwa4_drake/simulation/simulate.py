@@ -29,14 +29,16 @@ from lwa4_drake.simulation.stepping import simulator_config
 from lwa4_drake.simulation.timeseries import TimeSeries
 
 
-def resolve_gain(scenario: Scenario, handles: Handles, objective_context) -> float:
-    """v_m for the exponential objective; k for the others (given, or matched at start)."""
+def resolve_gain(scenario: Scenario, handles: Handles, root) -> float:
+    """v_m for the exponential objective; k for the others (given, or matched at start: on
+    the scene as placed, before the run, when the control perceives it)."""
     a = scenario.avoidance
     if Objective(a.objective) is Objective.EXPONENTIAL:
         return a.escape_velocity
     if a.gain is not None:
         return a.gain
-    distances = handles.objective.result(objective_context).distance
+    objective = handles.true_objective or handles.objective
+    distances = objective.result(objective.GetMyContextFromRoot(root)).distance
     if distances.size == 0:
         return 0.0
     d0 = max(float(distances.min()), a.distance_floor)
@@ -58,7 +60,7 @@ def simulate(
     plant, objective = handles.plant, handles.objective
     plant.SetPositions(plant.GetMyContextFromRoot(root), handles.q0)
     objective_context = objective.GetMyContextFromRoot(root)
-    gain = resolve_gain(scenario, handles, objective_context)
+    gain = resolve_gain(scenario, handles, root)
     objective.set_gain(objective_context, gain)
     outcome = {"status": "ok", "message": ""}
     if progress is not None:
@@ -85,6 +87,11 @@ def simulate(
     return series
 
 
+#: The objective's fields that come from the true scene when the control perceives it.
+TRUE_FIELDS = ("distances", "capsule_distances", "critical_points", "directions",
+               "distance_rates", "obstacle_rates")
+
+
 def _collect(handles: Handles, root, gain: float) -> TimeSeries:
     logs = {key: logger.FindLog(root) for key, logger in handles.loggers.items()}
     count = min(log.num_samples() for log in logs.values())
@@ -93,14 +100,22 @@ def _collect(handles: Handles, root, gain: float) -> TimeSeries:
     table = handles.pair_table
     p = table.num_pairs
     controller_log = unpack_log(data["controller"], n)
+    seen = handles.objective.layout.unpack(controller_log["objective"])
+    if "truth" in data:  # the logged distances are the truth's; the control saw `seen`
+        truth = handles.objective.layout.unpack(data["truth"])
+        perceived = {"perception": data["perception"], "perception_margin": data["margin"],
+                     "perceived_distances": seen["capsule_distances"]}
+        seen |= {key: truth[key] for key in TRUE_FIELDS}
+    else:
+        perceived = {}
     return TimeSeries(
         t=logs["state"].sample_times()[:count],
         q=data["state"][:, :n],
         qdot=data["state"][:, n:],
         torque=data["torque"],
         **{key: value for key, value in controller_log.items() if key != "objective"},
-        **{key: value for key, value in handles.objective.layout.unpack(
-            controller_log["objective"]).items() if key != "g_dot"},
+        **{key: value for key, value in seen.items() if key != "g_dot"},
+        **perceived,
         safety=data.get("safety", np.zeros((count, 0))),
         person_pose=data.get("person", np.zeros((count, 0))),
         path=data.get("path", np.zeros((count, 0))),

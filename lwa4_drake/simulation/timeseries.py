@@ -49,6 +49,12 @@ class TimeSeries:
     posture_plan: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     #: (p,) the safety clearance d_s each pair is held to (diagram.pair_clearances).
     pair_clearances: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: With perception (perception/observer.py), (T, PERCEPTION_LOG_SIZE) the observer's log,
+    #: (T, p) the exact distances the control saw (the distance fields above are the truth's)
+    #: and the margin each pair's d_s grew by; (T, 0) without.
+    perception: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    perceived_distances: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    perception_margin: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     pair_keys: list[str] = field(default_factory=list)
     objective_gain: float = 0.0
     status: str = "ok"

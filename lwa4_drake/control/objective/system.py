@@ -100,7 +100,8 @@ class NullSpaceObjective(LeafSystem):
         self.query_port = self.DeclareAbstractInputPort(
             "geometry_query", AbstractValue.Make(QueryObject()))
         self.motion_port = self.DeclareVectorInputPort(
-            "obstacle_motion", MOTION_SIZE * table.num_moving) if table.num_moving else None
+            "obstacle_motion", MOTION_SIZE * table.num_motion_rows) \
+            if table.num_motion_rows else None
         self._gain = self.DeclareNumericParameter(BasicVector([gain]))
         query, geo = PairQuery(table), table.geometry
         pairs = (geo["body"], geo["length"], geo["link_radius"], geo["obstacle"],

@@ -21,7 +21,8 @@ With hard joint limits, a scaled path or power and force limiting the log has th
 entries: the limit rows that made the filter act, δs (m/s²), the change of the path
 acceleration, and the contact speed rows that made the filter act. A scaled
 path adds the input path_state (control/path_scaling.py) and the output
-path_acceleration, s̈ = s̈_nom + δs, which the path block integrates.
+path_acceleration, s̈ = s̈_nom + δs, which the path block integrates. A perceived scene adds
+the input clearance_margin: each pair's d_s grows by it (perception/tracker.py).
 """
 
 from __future__ import annotations
@@ -75,6 +76,9 @@ class SafetySettings:
     #: (p, REGION_FIELDS) each pair's body region [F, k, m_H, cap] for the contact speed
     #: rows (control/safety/contact_speed.py; F = inf: none for that pair), or (0, 4): off.
     contact_regions: np.ndarray = field(default_factory=lambda: np.zeros((0, REGION_FIELDS)))
+    #: Each pair's d_s grows by the input `clearance_margin` (m) each tick: the tracker's
+    #: error bound when the scene is perceived (perception/observer.py).
+    margin_input: bool = False
 
 
 class SafetyFilter(LeafSystem):
@@ -90,6 +94,8 @@ class SafetyFilter(LeafSystem):
                                                           p * (n + CLEARANCE_FIELDS))
         self.path_port = (self.DeclareVectorInputPort("path_state", PATH_STATE_SIZE)
                           if s.scaled_path else None)
+        self.margin_port = (self.DeclareVectorInputPort("clearance_margin", p)
+                            if s.margin_input else None)
         active, _, rows = control.selection
         gravity_only = control.nonlinear_terms is NonlinearTerms.GRAVITY
         gains = np.array([s.activation_distance, s.k0, s.k1, s.yield_weight, s.speed_gain,
@@ -110,11 +116,13 @@ class SafetyFilter(LeafSystem):
 
         def compute(context):
             path = no_path if self.path_port is None else self.path_port.Eval(context)
+            held = clearances if self.margin_port is None else \
+                clearances + self.margin_port.Eval(context)
             tau, _, stage, count, task_change, min_h, unreachable, limit_rows, delta_s, \
                 contact_rows = safety_filter(
                     self.state_port.Eval(context), self.model_port.Eval(context),
                     self.acceleration_port.Eval(context), self.torque_port.Eval(context),
-                    self.clearance_port.Eval(context), clearances, gravity_only, active, rows,
+                    self.clearance_port.Eval(context), held, gravity_only, active, rows,
                     gains, s.task_may_yield, s.effort, s.speed_limits, s.joint_speed_limits,
                     s.hard_limits, lower, upper, path, regions)
             log = [stage, count, task_change, min_h, unreachable]

@@ -19,6 +19,7 @@ from lwa4_drake.simulation.scenario.control import (
     check_diffik,
     check_safety,
 )
+from lwa4_drake.simulation.scenario.perception import PerceptionSpec, check_perception
 from lwa4_drake.simulation.scenario.person import PersonSpec, check_person
 from lwa4_drake.simulation.scenario.task import (
     ObstacleSpec,
@@ -48,6 +49,7 @@ class Scenario:
     controller: str = ControllerKind.TASK_SPACE.value
     diffik: DiffIkSpec = field(default_factory=DiffIkSpec)
     person: PersonSpec = field(default_factory=PersonSpec)
+    perception: PerceptionSpec = field(default_factory=PerceptionSpec)
 
     @property
     def run_duration(self) -> float:
@@ -96,6 +98,26 @@ def check_scenario(s: Scenario, source: str) -> None:
         check.fail("trajectory.target", "mouth needs a person (person.enabled: true)")
     if s.person.enabled:
         check_person_in_scene(s, check)
+    check_perception(s.perception, s.control.period, check)
+    if s.perception.enabled:
+        check_perception_in_scene(s, check)
+
+
+def check_perception_in_scene(s: Scenario, check: RangeCheck) -> None:
+    """What perception asks of the rest: the filter's margins, and a path that can stop."""
+    needs = (
+        (s.controller == ControllerKind.TASK_SPACE.value,
+         "drake_diffik's CollisionChecker holds the scene as it is, not as seen"),
+        (s.safety.enabled, "the filter's clearances carry the tracker's margin: it needs "
+                           "safety.enabled: true"),
+        (s.trajectory.time_scaling, "a stale view stops the arm along its path: it needs "
+                                    "trajectory.time_scaling: true"),
+        (not s.avoidance.posture_plan, "the posture plan is made on the true scene before the "
+                                       "run: leave avoidance.posture_plan off"),
+    )
+    for holds, why in needs:
+        if not holds:
+            check.fail("perception.enabled", why)
 
 
 def check_posture_plan(s: Scenario, check: RangeCheck) -> None:

@@ -1,0 +1,71 @@
+"""The scenario's perception: the obstacles and the person as a camera and a tracker see them
+(perception/observer.py, issue 21); off by default, and then nothing of it is built."""
+
+from dataclasses import dataclass, field
+
+from lwa4_drake.simulation.scenario.checks import RangeCheck
+
+#: Bounds that keep the sensor a sensor (our choices: a depth camera runs at 15-90 Hz; a
+#: body tracker's latency is 50-150 ms; its noise a few mm).
+MAX_LATENCY_S = 1.0
+MAX_NOISE_M = 0.1
+MAX_ACCELERATION_M_S2 = 50.0
+
+
+@dataclass
+class PerceptionSpec:
+    """Observed, not known: frames every 1/rate s (Hz), latency (s) late, Gaussian noise
+    (m, per coordinate of every tracked point), each lost with probability dropout, drawn from
+    seed, and every frame captured within outage [start, end] (s; empty: none). The tracker is designed for accelerations up to max_acceleration (m/s², our choice:
+    a feeding motion's strokes reach 1-3 m/s²; person/motions.py); the filter's clearances
+    grow by margin_sigmas σ of the tracker's noise plus its acceleration bound
+    (perception/tracker.py). With no frame for stale_after (s) the path makes a protective
+    stop at stop_deceleration (m/s² along the path; our choice: 1 m/s² stops the spoon's
+    0.15 m/s within 11 mm and 0.15 s, well within the joints' torques) and resumes once
+    frames are fresh again."""
+
+    enabled: bool = False
+    rate: float = 30.0
+    latency: float = 0.05
+    noise: float = 0.003
+    dropout: float = 0.0
+    outage: list[float] = field(default_factory=list)
+    seed: int = 0
+    stale_after: float = 0.2
+    stop_deceleration: float = 1.0
+    max_acceleration: float = 3.0
+    margin_sigmas: float = 3.0
+
+
+def check_perception(p: PerceptionSpec, control_period: float, check: RangeCheck) -> None:
+    """The `perception:` section's own keys (the section is checked even when off)."""
+    check.positive("perception.rate", p.rate)
+    if p.rate > 1.0 / control_period:
+        check.fail("perception.rate", f"must be <= the control rate ({1.0 / control_period:g} "
+                                      f"Hz), got {p.rate}")
+    check.non_negative("perception.latency", p.latency)
+    if p.latency > MAX_LATENCY_S:
+        check.fail("perception.latency", f"must be <= {MAX_LATENCY_S} s, got {p.latency}")
+    check.non_negative("perception.noise", p.noise)
+    if p.noise > MAX_NOISE_M:
+        check.fail("perception.noise", f"must be <= {MAX_NOISE_M} m, got {p.noise}")
+    check.finite("perception.dropout", p.dropout)
+    if not 0.0 <= p.dropout < 1.0:
+        check.fail("perception.dropout", f"must be within [0, 1), got {p.dropout}")
+    if p.outage:
+        check.vector("perception.outage", p.outage, 2)
+        if not 0.0 <= p.outage[0] < p.outage[1]:
+            check.fail("perception.outage", f"must be [start, end] with 0 <= start < end, got "
+                                            f"{p.outage}")
+    if p.seed < 0:
+        check.fail("perception.seed", f"must be >= 0, got {p.seed}")
+    check.positive("perception.stale_after", p.stale_after)
+    if p.stale_after <= 1.0 / p.rate:
+        check.fail("perception.stale_after", f"must be longer than a frame (1/rate = "
+                                             f"{1.0 / p.rate:.4g} s), got {p.stale_after}")
+    check.positive("perception.stop_deceleration", p.stop_deceleration)
+    check.non_negative("perception.max_acceleration", p.max_acceleration)
+    if p.max_acceleration > MAX_ACCELERATION_M_S2:
+        check.fail("perception.max_acceleration",
+                   f"must be <= {MAX_ACCELERATION_M_S2} m/s², got {p.max_acceleration}")
+    check.non_negative("perception.margin_sigmas", p.margin_sigmas)
