@@ -121,7 +121,7 @@ def test_a_run_folder_is_not_taken_for_a_batch_folder(tmp_path):
 
 
 def test_a_failing_late_step_keeps_what_was_written_and_says_so(tmp_path, monkeypatch):
-    def broken(series, folder, separation=None, approach=None):
+    def broken(series, folder, separation=None, approach=None, activation=0.15):
         raise OSError("disk full")
 
     monkeypatch.setattr(run_folder, "run_figures", broken)
@@ -135,7 +135,7 @@ def test_a_failing_late_step_keeps_what_was_written_and_says_so(tmp_path, monkey
 
 
 def test_ctrl_c_in_a_late_step_swaps_in_the_run_marked_interrupted(tmp_path, monkeypatch):
-    def interrupted(series, folder, separation=None, approach=None):
+    def interrupted(series, folder, separation=None, approach=None, activation=0.15):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(run_folder, "run_figures", interrupted)

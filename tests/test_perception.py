@@ -14,6 +14,7 @@ from lwa4_drake.common.errors import ScenarioError
 from lwa4_drake.geometry.critical_points import MOTION_SIZE
 from lwa4_drake.perception.observer import ObservedScene, SensorSettings
 from lwa4_drake.perception.tracker import TrackerDesign
+from lwa4_drake.results.metrics import compute_metrics
 from lwa4_drake.robot.lwa4 import default_joint_limits
 from lwa4_drake.simulation.diagram import build_diagram
 from lwa4_drake.simulation.scenario import load_scenario, scenario_from_document
@@ -140,6 +141,11 @@ def test_an_outage_stops_the_arm_before_the_clearance_and_it_resumes():
     limits = default_joint_limits()
     assert (np.abs(series.qdot) <= limits.velocity * 1.001).all()
     assert (series.capsule_distances - series.pair_clearances).min() > -1e-3
+    report = compute_metrics(series, scenario, limits)["perception"]
+    (stop,) = report["protective_stops"]  # from 0.2 s after the last frame to the next one's
+    assert stop["start_s"] == pytest.approx(series.t[outage].min())  # arrival (2.5 s + 0.05)
+    assert stop["duration_s"] == pytest.approx(2.5 + 1 / 30 + 0.05 - (2.0 + 0.2), abs=0.04)
+    assert report["frames_lost"] == sum(2.0 <= k / 30 <= 2.5 for k in range(200)) and report["margin_covered_fraction"] > 0.99
 
 
 @pytest.mark.parametrize("overrides, message", [

@@ -15,9 +15,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from lwa4_drake.common.atomic import write_atomically  # noqa: E402
+from lwa4_drake.common.runs import true_runs  # noqa: E402
 from lwa4_drake.control.path_scaling import SCHEDULED_S_INDEX  # noqa: E402
 from lwa4_drake.person.contact_monitor import ApproachSpeeds  # noqa: E402
 from lwa4_drake.person.separation_monitor import SeparationMonitor  # noqa: E402
+from lwa4_drake.results.perception_metrics import distance_errors  # noqa: E402
 from lwa4_drake.simulation.timeseries import TimeSeries  # noqa: E402
 
 LINK_TWO = "link2/"
@@ -136,11 +138,49 @@ def path_progress(series: TimeSeries, path: Path) -> Path:
     return _save(fig, path)
 
 
+def perception_figure(series: TimeSeries, path: Path, activation: float) -> Path:
+    """A perceived run (issue 21): above, the pair that came nearest its d_s on the truth, its
+    true and its seen distance against d_s and d_s + margin (what the filter held the seen one
+    to); below, over the pairs within the activation distance, the most the truth was nearer
+    than seen, against that pair's margin. Stale views are shaded."""
+    error, near = distance_errors(series, activation)
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 6.5), sharex=True)
+    k = int(np.argmin((series.capsule_distances - series.pair_clearances).min(axis=0)))
+    d_s, margin = series.pair_clearances[k], series.perception_margin[:, k]
+    seen = np.where(series.perceived_distances[:, k] < 10.0, series.perceived_distances[:, k],
+                    np.nan)  # before the first frame a track is far away
+    top.plot(series.t, 1e3 * series.capsule_distances[:, k], lw=1.5, label="true distance")
+    top.plot(series.t, 1e3 * seen, lw=1, label="seen distance")
+    top.axhline(1e3 * d_s, color="r", lw=0.8, label="d_s")
+    top.plot(series.t, 1e3 * (d_s + margin), color="r", lw=0.5, ls="--",
+             label="d_s + margin (the seen distance's floor)")
+    top.set(ylabel="distance (mm)", title=f"{series.pair_keys[k]}: nearest its clearance")
+    closer = np.where(near, -error, -np.inf)
+    worst = np.argmax(closer, axis=1)
+    rows = np.arange(series.t.size)
+    shown = near.any(axis=1) & np.isfinite(series.perception[:, 1])  # from the first frame
+    bottom.plot(series.t, 1e3 * np.where(shown, closer[rows, worst], np.nan), lw=1,
+                label="truth nearer than seen (worst pair)")
+    bottom.plot(series.t, 1e3 * np.where(shown, series.perception_margin[rows, worst], np.nan),
+                lw=1, ls="--", label="that pair's margin")
+    bottom.axhline(0.0, color="k", lw=0.6)
+    bottom.set(xlabel="t (s)", ylabel="mm", title="The margin used against the error it had")
+    stale = series.perception[:, 0] > 0.5
+    for ax in (top, bottom):
+        for i, j in true_runs(stale):
+            ax.axvspan(series.t[i], series.t[j - 1], color="0.8", alpha=0.5, lw=0)
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        ax.title.set_fontsize(10)
+    return _save(fig, path)
+
+
 def run_figures(series: TimeSeries, folder: Path, separation: SeparationMonitor | None = None,
-                approach: ApproachSpeeds | None = None) -> list[Path]:
+                approach: ApproachSpeeds | None = None, activation: float = 0.15) -> list[Path]:
     """All single-run figures into `folder` (the filter's only for a run that had it, the
     separation monitor's, with the robot's approach speeds, for a run with a person, the
-    path's for a scaled path)."""
+    path's for a scaled path, the perception's for a perceived run; `activation`: the
+    filter's activation distance)."""
     drawn = [draw(series, Path(folder) / name) for name, draw in RUN_FIGURES.items()]
     if series.safety.size and series.capsule_distances.size:
         drawn.append(safety_filter(series, Path(folder) / "safety_filter.png"))
@@ -149,6 +189,8 @@ def run_figures(series: TimeSeries, folder: Path, separation: SeparationMonitor 
     if separation is not None:
         drawn.append(separation_figure(separation, Path(folder) / "separation.png",
                                        approach=approach))
+    if series.perception.size and series.capsule_distances.size:
+        drawn.append(perception_figure(series, Path(folder) / "perception.png", activation))
     return drawn
 
 

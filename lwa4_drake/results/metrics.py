@@ -26,6 +26,7 @@ from lwa4_drake.person.separation_monitor import (
 )
 from lwa4_drake.results.limit_metrics import limit_metrics
 from lwa4_drake.results.path_metrics import path_metrics, settling_time
+from lwa4_drake.results.perception_metrics import perception_metrics
 from lwa4_drake.results.serving_metrics import SPOON_TOLERANCE_M, serving_metrics
 from lwa4_drake.robot.info import drake_version
 from lwa4_drake.robot.lwa4 import JOINT_NAMES, JointLimits
@@ -117,6 +118,9 @@ def compute_metrics(series: TimeSeries, scenario: Scenario, limits: JointLimits,
     if has_pairs and series.pair_clearances.size:  # d − d_s: the filter's d_s (DiffIK: its
         margin = capsule - series.pair_clearances  # safety distance), whether it ran or not
         metrics["min_clearance_margin_m"] = float(margin.min())
+    if series.perception.size:
+        metrics["perception"] = perception_metrics(series, scenario.safety.activation_distance,
+                                                   dt)
     if scenario.person.enabled:
         metrics["person"] = person_metrics(
             series, scenario, dt, separation or person_separation(series, scenario))

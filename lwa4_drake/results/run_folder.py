@@ -84,7 +84,8 @@ def run_to_folder(
                     step = "drawing the figures"
                     approach = person_approach_speeds(series, scenario) \
                         if scenario.person.enabled else None
-                    run_figures(series, folder / FIGURES_FOLDER, separation, approach)
+                    run_figures(series, folder / FIGURES_FOLDER, separation, approach,
+                                scenario.safety.activation_distance)
                 if replay:
                     from lwa4_drake.results.replay import write_replay
 
