@@ -26,6 +26,10 @@ in the scene graph and feeds their motion to the objective block:
 
     PersonMotion ──geometry_pose──► scene graph;  ──body_motion──► NullSpaceObjective
 
+With a `model_error:` section (simulation/model_error.py), the plant carries what the
+controller does not know (a payload, scaled masses, friction, torque noise), the control
+reads quantized encoders and its torque comes whole periods late; the logs keep the truth.
+
 With `perception.enabled`, the control sees the scene through an ObservedScene
 (perception/observer.py; simulation/perceived_scene.py wires it): every obstacle's motion,
 static or not, comes from the tracker, the filter's clearances grow by its margin, and a
@@ -49,6 +53,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, SceneGraph
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
     LogVectorOutput,
@@ -84,6 +89,11 @@ from lwa4_drake.robot.lwa4 import (
     default_joint_limits,
     joint_limits,
 )
+from lwa4_drake.simulation.model_error import (
+    add_joint_disturbances,
+    delayed,
+    measured_state,
+)
 from lwa4_drake.simulation.perceived_scene import add_observer
 from lwa4_drake.simulation.posture_plan import plan_postures
 from lwa4_drake.simulation.scenario import AXES, Scenario, TrajectoryTarget
@@ -113,6 +123,7 @@ class Handles:
     #: With perception: the objective block on the true scene (logged, drives nothing).
     true_objective: NullSpaceObjective | None = None
     observer: ObservedScene | None = None
+    model: ModelInstanceIndex | None = None  # the arm's, in `plant`
 
 
 def controller_settings(scenario: Scenario) -> ControllerSettings:
@@ -129,6 +140,8 @@ def controller_settings(scenario: Scenario) -> ControllerSettings:
         active_joints=tuple(sorted(j - 1 for j in c.active_joints)),
         task_rows=tuple(sorted(AXES.index(a) for a in c.task_axes)),
         divergence_speed=scenario.divergence_speed,
+        ki=c.gains.ki,
+        integral_limit=c.gains.integral_limit,
         null_space_speed_limits=tuple(SPEED_TARGET * default_joint_limits().velocity)
         if scenario.safety.enabled and scenario.safety.joint_limits else None,
     )
@@ -230,7 +243,9 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     hold = builder.AddNamedSystem(
         "zero_order_hold", ZeroOrderHold(scenario.control.period, plant.num_actuators())
     )
-    state = plant.get_state_output_port(model)
+    truth = plant.get_state_output_port(model)  # the logs' and the true distances'
+    state = measured_state(builder, truth, n, scenario)  # what the control reads
+    add_joint_disturbances(builder, plant, truth, scenario)
     builder.Connect(state, objective.state_port)
     builder.Connect(state, controller.state_port)
     builder.Connect(scene_graph.get_query_output_port(), objective.query_port)
@@ -244,14 +259,14 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
         builder.Connect(trajectory.GetOutputPort("path_state"), guide.path_port)
         objective_port = guide.GetOutputPort("objective")
     builder.Connect(objective_port, controller.objective_port)
-    logged = {"state": state, "torque": hold.get_output_port(),
+    logged = {"state": truth, "torque": hold.get_output_port(),
               "controller": controller.GetOutputPort("controller_log")}
     true_objective = observer = None
     if perceived:
         observer = add_observer(builder, scenario, table, scene.person)
         builder.Connect(observer.GetOutputPort("estimated_motion"), objective.motion_port)
         true_objective = objective_block("true_distances", table, False)
-        builder.Connect(state, true_objective.state_port)
+        builder.Connect(truth, true_objective.state_port)
         builder.Connect(scene_graph.get_query_output_port(), true_objective.query_port)
         logged |= {"truth": true_objective.GetOutputPort("objective"),
                    "perception": observer.GetOutputPort("perception_log"),
@@ -280,7 +295,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
             builder.Connect(safety.GetOutputPort("path_acceleration"),
                             trajectory.acceleration_port)
             logged["path"] = trajectory.GetOutputPort("path_state")
-    builder.Connect(torque, hold.get_input_port())
+    builder.Connect(delayed(builder, torque, n, scenario), hold.get_input_port())
     builder.Connect(hold.get_output_port(), plant.get_actuation_input_port(model))
 
     loggers = {}
@@ -293,7 +308,8 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     diagram.set_name(scenario.name)
     return diagram, Handles(plant, scene_graph, controller, objective, trajectory, path, hold,
                             safety, table, chain, loggers, q0, tip0, scene.person,
-                            pair_clearances(scenario, table), plan, true_objective, observer)
+                            pair_clearances(scenario, table), plan, true_objective, observer,
+                            model)
 
 
 def line_displacement(scenario: Scenario, tip0: np.ndarray) -> np.ndarray:

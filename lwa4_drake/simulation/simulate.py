@@ -24,6 +24,7 @@ from lwa4_drake.control.law.system import unpack_log
 from lwa4_drake.control.objective.weights import Objective
 from lwa4_drake.simulation.diagram import Handles, build_diagram, distance_weight
 from lwa4_drake.simulation.diffik_peer import simulate_diffik
+from lwa4_drake.simulation.model_error import set_plant_errors
 from lwa4_drake.simulation.scenario import Scenario
 from lwa4_drake.simulation.stepping import simulator_config
 from lwa4_drake.simulation.timeseries import TimeSeries
@@ -58,7 +59,9 @@ def simulate(
     ApplySimulatorConfig(simulator_config(scenario), simulator)
     root = simulator.get_mutable_context()
     plant, objective = handles.plant, handles.objective
-    plant.SetPositions(plant.GetMyContextFromRoot(root), handles.q0)
+    plant_context = plant.GetMyMutableContextFromRoot(root)
+    plant.SetPositions(plant_context, handles.q0)
+    set_plant_errors(plant, plant_context, handles.model, scenario)
     objective_context = objective.GetMyContextFromRoot(root)
     gain = resolve_gain(scenario, handles, root)
     objective.set_gain(objective_context, gain)

@@ -9,6 +9,8 @@ space motion disturbs the main task. "strict" adds J⁺J̇Pg, which makes
 J θ̈_N = 0 and, with an exact model, ë + K_v ė + K_p e = 0 (eq. 28).
 
 N is "full" (C(q,q̇)q̇ + gravity) or "gravity" (the paper's Section 6.2 choice).
+With K_i > 0, ẍ_d gains K_i ∫e dt (discrete state, clamped): integral action against a
+payload or friction the model lacks (issue 21); ë + K_v ė + K_p e + K_i ∫e = 0.
 Active joints and task rows select a sub-problem: the paper's Section 6.1 holds
 joints 1, 3, 5, 7 and the tip's x–z position. Held joints follow
 q̈ = K_p (q_hold − q) − K_v q̇, and the task uses the active joints only.
@@ -75,6 +77,9 @@ class ControllerSettings:
     #: its rate zeroed where it is): the escape velocity (18) may ask for any speed, the
     #: drives cannot give it (issue 19).
     null_space_speed_limits: tuple[float, ...] | None = None
+    #: Integral action on the task error (1/s³; 0: none) and the clamp (m/s²) of its share.
+    ki: float = 0.0
+    integral_limit: float = 10.0
 
     @cached_property
     def selection(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -136,12 +141,28 @@ class TaskSpaceController(LeafSystem):
                                    *chain.constants, gains, strict, damping, *selection,
                                    settings.divergence_speed)
 
+        integral = settings.ki > 0.0
+        if integral:  # z = ∫e dt: ẍ_d gains K_i z, clamped (anti-windup)
+            bound = settings.integral_limit / settings.ki
+            self.DeclareDiscreteState(3)
+
+            def integrate(context, discrete_state) -> None:
+                e = self._tick.Eval(context).log[3:6]
+                z = context.get_discrete_state_vector().value()
+                discrete_state.set_value(np.clip(z + e * period, -bound, bound))
+
+            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, integrate)
+
         def compute(context) -> ControllerTick:
             state, pc = self.state_port.Eval(context), scratch.Eval(context)
             plant.SetPositionsAndVelocities(pc, state)
             M, N, bias = self.model_terms(pc)
+            motion = self.motion_port.Eval(context)
+            if integral:
+                motion = motion.copy()
+                motion[6:9] += settings.ki * context.get_discrete_state_vector().value()
             torque, qddot, log, J, status = arithmetic(
-                state, M, N, self.motion_port.Eval(context), self.objective_port.Eval(context))
+                state, M, N, motion, self.objective_port.Eval(context))
             model = model_vector(M, bias, J) if with_model else None
             return ControllerTick(torque, qddot, log, model, status)
 

@@ -16,11 +16,16 @@ MIN_CONTROL_PERIOD_S = 1e-5
 
 @dataclass
 class GainSpec:
-    """Scalar diagonal gains K_p, K_v of (11) and K_N of (13)."""
+    """Scalar diagonal gains K_p, K_v of (11) and K_N of (13); ki adds integral action on
+    the task error (1/s³; 0: none, the paper's law), its share of the commanded acceleration
+    clamped at integral_limit (m/s², anti-windup): what a real arm's controller has against
+    a payload or friction its model lacks (model_error:)."""
 
     kp: float = 200.0
     kv: float = 200.0
     kn: float = 170.0
+    ki: float = 0.0
+    integral_limit: float = 10.0
 
 
 @dataclass
@@ -164,6 +169,11 @@ class SafetySpec:
 def check_control(c: ControlSpec, check: RangeCheck) -> None:
     for name in ("kp", "kv", "kn"):
         check.positive(f"control.gains.{name}", getattr(c.gains, name))
+    check.non_negative("control.gains.ki", c.gains.ki)
+    if c.gains.ki >= c.gains.kp * c.gains.kv:
+        check.fail("control.gains.ki", f"must be < kp·kv ({c.gains.kp * c.gains.kv:g}) for a "
+                                       f"stable error, s³ + kv s² + kp s + ki; got {c.gains.ki}")
+    check.positive("control.gains.integral_limit", c.gains.integral_limit)
     check.choice("control.nonlinear_terms", c.nonlinear_terms, NonlinearTerms)
     check.choice("control.null_space", c.null_space, NullSpaceLaw)
     check.positive("control.period", c.period)

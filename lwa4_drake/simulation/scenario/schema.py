@@ -19,6 +19,7 @@ from lwa4_drake.simulation.scenario.control import (
     check_diffik,
     check_safety,
 )
+from lwa4_drake.simulation.scenario.model_error import ModelErrorSpec, check_model_error
 from lwa4_drake.simulation.scenario.perception import PerceptionSpec, check_perception
 from lwa4_drake.simulation.scenario.person import PersonSpec, check_person
 from lwa4_drake.simulation.scenario.task import (
@@ -50,6 +51,7 @@ class Scenario:
     diffik: DiffIkSpec = field(default_factory=DiffIkSpec)
     person: PersonSpec = field(default_factory=PersonSpec)
     perception: PerceptionSpec = field(default_factory=PerceptionSpec)
+    model_error: ModelErrorSpec = field(default_factory=ModelErrorSpec)
 
     @property
     def run_duration(self) -> float:
@@ -99,6 +101,10 @@ def check_scenario(s: Scenario, source: str) -> None:
     if s.person.enabled:
         check_person_in_scene(s, check)
     check_perception(s.perception, s.control.period, check)
+    check_model_error(s.model_error, check)
+    if s.model_error.any and s.controller != ControllerKind.TASK_SPACE.value:
+        check.fail("model_error", "drake_diffik's plant is kinematic: model errors are the "
+                                  "task-space controller's")
     if s.perception.enabled:
         check_perception_in_scene(s, check)
 

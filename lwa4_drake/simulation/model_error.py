@@ -1,0 +1,142 @@
+"""Model error (issue 21): what the plant simulates and the controller does not know. Each
+error goes into the plant or into a signal, never into the controller's model: the
+controller and the filter compute M, N on a scratch context of their own, at the URDF's
+defaults (common/caching.py).
+
+* A payload at the tool (a point mass at payload_com in the tool frame) and a scale on every
+  link's mass and inertia: parameters of the simulated plant's context (set_plant_errors).
+* Viscous and Coulomb friction at every joint (JointFriction), and Gaussian torque noise held
+  over each control period (Drake's RandomSource, its default seed: a run is
+  reproducible): generalized forces applied to the plant (add_joint_disturbances).
+* Encoders of finite resolution: the controller, the objective and the filter read
+  q rounded to it (the logs keep the truth; measured_state).
+* A control delay of whole periods: the torque passes a DiscreteTimeDelay before the hold.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common import RandomDistribution
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import ModelInstanceIndex, SpatialInertia, UnitInertia
+from pydrake.systems.framework import (
+    BasicVector,
+    DiagramBuilder,
+    LeafSystem,
+    OutputPort,
+)
+from pydrake.systems.primitives import Adder, DiscreteTimeDelay, Gain, RandomSource
+
+from lwa4_drake.common.caching import declare_scratch_plant_context
+from lwa4_drake.robot.lwa4 import TOOL_FRAME
+from lwa4_drake.simulation.scenario import Scenario
+
+
+def set_plant_errors(plant: MultibodyPlant, plant_context, model: ModelInstanceIndex,
+                     scenario: Scenario) -> None:
+    """The payload and the mass scale, on the simulated plant's context."""
+    e = scenario.model_error
+    if e.mass_scale != 1.0:
+        for index in plant.GetBodyIndices(model):
+            body = plant.get_body(index)
+            inertia = body.CalcSpatialInertiaInBodyFrame(plant_context)
+            body.SetSpatialInertiaInBodyFrame(plant_context, SpatialInertia(
+                inertia.get_mass() * e.mass_scale, inertia.get_com(),
+                inertia.get_unit_inertia()))
+    if e.payload_mass > 0:
+        tool = plant.GetFrameByName(TOOL_FRAME, model)
+        body = tool.body()
+        com = tool.GetFixedPoseInBodyFrame() @ np.asarray(e.payload_com, dtype=float)
+        inertia = body.CalcSpatialInertiaInBodyFrame(plant_context)
+        inertia += SpatialInertia(e.payload_mass, com, UnitInertia.PointMass(com))
+        body.SetSpatialInertiaInBodyFrame(plant_context, inertia)
+
+
+class JointFriction(LeafSystem):
+    """Viscous and Coulomb friction at every joint, sampled every control period and held
+    (as the torque is): τ_f = −sign(q̇) min(b |q̇| + τ_c, M_ii |q̇| / h) from the plant's state
+    [q; q̇]. The cap is friction's own nature, it stops a joint but never reverses it; it is
+    also what keeps the light wrist (9e-5 kg·m², no rotor inertia in the URDF) integrable:
+    uncapped, b = 0.5 N·m·s/rad alone would reverse it within a 1 ms step."""
+
+    def __init__(self, plant: MultibodyPlant, viscous: float, coulomb: float,
+                 period: float) -> None:
+        super().__init__()
+        n = plant.num_velocities()
+        state = self.DeclareVectorInputPort("plant_state", 2 * n)
+        scratch = declare_scratch_plant_context(self, plant)
+        held = self.DeclareDiscreteState(n)
+
+        def update(context, discrete_state) -> None:
+            x = state.Eval(context)
+            plant_context = scratch.Eval(context)
+            plant.SetPositionsAndVelocities(plant_context, x)
+            speed = np.abs(x[n:])
+            stopping = np.diag(plant.CalcMassMatrix(plant_context)) * speed / period
+            discrete_state.set_value(-np.sign(x[n:]) * np.minimum(viscous * speed + coulomb,
+                                                                  stopping))
+
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, update)
+        self.DeclareStateOutputPort("friction_torque", held)
+
+
+class QuantizedState(LeafSystem):
+    """[round(q / r) r; q̇] of the plant's state: what encoders of resolution r report."""
+
+    def __init__(self, n: int, resolution: float) -> None:
+        super().__init__()
+        state = self.DeclareVectorInputPort("plant_state", 2 * n)
+
+        def calc(context, out: BasicVector) -> None:
+            x = state.Eval(context).copy()
+            x[:n] = np.round(x[:n] / resolution) * resolution
+            out.SetFromVector(x)
+
+        self.DeclareVectorOutputPort("measured_state", 2 * n, calc)
+
+
+def add_joint_disturbances(builder: DiagramBuilder, plant: MultibodyPlant, state: OutputPort,
+                           scenario: Scenario) -> None:
+    """Friction and torque noise into the plant's applied generalized force, if any."""
+    e, n = scenario.model_error, plant.num_velocities()
+    forces = []
+    if e.friction:
+        friction = builder.AddNamedSystem("joint_friction", JointFriction(
+            plant, e.viscous_friction, e.coulomb_friction, scenario.control.period))
+        builder.Connect(state, friction.get_input_port())
+        forces.append(friction.get_output_port())
+    if e.torque_noise > 0:
+        noise = builder.AddNamedSystem("torque_noise_source", RandomSource(
+            RandomDistribution.kGaussian, n, scenario.control.period))
+        scale = builder.AddNamedSystem("torque_noise", Gain(e.torque_noise, n))
+        builder.Connect(noise.get_output_port(), scale.get_input_port())
+        forces.append(scale.get_output_port())
+    if not forces:
+        return
+    total = builder.AddNamedSystem("joint_disturbance", Adder(len(forces), n))
+    for i, port in enumerate(forces):
+        builder.Connect(port, total.get_input_port(i))
+    builder.Connect(total.get_output_port(), plant.get_applied_generalized_force_input_port())
+
+
+def measured_state(builder: DiagramBuilder, state: OutputPort, n: int,
+                   scenario: Scenario) -> OutputPort:
+    """The state the control reads: the encoders' with a resolution, else the plant's."""
+    resolution = scenario.model_error.encoder_resolution
+    if resolution <= 0:
+        return state
+    encoders = builder.AddNamedSystem("encoders", QuantizedState(n, resolution))
+    builder.Connect(state, encoders.get_input_port())
+    return encoders.get_output_port()
+
+
+def delayed(builder: DiagramBuilder, torque: OutputPort, n: int,
+            scenario: Scenario) -> OutputPort:
+    """The torque `control_delay` periods late, or as it is."""
+    periods = scenario.model_error.control_delay
+    if periods == 0:
+        return torque
+    delay = builder.AddNamedSystem("control_delay", DiscreteTimeDelay(
+        scenario.control.period, periods, n))
+    builder.Connect(torque, delay.get_input_port())
+    return delay.get_output_port()

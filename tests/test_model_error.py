@@ -1,0 +1,80 @@
+"""Model error (issue 21): a payload the controller does not know sags the tip as its
+gravity says, integral action removes the sag, friction stops a joint without reversing it,
+and with no error the diagram holds none of the blocks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from lwa4_drake.common.errors import ScenarioError
+from lwa4_drake.robot.lwa4 import TOOL_FRAME, arm_plant
+from lwa4_drake.simulation.diagram import build_diagram
+from lwa4_drake.simulation.model_error import JointFriction
+from lwa4_drake.simulation.scenario import load_scenario, scenario_from_document
+from lwa4_drake.simulation.simulate import simulate
+
+PAYLOAD = ["model_error.payload_mass=0.3", "duration=10"]
+
+
+def _sag(q: np.ndarray, mass: float, com: np.ndarray, kp: float) -> np.ndarray:
+    """e = x_d − x at rest under an unmodelled payload: its gravity torque τ accelerates the
+    tip by J M⁻¹ τ, which K_p e must cancel."""
+    plant = arm_plant()
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q)
+    tool = plant.GetFrameByName(TOOL_FRAME)
+    world = plant.world_frame()
+    J_payload, J_tip = (plant.CalcJacobianTranslationalVelocity(
+        context, JacobianWrtVariable.kV, tool, point, world, world) for point in (com, np.zeros(3)))
+    tau = J_payload.T @ np.array([0.0, 0.0, -9.81 * mass])
+    return -J_tip @ np.linalg.solve(plant.CalcMassMatrix(context), tau) / kp
+
+
+def test_an_unknown_payload_sags_the_tip_by_its_gravity_and_integral_action_removes_it():
+    sagging = simulate(load_scenario("benchmark", PAYLOAD))
+    expected = _sag(sagging.q[-1], 0.3, np.array([0.0, 0.0, 0.05]), 200.0)
+    assert sagging.task_error[-1, 2] > 0.03  # 3 cm and more below the path's end
+    assert sagging.task_error[-1, 2] == pytest.approx(expected[2], rel=0.15)
+    held = simulate(load_scenario("benchmark", [*PAYLOAD, "control.gains.ki=2000"]))
+    assert np.linalg.norm(held.task_error[-1]) < 1e-3
+
+
+def test_friction_stops_a_joint_and_never_reverses_it():
+    plant = arm_plant()
+    period = 1e-3
+    friction = JointFriction(plant, 0.5, 1.0, period)
+    context = friction.CreateDefaultContext()
+    q = np.array([0.3, 0.6, -0.4, 1.1, 0.2, -0.5, 0.4])
+    qdot = np.array([0.5, -0.2, 0.0, 1.0, -0.3, 2e-3, -1e-4])
+    friction.get_input_port().FixValue(context, np.concatenate([q, qdot]))
+    tau = friction.EvalUniquePeriodicDiscreteUpdate(context).get_vector().value()
+    plant_context = plant.CreateDefaultContext()
+    plant.SetPositions(plant_context, q)
+    stopping = np.diag(plant.CalcMassMatrix(plant_context)) * np.abs(qdot) / period
+    assert np.allclose(tau, -np.sign(qdot) * np.minimum(0.5 * np.abs(qdot) + 1.0, stopping))
+    assert np.abs(tau[0]) == pytest.approx(0.5 * 0.5 + 1.0)  # a heavy joint: the full model
+    assert np.abs(tau[6]) < 1.0  # the light wrist at 1e-4 rad/s: no more than stops it
+
+
+def test_without_model_error_the_diagram_has_none_of_its_blocks():
+    names = {s.get_name() for s in build_diagram(load_scenario("benchmark"))[0].GetSystems()}
+    assert not names & {"joint_friction", "torque_noise", "encoders", "control_delay"}
+    every = ["model_error.friction=true", "model_error.torque_noise=0.1",
+             "model_error.encoder_resolution=1.0e-4", "model_error.control_delay=2"]
+    names = {s.get_name() for s in build_diagram(load_scenario("benchmark", every))[0]
+             .GetSystems()}
+    assert {"joint_friction", "torque_noise", "encoders", "control_delay"} <= names
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["model_error.payload_mass=-1"], "model_error.payload_mass: must be >= 0"),
+    (["model_error.mass_scale=3"], "model_error.mass_scale: must be within"),
+    (["model_error.control_delay=-1"], "model_error.control_delay: must be within"),
+    (["control.gains.ki=1.0e+6"], "control.gains.ki: must be < kp·kv"),
+])
+def test_the_model_error_section_is_checked(overrides, message):
+    with pytest.raises(ScenarioError) as error:
+        scenario_from_document({}, "bad", overrides)
+    assert message in str(error.value)
