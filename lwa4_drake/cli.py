@@ -116,6 +116,12 @@ def _campaign(args) -> int:
     from lwa4_drake.studies.campaign.table import FAILED_STATUSES
 
     methods = [m for m in (args.methods or "").split(",") if m]
+    if args.faults:
+        from lwa4_drake.studies.campaign.faults import with_faults
+
+        if not methods:
+            raise ScenarioError("--faults: name the --methods to run at each level")
+        methods = with_faults(methods, [f for f in args.faults.split(",") if f])
     config = CampaignConfig(Path(args.out), args.scenes, args.seed, methods, args.scheduler,
                             args.workers, args.resume, args.family)
     bar = RowProgress()
@@ -241,6 +247,8 @@ def build_parser() -> argparse.ArgumentParser:
                                "seated person eating while served (person), or moving at "
                                "random (adversarial)")
     campaign.add_argument("--methods", help="comma-separated presets (default: all supported)")
+    campaign.add_argument("--faults", help="comma-separated fault levels to run every method "
+                          "at (campaign/faults.py: perfect, sensing, latency150, default, ...)")
     campaign.add_argument("--scheduler", help="an existing Dask scheduler, tcp://host:port")
     campaign.add_argument("--workers", type=_positive_int, default=2,
                           help="LocalCluster worker processes (default 2)")

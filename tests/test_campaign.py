@@ -13,6 +13,7 @@ import pytest
 from pydrake.common.yaml import yaml_load
 
 from lwa4_drake.cli import main
+from lwa4_drake.common.errors import ScenarioError
 from lwa4_drake.simulation.scenario import (
     load_scenario,
     scenario_from_document,
@@ -20,7 +21,12 @@ from lwa4_drake.simulation.scenario import (
 )
 from lwa4_drake.simulation.simulate import simulate
 from lwa4_drake.studies.campaign.execute import CampaignConfig, run_campaign
-from lwa4_drake.studies.campaign.methods import FAMILY_METHODS, METHODS, default_methods
+from lwa4_drake.studies.campaign.methods import (
+    FAMILY_METHODS,
+    METHODS,
+    check_methods,
+    default_methods,
+)
 from lwa4_drake.studies.campaign.report import meal_section
 from lwa4_drake.studies.campaign.scenes import GAP_M, START_CLEARANCE, scene_document
 from lwa4_drake.studies.campaign.table import (
@@ -292,3 +298,34 @@ def test_person_scenes_are_reproducible_feasible_and_run_their_presets(tmp_path,
     assert main(["campaign", "--family", "person", "--methods", "drake_diffik",
                  "--out", str(tmp_path / "c")]) == 2
     assert "cannot avoid a person" in capsys.readouterr().err
+
+
+def test_fault_levels_name_their_runs_and_add_their_overrides_after_the_presets():
+    from lwa4_drake.studies.campaign.faults import FAULT_LEVELS, with_faults
+    from lwa4_drake.studies.campaign.methods import METHODS, method_overrides
+
+    names = with_faults(["exp_vm20+safety+limits"], ["perfect", "default"])
+    assert names == ["exp_vm20+safety+limits@perfect", "exp_vm20+safety+limits@default"]
+    assert method_overrides(names[1]) == (*METHODS["exp_vm20+safety+limits"],
+                                          *FAULT_LEVELS["default"])
+    scenario = load_scenario("benchmark", list(method_overrides(names[1])))
+    assert scenario.perception.enabled and scenario.model_error.payload_mass == 0.3
+    with pytest.raises(ScenarioError, match="unknown level 'fog'"):
+        with_faults(["none"], ["fog"])
+    with pytest.raises(ScenarioError, match="not supported here"):  # a plan sees the truth
+        check_methods(["plan+safety+limits@sensing"])
+
+
+def test_the_fault_section_counts_violations_on_the_truth(tmp_path):
+    from lwa4_drake.studies.campaign.report import fault_section
+
+    rows = [{"scene": f"scene_000{i}", "method": f"exp_vm20+safety+limits@{level}",
+             "min_clearance_margin_m": margin, "collided": "false",
+             "success_within_limits": "true", "delay_s": "1.0", "max_task_error_m": "0.001",
+             "samples_within_activation": "", "clearance_rule_violations": ""}
+            for i, (level, margin) in enumerate([("perfect", "0.0"), ("worst", "-0.002"),
+                                                 ("worst", "0.001")])]
+    text = "\n".join(fault_section(rows))
+    assert "| `exp_vm20+safety+limits` | `perfect` | 1 | 0 (0 %) |" in text
+    assert "| `exp_vm20+safety+limits` | `worst` | 2 | 1 (50 %) |" in text
+    assert fault_section(rows[:0]) == []

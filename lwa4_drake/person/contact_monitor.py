@@ -12,7 +12,9 @@ v_h = n̂·v_o, and the closing speed v_rel = −ḋ = v_r + v_h.
   with the robot's effective mass at that sample; the face, skull and forehead at the
   feeding cap). m_R is only computed where v_r exceeds the least v_max any mass could give.
   Those during a contact (some d < 0: the filter then holds what it can, stage 4) are
-  counted apart too.
+  counted apart too, and so are those that break the first rule alone
+  (`clearance_rule_violations`, against `samples_within_activation`: samples with some part
+  within the activation distance).
 * Pass-through: a contact deeper than the part's own radius has the part's axis (its
   bone) inside the link's capsule, which no body allows: the simulated person is kinematic
   and nothing stops him at the arm. From then on n̂ turns about the link's axis and reverses
@@ -194,6 +196,9 @@ def monitor_contacts(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance
     in_contact = (capsule < 0.0).any(axis=1)
     return {"robot_approach_violations": int(violating.sum()),
             "robot_approach_violations_in_contact": int((violating & in_contact).sum()),
+            "clearance_rule_violations": int((inside & ~passed).any(axis=1).sum()),
+            "samples_within_activation": int((capsule < rules.activation_distance)
+                                             .any(axis=1).sum()),
             "pass_through_samples": int(passed.any(axis=1).sum()),
             "worst_approach": worst if worst["ratio"] > 0 else None,
             "contacts": len(contacts), "contacts_by_cause": counts,

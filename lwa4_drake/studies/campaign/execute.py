@@ -33,7 +33,11 @@ from lwa4_drake.common.atomic import write_text_atomically
 from lwa4_drake.common.errors import ScenarioError
 from lwa4_drake.results.run_folder import SERIES_FILE, run_to_folder, write_error_folder
 from lwa4_drake.simulation.scenario import load_scenario
-from lwa4_drake.studies.campaign.methods import METHODS, check_methods, default_methods
+from lwa4_drake.studies.campaign.methods import (
+    check_methods,
+    default_methods,
+    method_overrides,
+)
 from lwa4_drake.studies.campaign.scenes import FAMILIES, scene_name, write_scene
 from lwa4_drake.studies.campaign.table import (
     append_row,
@@ -76,7 +80,7 @@ def method_task(scene_path: str, method: str, runs: str) -> dict:
     folder = Path(runs) / scene / method
     start = time.perf_counter()
     try:
-        scenario = load_scenario(scene_path, list(METHODS[method]))
+        scenario = load_scenario(scene_path, list(method_overrides(method)))
         run_to_folder(scenario, folder, replay=False, figures=False)
         row = row_from_folder(scene, method, folder)
         (folder / SERIES_FILE).unlink()

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 from lwa4_drake.common.errors import ScenarioError
 from lwa4_drake.simulation.scenario import scenario_from_document
+from lwa4_drake.studies.campaign.faults import level_overrides, split_method
 
 CORRECTED_LAW = ("control.null_space=strict", "control.nonlinear_terms=full")
 _EXPONENTIAL = ("avoidance.objective=exponential",)
@@ -91,12 +92,21 @@ FAMILY_METHODS = {"spheres": [*BASE_METHODS, *SAFETY_VARIANTS, *LIMITS_VARIANTS]
                   "person": [*PERSON_METHODS], "adversarial": [*PERSON_METHODS]}
 
 
+def method_overrides(name: str) -> tuple[str, ...]:
+    """The overrides of preset `name`, or of "PRESET@LEVEL": the preset's, then the fault
+    level's (campaign/faults.py)."""
+    preset, level = split_method(name)
+    if preset not in METHODS:
+        raise ScenarioError(f"--methods: unknown method {preset!r} (known: {', '.join(METHODS)})")
+    return (*METHODS[preset], *level_overrides(level))
+
+
 def unsupported_reason(name: str, family: str = "spheres") -> str | None:
     """Why the current Scenario rejects preset `name`'s overrides on a scene of `family` (None:
     it accepts them)."""
     base = [] if family == "spheres" else ["person.enabled=true"]
     try:
-        scenario_from_document({}, f"method {name}", base + list(METHODS[name]))
+        scenario_from_document({}, f"method {name}", base + list(method_overrides(name)))
     except ScenarioError as error:
         return str(error)
     return None
@@ -112,8 +122,7 @@ def default_methods(family: str = "spheres") -> tuple[list[str], dict[str, str]]
 def check_methods(names: list[str], family: str = "spheres") -> None:
     """Raise ScenarioError (one line) for an unknown or unsupported preset."""
     for name in names:
-        if name not in METHODS:
-            raise ScenarioError(f"--methods: unknown method {name!r} (known: {', '.join(METHODS)})")
+        method_overrides(name)  # an unknown preset or level raises
         why = unsupported_reason(name, family)
         if why is not None:
             raise ScenarioError(f"--methods: {name} is not supported here: {why}")

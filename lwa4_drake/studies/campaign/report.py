@@ -8,6 +8,7 @@ failed (error, failed or diverged) rates, median and worst min capsule distance 
 task error, the median delay against the nominal schedule of the runs that arrived,
 median tick cost.
 With a person: the meal (bites delivered, delays, contacts by cause, each contact listed).
+With fault levels: the faults, on the truth, and the violation rate against latency and noise.
 Figures: CDF of the min distance per method, success against the number of
 obstacles, task error against min distance.
 """
@@ -21,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from lwa4_drake.common.atomic import write_text_atomically
+from lwa4_drake.studies.campaign.faults import FAULT_LEVELS, SWEEPS, split_method
 from lwa4_drake.studies.campaign.methods import METHODS
 from lwa4_drake.studies.campaign.table import (
     CAUSE_COLUMNS,
@@ -30,6 +32,8 @@ from lwa4_drake.studies.campaign.table import (
 )
 
 FIGURES = ("min_distance_cdf.png", "success_vs_obstacles.png", "error_vs_distance.png")
+#: With fault levels: the violation rate against latency and noise.
+FAULT_FIGURES = ("faults_violation_rate.png",)
 
 
 def number(text: str) -> float:
@@ -41,9 +45,14 @@ def _by_method(rows: Sequence[dict]) -> dict[str, list[dict]]:
     methods = {}
     for row in rows:
         methods.setdefault(row["method"], []).append(row)
-    order = list(METHODS)
-    return dict(sorted(methods.items(), key=lambda kv: order.index(kv[0])
-                       if kv[0] in order else len(order)))
+    order, levels = list(METHODS), [None, *FAULT_LEVELS]
+
+    def rank(method: str) -> tuple[int, int]:
+        preset, level = split_method(method)
+        return (order.index(preset) if preset in order else len(order),
+                levels.index(level) if level in levels else len(levels))
+
+    return dict(sorted(methods.items(), key=lambda kv: rank(kv[0])))
 
 
 def _column(rows: Sequence[dict], key: str) -> np.ndarray:
@@ -263,6 +272,7 @@ def write_report(rows: Sequence[dict], out: Path) -> Path:
     out = Path(out)
     summary = method_summary(rows)
     _figures(rows, out / "figures")
+    _fault_figure(rows, out / "figures")
     scenes = len({row["scene"] for row in rows})
     text = "\n".join([
         "# Campaign",
@@ -279,6 +289,7 @@ def write_report(rows: Sequence[dict], out: Path) -> Path:
         "tick = simulation wall time / control steps (plant integration included).",
         "",
         *_path_sections(rows, summary),
+        *fault_section(rows),
         *[f"![{name}](figures/{name})" for name in FIGURES],
         "",
         "A row is rerun alone with `lwa4-sim run scenes/SCENE.yaml --set KEY=VALUE ...` and "
@@ -303,6 +314,68 @@ def _path_sections(rows: Sequence[dict], summary: dict[str, dict[str, float]]) -
             "while the spoon waits), and a clearance lost to a person who moves into the arm "
             "counts against \"success within limits\" here, though the contact list above "
             "judges who closed in.", "", *path]
+
+
+def fault_section(rows: Sequence[dict]) -> list[str]:
+    """With fault levels ("PRESET@LEVEL", campaign/faults.py; issue 21), per preset and level,
+    all judged on the truth: runs closer than d_s − CLEARANCE_TOLERANCE_M, runs in contact,
+    success within limits, the median delay and task error; with a person, the share of the
+    samples within the activation distance where the arm moved towards a part inside d_s."""
+    leveled = [row for row in rows if split_method(row["method"])[1] is not None]
+    if not leveled:
+        return []
+    lines = ["## Faults (judged on the truth)", "",
+             f"Clearance violation: a run closer than d_s − {1e3 * CLEARANCE_TOLERANCE_M:g} mm "
+             "to an obstacle or a body part. Contact: a capsule penetrated. Levels: "
+             "`lwa4_drake/studies/campaign/faults.py`.", "",
+             "| preset | level | runs | clearance violations | contacts | success within "
+             "limits | median delay (s) | median max task error (mm) | d_s rule kept |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for method, group in _by_method(leveled).items():
+        preset, level = split_method(method)
+        violated = sum(number(r["min_clearance_margin_m"]) < -CLEARANCE_TOLERANCE_M
+                       for r in group)
+        near = np.nansum(_column(group, "samples_within_activation"))
+        broken = np.nansum(_column(group, "clearance_rule_violations"))
+        kept = f"{100 * (1 - broken / near):.2f} %" if near > 0 else "n/a"
+        lines.append(
+            f"| `{preset}` | `{level}` | {len(group)} | {violated} ({_pct(violated / len(group))})"
+            f" | {_pct(_rate(group, 'collided'))} | "
+            f"{_pct(_rate(group, 'success_within_limits'))} | "
+            f"{_seconds(_nan_stat(np.median, _column(group, 'delay_s')))} | "
+            f"{_mm(_nan_stat(np.median, _column(group, 'max_task_error_m')))} | {kept} |")
+    return [*lines, "", *[f"![{name}](figures/{name})" for name in FAULT_FIGURES
+                          if any(split_method(r["method"])[1] in SWEEPS[axis]
+                                 for r in leveled for axis in SWEEPS)], ""]
+
+
+def _fault_figure(rows: Sequence[dict], folder: Path) -> None:
+    """Violation rate against latency and against noise, per preset (the sweeps' levels that
+    ran)."""
+    from lwa4_drake.results.figures import plt
+
+    groups = _by_method([r for r in rows if split_method(r["method"])[1] is not None])
+    presets = list(dict.fromkeys(split_method(m)[0] for m in groups))
+    fig, axes = plt.subplots(1, len(SWEEPS), figsize=(9, 3.6), sharey=True)
+    drawn = False
+    for ax, (axis, levels) in zip(axes, SWEEPS.items(), strict=True):
+        for preset in presets:
+            points = [(x, np.mean([number(r["min_clearance_margin_m"]) < -CLEARANCE_TOLERANCE_M
+                                   for r in groups[f"{preset}@{level}"]]))
+                      for level, x in levels.items() if f"{preset}@{level}" in groups]
+            if len(points) > 1:
+                ax.plot(*zip(*points, strict=True), marker="o", label=preset)
+                drawn = True
+        ax.set(xlabel=axis, title=f"against {axis.split()[0]}")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("runs with a clearance violation")
+    if drawn:
+        axes[0].legend(fontsize=7)
+        from lwa4_drake.results.figures import _save
+
+        _save(fig, folder / FAULT_FIGURES[0])
+    else:
+        plt.close(fig)
 
 
 def _styles(methods: Sequence[str]) -> dict[str, dict]:

@@ -39,6 +39,7 @@ FAILED_STATUSES = ("error", "failed", "diverged")
 #: (person/contact_monitor.py), each contact as "time pair (region, cause): v_rel, force /
 #: limit" in `contacts`.
 MEAL_COLUMNS = ("bite_delivered", "delivery_delay_s", "waits", "robot_approach_violations",
+                "clearance_rule_violations", "samples_within_activation",
                 *(f"contacts_{short}" for short in CAUSE_COLUMNS.values()), "contacts")
 #: Columns that measure the machine, not the method: left out when runs are compared.
 TIMING_COLUMNS = ("tick_cost_us", "wall_time_s", "run_time_s", "finished_utc")
@@ -113,6 +114,8 @@ def meal_cells(person: dict | None) -> dict:
         "bite_delivered": serving["delivered"], "delivery_delay_s": serving["delivery_delay_s"],
         "waits": serving.get("waits"),
         "robot_approach_violations": monitor["robot_approach_violations"],
+        "clearance_rule_violations": monitor.get("clearance_rule_violations"),
+        "samples_within_activation": monitor.get("samples_within_activation"),
         **{f"contacts_{short}": monitor["contacts_by_cause"][cause]
            for cause, short in CAUSE_COLUMNS.items()},
         "contacts": "; ".join(

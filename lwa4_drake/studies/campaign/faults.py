@@ -1,0 +1,59 @@
+"""Fault levels of a campaign (`lwa4-sim campaign --faults`, issue 21): the scene as a camera
+sees it and the arm as it really is, one setting at a time from the default sensing, and
+together. A method run at a level is named "PRESET@LEVEL"; its overrides are the preset's,
+then the level's."""
+
+from __future__ import annotations
+
+from lwa4_drake.common.errors import ScenarioError
+
+#: The default sensing (perception/observer.py's defaults: 30 Hz, 50 ms late, 3 mm of noise).
+SENSING = ("perception.enabled=true",)
+PAYLOAD = ("model_error.payload_mass=0.3",)
+FRICTION = ("model_error.friction=true",)
+WORST_SENSING = (*SENSING, "perception.latency=0.15", "perception.noise=0.01")
+#: Integral action for the arm's own errors (control.gains.ki; s³ + 200 s² + 200 s + ki).
+INTEGRAL = ("control.gains.ki=2000",)
+
+FAULT_LEVELS: dict[str, tuple[str, ...]] = {
+    "perfect": (),
+    "sensing": SENSING,
+    "noise0": (*SENSING, "perception.noise=0.0"),
+    "noise10": (*SENSING, "perception.noise=0.01"),
+    "latency0": (*SENSING, "perception.latency=0.0"),
+    "latency150": (*SENSING, "perception.latency=0.15"),
+    "dropout0.2": (*SENSING, "perception.dropout=0.2"),
+    "payload": PAYLOAD,
+    "friction": FRICTION,
+    "payload+friction": (*PAYLOAD, *FRICTION),
+    "payload+friction+ki": (*PAYLOAD, *FRICTION, *INTEGRAL),
+    "default": (*SENSING, *PAYLOAD, *FRICTION),
+    "default+ki": (*SENSING, *PAYLOAD, *FRICTION, *INTEGRAL),
+    "worst": (*WORST_SENSING, *PAYLOAD, *FRICTION),
+    "worst+margin5": (*WORST_SENSING, *PAYLOAD, *FRICTION, "perception.margin_sigmas=5"),
+}
+#: The sweeps a reader wants: violation rate against latency (s) and against noise (m).
+SWEEPS = {"latency (ms)": {"latency0": 0.0, "sensing": 50.0, "latency150": 150.0},
+          "noise (mm)": {"noise0": 0.0, "sensing": 3.0, "noise10": 10.0}}
+
+
+def split_method(name: str) -> tuple[str, str | None]:
+    """("PRESET", "LEVEL") of "PRESET@LEVEL"; (name, None) without a level."""
+    preset, _, level = name.partition("@")
+    return preset, level or None
+
+
+def level_overrides(level: str | None) -> tuple[str, ...]:
+    if level is None:
+        return ()
+    if level not in FAULT_LEVELS:
+        raise ScenarioError(f"--faults: unknown level {level!r} (known: "
+                            f"{', '.join(FAULT_LEVELS)})")
+    return FAULT_LEVELS[level]
+
+
+def with_faults(methods: list[str], levels: list[str]) -> list[str]:
+    """Every method at every level, level by level."""
+    for level in levels:
+        level_overrides(level)
+    return [f"{method}@{level}" for level in levels for method in methods]
