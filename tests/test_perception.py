@@ -14,6 +14,7 @@ from lwa4_drake.common.errors import ScenarioError
 from lwa4_drake.geometry.critical_points import MOTION_SIZE
 from lwa4_drake.perception.observer import ObservedScene, SensorSettings
 from lwa4_drake.perception.tracker import TrackerDesign
+from lwa4_drake.results.figures import perception_figure
 from lwa4_drake.results.metrics import compute_metrics
 from lwa4_drake.robot.lwa4 import default_joint_limits
 from lwa4_drake.simulation.diagram import build_diagram
@@ -123,7 +124,7 @@ def test_the_control_never_reads_the_truth():
     assert not np.array_equal(after, after_moved)
 
 
-def test_an_outage_stops_the_arm_before_the_clearance_and_it_resumes():
+def test_an_outage_stops_the_arm_before_the_clearance_and_it_resumes(tmp_path):
     """Half a second without frames while the spoon comes (a still person): a protective stop
     along the path within the limits, the true clearance kept, and the serving resumed."""
     scenario = load_scenario("serve_still")
@@ -145,6 +146,8 @@ def test_an_outage_stops_the_arm_before_the_clearance_and_it_resumes():
     (stop,) = report["protective_stops"]  # from 0.2 s after the last frame to the next one's
     assert stop["start_s"] == pytest.approx(series.t[outage].min())  # arrival (2.5 s + 0.05)
     assert stop["duration_s"] == pytest.approx(2.5 + 1 / 30 + 0.05 - (2.0 + 0.2), abs=0.04)
+    figure = perception_figure(series, tmp_path / "perception.png", 0.15)
+    assert figure.read_bytes()[:4] == b"\x89PNG"
     assert report["frames_lost"] == sum(2.0 <= k / 30 <= 2.5 for k in range(200)) and report["margin_covered_fraction"] > 0.99
 
 
