@@ -77,7 +77,6 @@ class ObservedScene(LeafSystem):
         # state: tracks [p (m·6), v (m·6)], [time of the last corrected frame's capture, time
         # of the last arrival, next frame index, frames lost], slots [capture time, m·6]
         tracks, clock, slot = 2 * m * c, 4, 1 + m * c
-        self._layout = (tracks, clock, slot, slots)
         initial = np.concatenate([np.zeros(tracks), [np.nan, np.nan, 0.0, 0.0],
                                   np.tile(np.concatenate([[np.nan], np.zeros(m * c)]), slots)])
         self.DeclareDiscreteState(BasicVector(initial))

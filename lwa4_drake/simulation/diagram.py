@@ -262,19 +262,22 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     logged = {"state": truth, "torque": hold.get_output_port(),
               "controller": controller.GetOutputPort("controller_log")}
     true_objective = observer = None
-    if perceived:
-        observer = add_observer(builder, scenario, table, scene.person)
-        builder.Connect(observer.GetOutputPort("estimated_motion"), objective.motion_port)
+    if perceived or state is not truth:  # the control's distances are not the true ones
         true_objective = objective_block("true_distances", table, False)
         builder.Connect(truth, true_objective.state_port)
         builder.Connect(scene_graph.get_query_output_port(), true_objective.query_port)
-        logged |= {"truth": true_objective.GetOutputPort("objective"),
-                   "perception": observer.GetOutputPort("perception_log"),
+        logged["truth"] = true_objective.GetOutputPort("objective")
+    if perceived:
+        observer = add_observer(builder, scenario, table, scene.person)
+        builder.Connect(observer.GetOutputPort("estimated_motion"), objective.motion_port)
+        logged |= {"perception": observer.GetOutputPort("perception_log"),
                    "margin": observer.GetOutputPort("pair_margin")}
         builder.Connect(observer.GetOutputPort("stale"), trajectory.stop_port)
     if scene.person is not None:
-        builder.Connect(scene.person.GetOutputPort("body_motion"),
-                        (true_objective or objective).motion_port)
+        fed = [true_objective] if perceived else [objective, true_objective]  # the truth's
+        for block in fed:
+            if block is not None:
+                builder.Connect(scene.person.GetOutputPort("body_motion"), block.motion_port)
         logged["person"] = scene.person.GetOutputPort("pose")
     torque = controller.GetOutputPort("torque")
     safety = None

@@ -104,13 +104,11 @@ def _collect(handles: Handles, root, gain: float) -> TimeSeries:
     p = table.num_pairs
     controller_log = unpack_log(data["controller"], n)
     seen = handles.objective.layout.unpack(controller_log["objective"])
+    perceived = {"perception": data["perception"], "perception_margin": data["margin"],
+                 "perceived_distances": seen["capsule_distances"]} if "perception" in data else {}
     if "truth" in data:  # the logged distances are the truth's; the control saw `seen`
         truth = handles.objective.layout.unpack(data["truth"])
-        perceived = {"perception": data["perception"], "perception_margin": data["margin"],
-                     "perceived_distances": seen["capsule_distances"]}
         seen |= {key: truth[key] for key in TRUE_FIELDS}
-    else:
-        perceived = {}
     return TimeSeries(
         t=logs["state"].sample_times()[:count],
         q=data["state"][:, :n],
