@@ -64,6 +64,7 @@ from pydrake.systems.primitives import (
 from pydrake.trajectories import PiecewisePolynomial
 
 from lwa4_drake.control.law.damping import Damping
+from lwa4_drake.control.law.disturbance_observer import DisturbanceObserver
 from lwa4_drake.control.law.system import (
     ControllerSettings,
     NonlinearTerms,
@@ -142,6 +143,7 @@ def controller_settings(scenario: Scenario) -> ControllerSettings:
         divergence_speed=scenario.divergence_speed,
         ki=c.gains.ki,
         integral_limit=c.gains.integral_limit,
+        disturbance_input=c.disturbance_observer > 0,
         null_space_speed_limits=tuple(SPEED_TARGET * default_joint_limits().velocity)
         if scenario.safety.enabled and scenario.safety.joint_limits else None,
     )
@@ -299,6 +301,13 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
                             trajectory.acceleration_port)
             logged["path"] = trajectory.GetOutputPort("path_state")
     builder.Connect(delayed(builder, torque, n, scenario), hold.get_input_port())
+    if controller.disturbance_port is not None:
+        observer_block = builder.AddNamedSystem("disturbance_observer", DisturbanceObserver(
+            plant, scenario.control.period, scenario.control.disturbance_observer,
+            joint_limits(plant).effort))
+        builder.Connect(state, observer_block.state_port)
+        builder.Connect(hold.get_output_port(), observer_block.torque_port)
+        builder.Connect(observer_block.get_output_port(), controller.disturbance_port)
     builder.Connect(hold.get_output_port(), plant.get_actuation_input_port(model))
 
     loggers = {}

@@ -10,7 +10,8 @@ J θ̈_N = 0 and, with an exact model, ë + K_v ė + K_p e = 0 (eq. 28).
 
 N is "full" (C(q,q̇)q̇ + gravity) or "gravity" (the paper's Section 6.2 choice).
 With K_i > 0, ẍ_d gains K_i ∫e dt (discrete state, clamped): integral action against a
-payload or friction the model lacks (issue 21); ë + K_v ė + K_p e + K_i ∫e = 0.
+payload or friction the model lacks (issue 21); ë + K_v ė + K_p e + K_i ∫e = 0. With a
+disturbance input τ̂ (control/law/disturbance_observer.py), τ loses τ̂: N becomes N − τ̂.
 Active joints and task rows select a sub-problem: the paper's Section 6.1 holds
 joints 1, 3, 5, 7 and the tip's x–z position. Held joints follow
 q̈ = K_p (q_hold − q) − K_v q̇, and the task uses the active joints only.
@@ -80,6 +81,8 @@ class ControllerSettings:
     #: Integral action on the task error (1/s³; 0: none) and the clamp (m/s²) of its share.
     ki: float = 0.0
     integral_limit: float = 10.0
+    #: An input `disturbance` τ̂ (control/law/disturbance_observer.py) the torque cancels.
+    disturbance_input: bool = False
 
     @cached_property
     def selection(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -122,6 +125,8 @@ class TaskSpaceController(LeafSystem):
         self.state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
         self.motion_port = self.DeclareVectorInputPort("desired_motion", 9)
         self.objective_port = self.DeclareVectorInputPort("objective", objective_size)
+        self.disturbance_port = self.DeclareVectorInputPort("disturbance", n) \
+            if settings.disturbance_input else None
         scratch = declare_scratch_plant_context(self, plant)
         q_hold = np.asarray(q_hold, dtype=float)
         full = settings.nonlinear_terms is NonlinearTerms.FULL
@@ -157,6 +162,8 @@ class TaskSpaceController(LeafSystem):
             state, pc = self.state_port.Eval(context), scratch.Eval(context)
             plant.SetPositionsAndVelocities(pc, state)
             M, N, bias = self.model_terms(pc)
+            if self.disturbance_port is not None:  # τ = (11) − τ̂: N as the plant has it
+                N = N - self.disturbance_port.Eval(context)
             motion = self.motion_port.Eval(context)
             if integral:
                 motion = motion.copy()

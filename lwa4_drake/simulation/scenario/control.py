@@ -75,6 +75,9 @@ class ControlSpec:
     period: float = 0.001
     damping_threshold: float = 0.02
     max_damping: float = 0.02
+    #: The time constant (s) of a disturbance observer whose estimate the torque cancels
+    #: (control/law/disturbance_observer.py; 0: none, the model is trusted).
+    disturbance_observer: float = 0.0
 
 
 class ControllerKind(str, Enum):
@@ -179,6 +182,10 @@ def check_control(c: ControlSpec, check: RangeCheck) -> None:
     check.positive("control.period", c.period)
     if c.period < MIN_CONTROL_PERIOD_S:
         check.fail("control.period", f"must be >= {MIN_CONTROL_PERIOD_S:g} s, got {c.period}")
+    check.non_negative("control.disturbance_observer", c.disturbance_observer)
+    if 0 < c.disturbance_observer < c.period:
+        check.fail("control.disturbance_observer", f"must be 0 (off) or >= control.period "
+                                                   f"({c.period}), got {c.disturbance_observer}")
     check.positive("control.damping_threshold", c.damping_threshold)
     check.non_negative("control.max_damping", c.max_damping)
     check.distinct("control.active_joints", c.active_joints, range(1, NUM_JOINTS + 1),

@@ -14,6 +14,10 @@ FRICTION = ("model_error.friction=true",)
 WORST_SENSING = (*SENSING, "perception.latency=0.15", "perception.noise=0.01")
 #: Integral action for the arm's own errors (control.gains.ki; s³ + 200 s² + 200 s + ki).
 INTEGRAL = ("control.gains.ki=2000",)
+#: A disturbance observer whose estimate the torque cancels (control/law/
+#: disturbance_observer.py): 5 ms, since friction turns with every joint's reversal (20 ms
+#: let scene 27 of seed 0 come 2.6 mm inside d_s; 5 ms, 0.4 mm).
+OBSERVER = ("control.disturbance_observer=0.005",)
 
 FAULT_LEVELS: dict[str, tuple[str, ...]] = {
     "perfect": (),
@@ -27,10 +31,14 @@ FAULT_LEVELS: dict[str, tuple[str, ...]] = {
     "friction": FRICTION,
     "payload+friction": (*PAYLOAD, *FRICTION),
     "payload+friction+ki": (*PAYLOAD, *FRICTION, *INTEGRAL),
+    "payload+friction+observer": (*PAYLOAD, *FRICTION, *OBSERVER),
     "default": (*SENSING, *PAYLOAD, *FRICTION),
     "default+ki": (*SENSING, *PAYLOAD, *FRICTION, *INTEGRAL),
+    "default+observer": (*SENSING, *PAYLOAD, *FRICTION, *OBSERVER),
     "worst": (*WORST_SENSING, *PAYLOAD, *FRICTION),
-    "worst+margin5": (*WORST_SENSING, *PAYLOAD, *FRICTION, "perception.margin_sigmas=5"),
+    "worst+observer": (*WORST_SENSING, *PAYLOAD, *FRICTION, *OBSERVER),
+    "worst+margin5+observer": (*WORST_SENSING, *PAYLOAD, *FRICTION, *OBSERVER,
+                               "perception.margin_sigmas=5"),
 }
 #: The sweeps a reader wants: violation rate against latency (s) and against noise (m).
 SWEEPS = {"latency (ms)": {"latency0": 0.0, "sensing": 50.0, "latency150": 150.0},

@@ -27,7 +27,7 @@ belongs to the paper's λ = 1 m; DiffIK cannot see a moving person.
 from __future__ import annotations
 
 from lwa4_drake.common.errors import ScenarioError
-from lwa4_drake.simulation.scenario import scenario_from_document
+from lwa4_drake.simulation.scenario import load_scenario, scenario_from_document
 from lwa4_drake.studies.campaign.faults import level_overrides, split_method
 
 CORRECTED_LAW = ("control.null_space=strict", "control.nonlinear_terms=full")
@@ -104,9 +104,11 @@ def method_overrides(name: str) -> tuple[str, ...]:
 def unsupported_reason(name: str, family: str = "spheres") -> str | None:
     """Why the current Scenario rejects preset `name`'s overrides on a scene of `family` (None:
     it accepts them)."""
-    base = [] if family == "spheres" else ["person.enabled=true"]
     try:
-        scenario_from_document({}, f"method {name}", base + list(method_overrides(name)))
+        if family == "spheres":
+            scenario_from_document({}, f"method {name}", list(method_overrides(name)))
+        else:  # the person families' scenes are the serving scene's, moved and resized
+            load_scenario("serve_still", list(method_overrides(name)))
     except ScenarioError as error:
         return str(error)
     return None
