@@ -73,8 +73,38 @@ def test_without_model_error_the_diagram_has_none_of_its_blocks():
     (["model_error.mass_scale=3"], "model_error.mass_scale: must be within"),
     (["model_error.control_delay=-1"], "model_error.control_delay: must be within"),
     (["control.gains.ki=1.0e+6"], "control.gains.ki: must be < kp·kv"),
+    (["control.disturbance_observer=0.0001"], "control.disturbance_observer: must be 0"),
 ])
 def test_the_model_error_section_is_checked(overrides, message):
     with pytest.raises(ScenarioError) as error:
         scenario_from_document({}, "bad", overrides)
     assert message in str(error.value)
+
+
+def test_the_disturbance_observer_finds_the_payloads_gravity_and_the_torque_cancels_it():
+    """At rest under an unknown 0.3 kg payload, τ̂ is the payload's generalized gravity force
+    J_payloadᵀ m g, and the tip no longer sags."""
+    from pydrake.systems.analysis import Simulator
+
+    from lwa4_drake.simulation.model_error import set_plant_errors
+
+    scenario = load_scenario("benchmark", [*PAYLOAD, "control.disturbance_observer=0.005"])
+    diagram, handles = build_diagram(scenario)
+    simulator = Simulator(diagram)
+    root = simulator.get_mutable_context()
+    plant_context = handles.plant.GetMyMutableContextFromRoot(root)
+    handles.plant.SetPositions(plant_context, handles.q0)
+    set_plant_errors(handles.plant, plant_context, handles.model, scenario)
+    simulator.AdvanceTo(scenario.duration)
+    observer = diagram.GetSubsystemByName("disturbance_observer")
+    estimate = observer.get_output_port().Eval(observer.GetMyContextFromRoot(root))
+    plant = arm_plant()
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, handles.plant.GetPositions(plant_context))
+    world, tool = plant.world_frame(), plant.GetFrameByName(TOOL_FRAME)
+    J = plant.CalcJacobianTranslationalVelocity(context, JacobianWrtVariable.kV, tool,
+                                                np.array([0.0, 0.0, 0.05]), world, world)
+    payload_gravity = J.T @ np.array([0.0, 0.0, -9.81 * 0.3])
+    assert np.abs(estimate - payload_gravity).max() < 0.02 * np.abs(payload_gravity).max()
+    tip_error = handles.controller.log(handles.controller.GetMyContextFromRoot(root))
+    assert np.linalg.norm(tip_error["task_error"]) < 5e-4
