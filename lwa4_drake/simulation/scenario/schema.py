@@ -82,6 +82,8 @@ def check_scenario(s: Scenario, source: str) -> None:
     if s.log_period < s.control.period:
         check.fail("log_period", f"must be >= control.period ({s.control.period})")
     check.choice("controller", s.controller, ControllerKind)
+    if s.person.enabled:  # first: what a person rules out says most (drake_diffik, say)
+        check_person_in_scene(s, check)
     if s.controller == ControllerKind.DRAKE_DIFFIK.value and s.trajectory.return_after is not None:
         check.fail("trajectory.return_after", "drake_diffik plays a single line: leave it empty")
     check_diffik(s.diffik, check)
@@ -98,8 +100,6 @@ def check_scenario(s: Scenario, source: str) -> None:
         check_posture_plan(s, check)
     if s.trajectory.target == TrajectoryTarget.MOUTH.value and not s.person.enabled:
         check.fail("trajectory.target", "mouth needs a person (person.enabled: true)")
-    if s.person.enabled:
-        check_person_in_scene(s, check)
     check_perception(s.perception, s.control.period, check)
     check_model_error(s.model_error, check)
     if s.model_error.any and s.controller != ControllerKind.TASK_SPACE.value:
