@@ -319,7 +319,7 @@ def _path_sections(rows: Sequence[dict], summary: dict[str, dict[str, float]]) -
 def fault_section(rows: Sequence[dict]) -> list[str]:
     """With fault levels ("PRESET@LEVEL", campaign/faults.py; issue 21), per preset and level,
     all judged on the truth: runs closer than d_s − CLEARANCE_TOLERANCE_M, runs in contact,
-    success within limits, the median delay and task error; with a person, the share of the
+    success within limits, the median delay (of the runs that arrived) and task error; with a person, the share of the
     samples within the activation distance where the arm moved towards a part inside d_s."""
     leveled = [row for row in rows if split_method(row["method"])[1] is not None]
     if not leveled:
@@ -342,11 +342,11 @@ def fault_section(rows: Sequence[dict]) -> list[str]:
             f"| `{preset}` | `{level}` | {len(group)} | {violated} ({_pct(violated / len(group))})"
             f" | {_pct(_rate(group, 'collided'))} | "
             f"{_pct(_rate(group, 'success_within_limits'))} | "
-            f"{_seconds(_nan_stat(np.median, _column(group, 'delay_s')))} | "
-            f"{_mm(_nan_stat(np.median, _column(group, 'max_task_error_m')))} | {kept} |")
-    return [*lines, "", *[f"![{name}](figures/{name})" for name in FAULT_FIGURES
-                          if any(split_method(r["method"])[1] in SWEEPS[axis]
-                                 for r in leveled for axis in SWEEPS)], ""]
+            f"{_seconds(_nan_stat(np.nanmedian, _column(group, 'delay_s')))} | "
+            f"{_mm(_nan_stat(np.nanmedian, _column(group, 'max_task_error_m')))} | {kept} |")
+    levels = {split_method(r["method"])[1] for r in leveled}
+    swept = any(len(levels & set(sweep)) > 1 for sweep in SWEEPS.values())  # as drawn
+    return [*lines, "", *[f"![{name}](figures/{name})" for name in FAULT_FIGURES if swept], ""]
 
 
 def _fault_figure(rows: Sequence[dict], folder: Path) -> None:
