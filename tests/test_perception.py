@@ -12,7 +12,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from lwa4_drake.common.errors import ScenarioError
 from lwa4_drake.geometry.critical_points import MOTION_SIZE
-from lwa4_drake.perception.observer import ObservedScene, SensorSettings
+from lwa4_drake.perception.observer import STALE, ObservedScene, SensorSettings
 from lwa4_drake.perception.tracker import TrackerDesign
 from lwa4_drake.results.figures import perception_figure
 from lwa4_drake.results.metrics import compute_metrics
@@ -133,7 +133,7 @@ def test_an_outage_stops_the_arm_before_the_clearance_and_it_resumes(tmp_path):
     scenario.perception.outage = [2.0, 2.5]
     series = simulate(scenario)
     assert series.status == "ok"
-    stale = series.perception[:, 0] > 0.5
+    stale = series.perception[:, STALE] > 0.5
     outage = stale & (series.t > 1.0)
     assert outage.any() and series.t[outage].min() == pytest.approx(2.0 + 0.2, abs=0.04)
     speed = series.path[:, 1]

@@ -226,20 +226,17 @@ def path_state(path: ScaledPath, polynomial: PiecewisePolynomial, state: np.ndar
     trapezoid's own polynomial while on schedule, the state feedback once scaled, and the
     brake to standstill at `stop_deceleration` during a protective stop."""
     s, s_dot, mode, return_time = state
-    if stop_deceleration is not None:
-        if mode == 0.0:
-            s, s_dot = path.scheduled(t)
-        tangent = path.tangent(s, t, return_time)
-        s_ddot = stopping_acceleration(stop_deceleration, s_dot, period)
-        motion = np.concatenate([path.point(s), tangent * s_dot, tangent * s_ddot])
-    elif mode == 0.0:
+    if mode == 0.0:  # on schedule (a stop begins from it)
         s, s_dot = path.scheduled(t)
+    if mode == 0.0 and stop_deceleration is None:
         tangent = path.direction if t < path.nominal_return else -path.direction
         motion = np.concatenate([polynomial.EvalDerivative(t, k).ravel() for k in range(3)])
         s_ddot = float(motion[6:] @ tangent)
     else:
         tangent = path.tangent(s, t, return_time)
-        s_ddot = path.nominal_acceleration(s, s_dot, t, return_time, period)
+        s_ddot = path.nominal_acceleration(s, s_dot, t, return_time, period) \
+            if stop_deceleration is None else \
+            stopping_acceleration(stop_deceleration, s_dot, period)
         motion = np.concatenate([path.point(s), tangent * s_dot, tangent * s_ddot])
     return motion, np.concatenate([[s, s_dot, s_ddot, path.end], tangent,
                                    [path.scheduled(t)[0]]])

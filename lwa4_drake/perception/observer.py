@@ -37,7 +37,8 @@ TIME_TOLERANCE_S = 1e-9
 #: Before its first frame a track sits this far away (m): no pair is near it.
 UNSEEN_DISTANCE_M = 1e3
 #: perception_log port: [stale, age of the newest frame (s), horizon τ (s), frames captured,
-#: frames lost, the largest margin (m)].
+#: frames lost, the largest margin (m)]; its columns.
+STALE, AGE, HORIZON, CAPTURED, LOST, LARGEST_MARGIN = range(6)
 PERCEPTION_LOG_SIZE = 6
 #: Coordinates tracked per obstacle: its segment's two ends.
 POINT_COORDINATES = 6
@@ -134,8 +135,8 @@ class ObservedScene(LeafSystem):
                 rows[:, :c] = (position + velocity * tau).reshape(m, c)
                 rows[:, c:2 * c] = velocity.reshape(m, c)
                 held = min(tau, horizon_cap)
-                margin[:] = sensor.sigmas * self.tracker.noise_sigma(held)
-                margin[moving] += self.tracker.lag_bound(held, sensor.max_acceleration)
+                margin[:] = self.tracker.margin(held, sensor.sigmas, 0.0)  # known static
+                margin[moving] = self.tracker.margin(held, sensor.sigmas, sensor.max_acceleration)
             age = t - times[1] if not np.isnan(times[1]) else np.inf
             stale = float(not age <= sensor.stale_after)
             log = np.array([stale, age, tau, times[2], times[3], margin.max(initial=0.0)])

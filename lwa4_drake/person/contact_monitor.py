@@ -39,7 +39,7 @@ from lwa4_drake.person.contact_limits import (
     permissible_speed,
     region_of,
 )
-from lwa4_drake.person.separation_monitor import pair_part
+from lwa4_drake.person.separation_monitor import pair_link, pair_part
 from lwa4_drake.robot.kinematics import ChainKinematics
 from lwa4_drake.robot.lwa4 import (
     PAPER_LINK_BODY,
@@ -132,7 +132,7 @@ def approach_speeds(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance_
     """The robot's approach to each part against its power-and-force limit, for a figure
     (the arrays as for monitor_contacts)."""
     arm = ArmAtSample()
-    links = [int(key.split("/")[0].removeprefix("link")) for key in keys]
+    links = [pair_link(key) for key in keys]
     pair_parts = [pair_part(key) for key in keys]
     parts = list(dict.fromkeys(pair_parts))
     samples = np.arange(0, t.size, stride)
@@ -160,7 +160,7 @@ def monitor_contacts(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance
     arrays (T, p) (points, directions (T, p, 3)), keys "link{k}/{part}", d_s and the parts'
     radii (p,)."""
     arm = ArmAtSample()
-    links = [int(key.split("/")[0].removeprefix("link")) for key in keys]
+    links = [pair_link(key) for key in keys]
     parts = [pair_part(key) for key in keys]
     robot_speed = -(distance_rate + obstacle_rate)
     passed = _passed_through(capsule, part_radii)

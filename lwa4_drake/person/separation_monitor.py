@@ -144,6 +144,11 @@ def pair_part(key: str) -> str:
     return key.split("/", 1)[1] if "/" in key else key
 
 
+def pair_link(key: str) -> int:
+    """The paper link k of a pair key "link{k}/{part}"."""
+    return int(key.split("/", 1)[0].removeprefix("link"))
+
+
 @dataclass(frozen=True)
 class SeparationMonitor:
     """S_p and the margins of one run. Pair arrays are (T, p) in `pair_keys` order, part

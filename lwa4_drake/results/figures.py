@@ -17,6 +17,7 @@ import numpy as np  # noqa: E402
 from lwa4_drake.common.atomic import write_atomically  # noqa: E402
 from lwa4_drake.common.runs import true_runs  # noqa: E402
 from lwa4_drake.control.path_scaling import SCHEDULED_S_INDEX  # noqa: E402
+from lwa4_drake.perception.observer import AGE, STALE  # noqa: E402
 from lwa4_drake.person.contact_monitor import ApproachSpeeds  # noqa: E402
 from lwa4_drake.person.separation_monitor import SeparationMonitor  # noqa: E402
 from lwa4_drake.results.perception_metrics import distance_errors  # noqa: E402
@@ -158,14 +159,14 @@ def perception_figure(series: TimeSeries, path: Path, activation: float) -> Path
     closer = np.where(near, -error, -np.inf)
     worst = np.argmax(closer, axis=1)
     rows = np.arange(series.t.size)
-    shown = near.any(axis=1) & np.isfinite(series.perception[:, 1])  # from the first frame
+    shown = near.any(axis=1) & np.isfinite(series.perception[:, AGE])  # from the first frame
     bottom.plot(series.t, 1e3 * np.where(shown, closer[rows, worst], np.nan), lw=1,
                 label="truth nearer than seen (worst pair)")
     bottom.plot(series.t, 1e3 * np.where(shown, series.perception_margin[rows, worst], np.nan),
                 lw=1, ls="--", label="that pair's margin")
     bottom.axhline(0.0, color="k", lw=0.6)
     bottom.set(xlabel="t (s)", ylabel="mm", title="The margin used against the error it had")
-    stale = series.perception[:, 0] > 0.5
+    stale = series.perception[:, STALE] > 0.5
     for ax in (top, bottom):
         for i, j in true_runs(stale):
             ax.axvspan(series.t[i], series.t[j - 1], color="0.8", alpha=0.5, lw=0)

@@ -7,10 +7,15 @@ from __future__ import annotations
 import numpy as np
 
 from lwa4_drake.common.runs import true_runs
+from lwa4_drake.perception.observer import (
+    AGE,
+    CAPTURED,
+    HORIZON,
+    LARGEST_MARGIN,
+    LOST,
+    STALE,
+)
 from lwa4_drake.simulation.timeseries import TimeSeries
-
-#: perception_log columns (perception/observer.py's PERCEPTION_LOG_SIZE).
-STALE, AGE, HORIZON, CAPTURED, LOST, LARGEST_MARGIN = range(6)
 
 
 def distance_errors(series: TimeSeries, activation: float) -> tuple[np.ndarray, np.ndarray]:
