@@ -82,14 +82,12 @@ def test_the_model_error_section_is_checked(overrides, message):
     assert message in str(error.value)
 
 
-def test_the_disturbance_observer_finds_the_payloads_gravity_and_the_torque_cancels_it():
-    """At rest under an unknown 0.3 kg payload, τ̂ is the payload's generalized gravity force
-    J_payloadᵀ m g, and the tip no longer sags."""
+def _run_from_q0(scenario):
+    """(diagram, handles, root context) of `scenario` simulated from q0 with its plant errors."""
     from pydrake.systems.analysis import Simulator
 
     from lwa4_drake.simulation.model_error import set_plant_errors
 
-    scenario = load_scenario("benchmark", [*PAYLOAD, "control.disturbance_observer=0.005"])
     diagram, handles = build_diagram(scenario)
     simulator = Simulator(diagram)
     root = simulator.get_mutable_context()
@@ -97,8 +95,17 @@ def test_the_disturbance_observer_finds_the_payloads_gravity_and_the_torque_canc
     handles.plant.SetPositions(plant_context, handles.q0)
     set_plant_errors(handles.plant, plant_context, handles.model, scenario)
     simulator.AdvanceTo(scenario.duration)
+    return diagram, handles, root
+
+
+def test_the_disturbance_observer_finds_the_payloads_gravity_and_the_torque_cancels_it():
+    """At rest under an unknown 0.3 kg payload, τ̂ is the payload's generalized gravity force
+    J_payloadᵀ m g, and the tip no longer sags."""
+    scenario = load_scenario("benchmark", [*PAYLOAD, "control.disturbance_observer=0.005"])
+    diagram, handles, root = _run_from_q0(scenario)
+    plant_context = handles.plant.GetMyMutableContextFromRoot(root)
     observer = diagram.GetSubsystemByName("disturbance_observer")
-    estimate = observer.get_output_port().Eval(observer.GetMyContextFromRoot(root))
+    estimate = observer.GetOutputPort("disturbance").Eval(observer.GetMyContextFromRoot(root))
     plant = arm_plant()
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, handles.plant.GetPositions(plant_context))
@@ -109,6 +116,36 @@ def test_the_disturbance_observer_finds_the_payloads_gravity_and_the_torque_canc
     assert np.abs(estimate - payload_gravity).max() < 0.02 * np.abs(payload_gravity).max()
     tip_error = handles.controller.log(handles.controller.GetMyContextFromRoot(root))
     assert np.linalg.norm(tip_error["task_error"]) < 5e-4
+
+
+def test_the_load_observer_finds_the_payloads_mass_and_the_model_holds_its_inertia():
+    """At rest under an unknown 0.3 kg payload at the spoon's bowl, the load observer moves
+    the payload's gravity out of τ̂ into m̂ = 0.3 kg, and the controller's model (the one the
+    filter reads) then holds the payload's inertia: M equals the loaded plant's."""
+    scenario = load_scenario("benchmark", [*PAYLOAD, "control.disturbance_observer=0.005",
+                                           "control.load_observer=0.2", "safety.enabled=true",
+                                           "duration=3.0"])
+    diagram, handles, root = _run_from_q0(scenario)
+    plant_context = handles.plant.GetMyMutableContextFromRoot(root)
+    observer = diagram.GetSubsystemByName("disturbance_observer")
+    observer_context = observer.GetMyContextFromRoot(root)
+    assert observer.load_mass(observer_context) == pytest.approx(0.3, rel=0.02)
+    offset = observer.GetOutputPort("disturbance").Eval(observer_context)
+    gravity = np.abs(handles.plant.CalcGravityGeneralizedForces(plant_context)).max()
+    assert np.abs(offset).max() < 0.01 * gravity  # nothing left for the offset to hold
+    model = handles.controller.GetOutputPort("model").Eval(
+        handles.controller.GetMyContextFromRoot(root))
+    n = handles.plant.num_velocities()
+    loaded = handles.plant.CalcMassMatrix(plant_context)
+    bare = arm_plant().CalcMassMatrix(_at(handles.plant.GetPositions(plant_context)))
+    error = np.abs(model[:n * n].reshape(n, n) - loaded).max()
+    assert error < 0.05 * np.abs(loaded - bare).max()  # the URDF's M alone is off by all of it
+
+
+def _at(q: np.ndarray):
+    context = arm_plant().CreateDefaultContext()
+    arm_plant().SetPositions(context, q)
+    return context
 
 
 def _observe_coulomb(coulomb_time_constant: float, friction: float = 1.0, period: float = 1e-3
@@ -136,7 +173,7 @@ def _observe_coulomb(coulomb_time_constant: float, friction: float = 1.0, period
         observer.torque_port.FixValue(context, applied)
         context.SetDiscreteState(observer.EvalUniquePeriodicDiscreteUpdate(context).value())
         if k > 1000 and speeds[k] != speeds[k - 1]:
-            after.append((observer.get_output_port().Eval(context)[0], speeds[k]))
+            after.append((observer.GetOutputPort("disturbance").Eval(context)[0], speeds[k]))
     level = float(observer.coulomb_levels(context)[0])
     return after, level
 
@@ -153,6 +190,7 @@ def test_the_coulomb_level_turns_with_the_joint_at_once():
         assert tau == pytest.approx(-np.sign(speed) * 1.0, abs=0.1)
 
 
-def test_a_coulomb_observer_needs_the_disturbance_observer():
-    with pytest.raises(ScenarioError, match="control.coulomb_observer: needs control.disturbance"):
-        load_scenario("benchmark", ["control.coulomb_observer=0.005"])
+@pytest.mark.parametrize("key", ["coulomb_observer", "load_observer"])
+def test_the_observer_s_parts_need_the_disturbance_observer(key):
+    with pytest.raises(ScenarioError, match=f"control.{key}: needs control.disturbance"):
+        load_scenario("benchmark", [f"control.{key}=0.005"])

@@ -71,12 +71,12 @@ from lwa4_drake.control.law.system import (
     NullSpaceLaw,
     TaskSpaceController,
 )
+from lwa4_drake.control.law.tool_load import ToolLoad
 from lwa4_drake.control.objective.guide import PostureGuide, PosturePlan
 from lwa4_drake.control.objective.system import NullSpaceObjective
 from lwa4_drake.control.objective.weights import DistanceWeight, Objective
 from lwa4_drake.control.path_scaling import PathScaling, ScaledPath, SpeedCap
 from lwa4_drake.control.safety.contact_speed import REGION_FIELDS
-from lwa4_drake.control.safety.kernels import SPEED_TARGET
 from lwa4_drake.control.safety.system import SafetyFilter, SafetySettings
 from lwa4_drake.geometry.critical_points import DistanceModel, PairTable
 from lwa4_drake.perception.observer import ObservedScene
@@ -98,6 +98,7 @@ from lwa4_drake.simulation.model_error import (
 from lwa4_drake.simulation.perceived_scene import add_observer
 from lwa4_drake.simulation.posture_plan import plan_postures
 from lwa4_drake.simulation.scenario import AXES, Scenario, TrajectoryTarget
+from lwa4_drake.simulation.scenario.model_error import MAX_PAYLOAD_KG
 from lwa4_drake.simulation.scene import Scene, add_scene
 
 
@@ -127,6 +128,14 @@ class Handles:
     model: ModelInstanceIndex | None = None  # the arm's, in `plant`
 
 
+def tool_load(scenario: Scenario, plant: MultibodyPlant, model: ModelInstanceIndex
+              ) -> ToolLoad | None:
+    """The load the controller's model holds at the tool, with control.load_observer."""
+    if not scenario.control.load_observer > 0:
+        return None
+    return ToolLoad(plant, plant.GetFrameByName(TOOL_FRAME, model), scenario.control.load_point)
+
+
 def controller_settings(scenario: Scenario) -> ControllerSettings:
     """The law's settings; with the safety filter's joint limits, the null-space velocity
     target saturated at the speed rows' target (the URDF's speeds)."""
@@ -144,7 +153,8 @@ def controller_settings(scenario: Scenario) -> ControllerSettings:
         ki=c.gains.ki,
         integral_limit=c.gains.integral_limit,
         disturbance_input=c.disturbance_observer > 0,
-        null_space_speed_limits=tuple(SPEED_TARGET * default_joint_limits().velocity)
+        null_space_speed_limits=tuple(scenario.safety.speed_target
+                                      * default_joint_limits().velocity)
         if scenario.safety.enabled and scenario.safety.joint_limits else None,
     )
 
@@ -172,12 +182,13 @@ def contact_regions(scenario: Scenario, table: PairTable | None) -> np.ndarray:
 
 def safety_settings(scenario: Scenario, plant: MultibodyPlant, table: PairTable | None = None
                     ) -> SafetySettings:
-    """The filter's settings; without a `table`, every pair has d_s = safety.clearance."""
+    """The filter's settings; without a `table`, every pair has d_s = safety.clearance. The
+    filter holds each d_s + safety.robot_margin (Z_r); the runs are judged on d_s."""
     f, limits = scenario.safety, joint_limits(plant)
     urdf_speeds = f.joint_speed_limits or f.joint_limits
     return SafetySettings(
-        clearances=pair_clearances(scenario, table) if table is not None else
-        np.array(f.clearance), activation_distance=f.activation_distance, k0=f.k0,
+        clearances=(pair_clearances(scenario, table) if table is not None else
+                    np.array(f.clearance)) + f.robot_margin, activation_distance=f.activation_distance, k0=f.k0,
         k1=f.k1 if f.k1 is not None else 2.0 * float(np.sqrt(f.k0)),
         task_may_yield=f.task_may_yield, yield_weight=f.yield_weight, effort=limits.effort,
         speed_limits=limits.velocity if urdf_speeds else np.full(
@@ -186,6 +197,7 @@ def safety_settings(scenario: Scenario, plant: MultibodyPlant, table: PairTable 
         control_period=scenario.control.period,
         hard_limits=f.joint_limits, position_lower=limits.position_lower,
         position_upper=limits.position_upper, position_k0=f.position_k0,
+        speed_target=f.speed_target,
         position_k1=f.position_k1, scaled_path=scenario.trajectory.time_scaling,
         path_weight=f.path_weight, contact_regions=contact_regions(scenario, table),
         margin_input=scenario.perception.enabled)
@@ -252,7 +264,8 @@ def add_controls(builder: DiagramBuilder, scenario: Scenario, scene: Scene, stat
         "task_space_controller (11)",
         TaskSpaceController(plant, chain, q0, controller_settings(scenario),
                             scenario.control.period, objective.layout.size,
-                            with_model=scenario.safety.enabled),
+                            with_model=scenario.safety.enabled,
+                            load=tool_load(scenario, plant, scene.model)),
     )
     builder.Connect(state, objective.state_port)
     builder.Connect(state, controller.state_port)
@@ -345,12 +358,18 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
     )
     builder.Connect(delayed(builder, controls.torque, n, scenario), hold.get_input_port())
     if controls.controller.disturbance_port is not None:  # it reads the torque held
+        limits = joint_limits(plant)
         observer_block = builder.AddNamedSystem("disturbance_observer", DisturbanceObserver(
             plant, scenario.control.period, scenario.control.disturbance_observer,
-            joint_limits(plant).effort, scenario.control.coulomb_observer))
+            limits.effort, scenario.control.coulomb_observer,
+            controls.controller.load, scenario.control.load_observer, MAX_PAYLOAD_KG))
         builder.Connect(state, observer_block.state_port)
         builder.Connect(hold.get_output_port(), observer_block.torque_port)
-        builder.Connect(observer_block.get_output_port(), controls.controller.disturbance_port)
+        builder.Connect(observer_block.GetOutputPort("disturbance"),
+                        controls.controller.disturbance_port)
+        if controls.controller.load_port is not None:
+            builder.Connect(observer_block.GetOutputPort("load_mass"),
+                            controls.controller.load_port)
     builder.Connect(hold.get_output_port(), plant.get_actuation_input_port(model))
     logged = {"state": truth, "torque": hold.get_output_port()} | controls.logged
     if scene.person is not None:

@@ -11,7 +11,8 @@ J θ̈_N = 0 and, with an exact model, ë + K_v ė + K_p e = 0 (eq. 28).
 N is "full" (C(q,q̇)q̇ + gravity) or "gravity" (the paper's Section 6.2 choice).
 With K_i > 0, ẍ_d gains K_i ∫e dt (discrete state, clamped): integral action against a
 payload or friction the model lacks (issue 21); ë + K_v ė + K_p e + K_i ∫e = 0. With a
-disturbance input τ̂ (control/law/disturbance_observer.py), τ loses τ̂: N becomes N − τ̂.
+disturbance input τ̂ (control/law/disturbance_observer.py), τ loses τ̂: N becomes N − τ̂; with
+a load input m̂, M and N hold a point mass m̂ at the tool (control/law/tool_load.py).
 Active joints and task rows select a sub-problem: the paper's Section 6.1 holds
 joints 1, 3, 5, 7 and the tip's x–z position. Held joints follow
 q̈ = K_p (q_hold − q) − K_v q̇, and the task uses the active joints only.
@@ -49,6 +50,7 @@ from lwa4_drake.control.law.kernels import (
     controller_tick,
     saturated_objective,
 )
+from lwa4_drake.control.law.tool_load import ToolLoad
 from lwa4_drake.robot.kinematics import ChainKinematics
 
 
@@ -116,17 +118,21 @@ class TaskSpaceController(LeafSystem):
         period: float,
         objective_size: int,
         with_model: bool = False,
+        load: ToolLoad | None = None,
     ) -> None:
         """`with_model`: also output "model" = [M (n²), C(q, q̇)q̇ (n), J (3n)] (for the
-        safety filter)."""
+        safety filter). `load`: an input load_mass m̂ (kg) that the model holds at the tool
+        (control/law/tool_load.py)."""
         super().__init__()
-        self.settings = settings
+        self.settings, self.load = settings, load
         n = chain.num_joints
         self.state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
         self.motion_port = self.DeclareVectorInputPort("desired_motion", 9)
         self.objective_port = self.DeclareVectorInputPort("objective", objective_size)
         self.disturbance_port = self.DeclareVectorInputPort("disturbance", n) \
             if settings.disturbance_input else None
+        self.load_port = self.DeclareVectorInputPort("load_mass", 1) \
+            if load is not None else None
         scratch = declare_scratch_plant_context(self, plant)
         q_hold = np.asarray(q_hold, dtype=float)
         full = settings.nonlinear_terms is NonlinearTerms.FULL
@@ -160,6 +166,8 @@ class TaskSpaceController(LeafSystem):
 
         def compute(context) -> ControllerTick:
             state, pc = self.state_port.Eval(context), scratch.Eval(context)
+            if load is not None:
+                load.set_mass(pc, float(self.load_port.Eval(context)[0]))
             plant.SetPositionsAndVelocities(pc, state)
             M, N, bias = self.model_terms(pc)
             if self.disturbance_port is not None:  # τ = (11) − τ̂: N as the plant has it

@@ -79,7 +79,8 @@ LIMIT_WEIGHT_FACTOR = 1e2
 #: In stages 4 and 6 a contact speed row weighs this many times a clearance row: where the
 #: clearance is lost anyway, not pushing into the person comes first.
 CONTACT_WEIGHT_FACTOR = 1e2
-#: The joint speed the hard speed rows aim at, as a fraction of the URDF's (SPEC §10).
+#: The joint speed the hard speed rows aim at by default, as a fraction of the URDF's (SPEC
+#: §10; `SafetySettings.speed_target`).
 SPEED_TARGET = 0.98
 #: w of stage 4, tried in turn: a clearance row's violation (m/s²)² against the change's
 #: kinetic metric. The stiffest holds the clearance best (on the person campaign, 1e4 alone
@@ -255,7 +256,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
         d[r], d[r + 1] = -effort[i] - tau_nom[i], tau_nom[i] - effort[i]
         r += 2
     first = r  # |q̇| <= v_max as first-order barriers
-    target = SPEED_TARGET * speed_limits if hard_limits else speed_limits
+    target = gains[10] * speed_limits if hard_limits else speed_limits
     r = joint_speed_rows(C, d, r, acc, qdot, active, target, speed_gain)
     if hard_limits:
         end = joint_position_rows(C, d, r, acc, q, qdot, active, position_lower,

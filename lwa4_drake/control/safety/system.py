@@ -37,7 +37,7 @@ from lwa4_drake.control.law.system import ControllerSettings, NonlinearTerms
 from lwa4_drake.control.objective.kernels import CLEARANCE_FIELDS
 from lwa4_drake.control.path_scaling import PATH_STATE_SIZE
 from lwa4_drake.control.safety.contact_speed import REGION_FIELDS
-from lwa4_drake.control.safety.kernels import safety_filter
+from lwa4_drake.control.safety.kernels import SPEED_TARGET, safety_filter
 
 LOG_SIZE = 5
 #: With hard limits, a scaled path or contact speed rows: + [limit rows that triggered, δs,
@@ -51,7 +51,7 @@ class SafetySettings:
     """d_s (m) of each pair, activation distance (m), CBF gains k₀ (1/s²) and k₁ (1/s), the
     yield weight, the joint-speed barrier (gain k_v, 1/s) with its limits (rad/s), the
     metric's inertia floor ρ (kg·m²), the control period (s); with `hard_limits`, the joint
-    position range (rad) and its barrier's gains; with `scaled_path`, δs's weight
+    position range (rad), its barrier's gains and the speed target; with `scaled_path`, δs's weight
     (control/safety/limits.py); with `contact_regions`, power and force limiting."""
 
     clearances: np.ndarray
@@ -71,6 +71,8 @@ class SafetySettings:
     position_upper: np.ndarray = field(default_factory=lambda: np.zeros(0))
     position_k0: float = 16.0
     position_k1: float = 8.0
+    #: The fraction of the URDF's speeds the hard speed rows aim at.
+    speed_target: float = SPEED_TARGET
     scaled_path: bool = False
     path_weight: float = 1e3
     #: (p, REGION_FIELDS) each pair's body region [F, k, m_H, cap] for the contact speed
@@ -100,7 +102,7 @@ class SafetyFilter(LeafSystem):
         gravity_only = control.nonlinear_terms is NonlinearTerms.GRAVITY
         gains = np.array([s.activation_distance, s.k0, s.k1, s.yield_weight, s.speed_gain,
                           s.inertia_floor, s.position_k0, s.position_k1, s.path_weight,
-                          s.control_period])
+                          s.control_period, s.speed_target])
         clearances = np.broadcast_to(np.asarray(s.clearances, dtype=float), (p,)).copy()
         lower, upper = (np.asarray(s.position_lower, dtype=float),
                         np.asarray(s.position_upper, dtype=float))

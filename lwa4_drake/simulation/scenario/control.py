@@ -6,6 +6,7 @@ from enum import Enum
 
 from lwa4_drake.control.law.system import NonlinearTerms, NullSpaceLaw
 from lwa4_drake.control.objective.weights import Objective
+from lwa4_drake.control.safety.kernels import SPEED_TARGET
 from lwa4_drake.geometry.critical_points import DistanceModel
 from lwa4_drake.robot.lwa4 import NUM_JOINTS, PAPER_LINK_BODY
 from lwa4_drake.simulation.scenario.checks import RangeCheck
@@ -81,6 +82,11 @@ class ControlSpec:
     #: The time constant (s) of the observer's Coulomb level per joint, whose sign turns with
     #: the joint's velocity at once (0: none; needs the observer).
     coulomb_observer: float = 0.0
+    #: The time constant (s) of the observer's estimate of a load mass at load_point (m, in
+    #: the tool frame: a spoon's bowl), which the controller's and the filter's model then
+    #: hold (control/law/tool_load.py; 0: none; needs the observer).
+    load_observer: float = 0.0
+    load_point: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.05])
 
 
 class ControllerKind(str, Enum):
@@ -137,7 +143,8 @@ class SafetySpec:
     joint_limits makes the arm's real limits hard rows that outrank the clearance
     (issue 19; control/safety/limits.py): the URDF's joint speeds (never dropped;
     joint_speed_limits is then implied) and its position range as a second-order
-    barrier with position_k0 (1/s²) and position_k1 (1/s), both triggering the filter.
+    barrier with position_k0 (1/s²) and position_k1 (1/s), both triggering the filter; the
+    speed rows aim at speed_target times the URDF's speeds (the null-space target too).
     With trajectory.time_scaling the filter also chooses the path acceleration, at
     path_weight on its change (s⁻⁴ against the kinetic metric); SPEC §10 gives soft
     clearance gains (k0 = 25, k1 = 10) for that case, since braking along the path must
@@ -166,7 +173,12 @@ class SafetySpec:
     joint_limits: bool = False
     position_k0: float = 16.0
     position_k1: float = 8.0
+    speed_target: float = SPEED_TARGET
     path_weight: float = 1e3
+    #: Z_r (m), the robot's share of ISO/TS 15066's separation: the filter holds every pair's
+    #: clearance + robot_margin, against the acceleration the arm does not realize as its
+    #: model says (README, "Model error": an error ε along a row leaves h ≥ −ε/k0).
+    robot_margin: float = 0.0
     pfl: bool = False
     pfl_transient: bool = True
     pfl_face_speed: float = 0.06
@@ -189,12 +201,15 @@ def check_control(c: ControlSpec, check: RangeCheck) -> None:
     if 0 < c.disturbance_observer < c.period:
         check.fail("control.disturbance_observer", f"must be 0 (off) or >= control.period "
                                                    f"({c.period}), got {c.disturbance_observer}")
-    check.non_negative("control.coulomb_observer", c.coulomb_observer)
-    if c.coulomb_observer > 0 and not c.disturbance_observer > 0:
-        check.fail("control.coulomb_observer", "needs control.disturbance_observer")
-    if 0 < c.coulomb_observer < c.period:
-        check.fail("control.coulomb_observer", f"must be 0 (off) or >= control.period "
-                                               f"({c.period}), got {c.coulomb_observer}")
+    for key in ("coulomb_observer", "load_observer"):
+        value = getattr(c, key)
+        check.non_negative(f"control.{key}", value)
+        if value > 0 and not c.disturbance_observer > 0:
+            check.fail(f"control.{key}", "needs control.disturbance_observer")
+        if 0 < value < c.period:
+            check.fail(f"control.{key}", f"must be 0 (off) or >= control.period "
+                                         f"({c.period}), got {value}")
+    check.vector("control.load_point", c.load_point, 3)
     check.positive("control.damping_threshold", c.damping_threshold)
     check.non_negative("control.max_damping", c.max_damping)
     check.distinct("control.active_joints", c.active_joints, range(1, NUM_JOINTS + 1),
@@ -223,8 +238,11 @@ def check_avoidance(a: AvoidanceSpec, check: RangeCheck) -> None:
 def check_safety(f: SafetySpec, check: RangeCheck) -> None:
     check.non_negative("safety.clearance", f.clearance)
     check.positive("safety.activation_distance", f.activation_distance)
-    if f.activation_distance <= f.clearance:
-        check.fail("safety.activation_distance", f"must be > safety.clearance ({f.clearance})")
+    check.non_negative("safety.robot_margin", f.robot_margin)
+    if f.activation_distance <= f.clearance + f.robot_margin:
+        check.fail("safety.activation_distance", f"must be > safety.clearance + "
+                                                 f"safety.robot_margin "
+                                                 f"({f.clearance + f.robot_margin:g})")
     check.positive("safety.k0", f.k0)
     if f.k1 is not None:
         check.positive("safety.k1", f.k1)
@@ -234,6 +252,8 @@ def check_safety(f: SafetySpec, check: RangeCheck) -> None:
     check.positive("safety.speed_bound", f.speed_bound)
     check.positive("safety.position_k0", f.position_k0)
     check.positive("safety.position_k1", f.position_k1)
+    if not 0.0 < f.speed_target <= 1.0:
+        check.fail("safety.speed_target", f"must be in (0, 1], got {f.speed_target}")
     if f.joint_limits and f.position_k1 > f.speed_gain:
         check.fail("safety.position_k1", f"must be <= safety.speed_gain ({f.speed_gain}): a "
                                          "stiffer position barrier fights the speed rows")

@@ -24,6 +24,13 @@ OBSERVER = ("control.disturbance_observer=0.005",)
 #: joint's inertia, which nearly doubles the wrist's (3.6e-3 kg·m² at 0.5 N·m·s/rad), and the
 #: critically damped barrier (a double pole at −4/s) then overshoots the limit.
 COULOMB = ("control.coulomb_observer=0.005", "safety.position_k0=4.0")
+#: With the load at the tool estimated too (0.2 s), so that the model holds its inertia, a
+#: robot-side margin Z_r of 2 mm, and the speed rows aiming at 0.90 of the URDF's speeds: what
+#: the observer leaves (viscous friction lags by b (T + h) q̈) is an acceleration error ε,
+#: which leaves h ≥ −ε/k₀ and a joint speed up to ε/k_v past its target (README, "Model
+#: error").
+IDENTIFIED = (*COULOMB, "control.load_observer=0.2", "safety.robot_margin=0.002",
+              "safety.speed_target=0.9")
 
 FAULT_LEVELS: dict[str, tuple[str, ...]] = {
     "perfect": (),
@@ -45,6 +52,8 @@ FAULT_LEVELS: dict[str, tuple[str, ...]] = {
     "worst": (*WORST_SENSING, *PAYLOAD, *FRICTION),
     "worst+observer": (*WORST_SENSING, *PAYLOAD, *FRICTION, *OBSERVER),
     "worst+coulomb": (*WORST_SENSING, *PAYLOAD, *FRICTION, *OBSERVER, *COULOMB),
+    "default+identified": (*SENSING, *PAYLOAD, *FRICTION, *OBSERVER, *IDENTIFIED),
+    "worst+identified": (*WORST_SENSING, *PAYLOAD, *FRICTION, *OBSERVER, *IDENTIFIED),
     "worst+margin5+observer": (*WORST_SENSING, *PAYLOAD, *FRICTION, *OBSERVER,
                                "perception.margin_sigmas=5"),
 }
