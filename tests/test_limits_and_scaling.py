@@ -263,3 +263,22 @@ def test_at_the_far_end_the_path_may_still_back_off_until_it_heads_back():
     assert np.array_equal(path.tangent(path.length, 5.0, 5.0), -u)  # the way back has begun
     assert np.array_equal(path.tangent(0.4, 6.0, 5.0), -u)
     assert path.point(0.4) == pytest.approx([0.2, 0.0, 0.0])
+
+
+def test_the_speed_rows_aim_at_the_speed_target():
+    """Scene 0 of the static campaign's seed 0 drives a joint to its speed row: the fastest
+    joint then runs at safety.speed_target of its URDF speed, 0.98 by default and 0.85 when
+    asked."""
+    from lwa4_drake.simulation.scenario import scenario_from_document
+    from lwa4_drake.studies.campaign.methods import METHODS
+    from lwa4_drake.studies.campaign.scenes import scene_document
+
+    limits = default_joint_limits()
+    for target in (0.98, 0.85):
+        scenario = scenario_from_document(
+            scene_document(0, 0), "scene", [*METHODS["exp_vm20+safety+limits"],
+                                            f"safety.speed_target={target}"])
+        series = simulate(scenario)
+        assert series.status == "ok", series.message
+        ratio = (np.abs(series.qdot) / limits.velocity).max()
+        assert ratio == pytest.approx(target, abs=0.005)

@@ -75,6 +75,12 @@ def test_without_model_error_the_diagram_has_none_of_its_blocks():
     (["model_error.control_delay=-1"], "model_error.control_delay: must be within"),
     (["control.gains.ki=1.0e+6"], "control.gains.ki: must be < kp·kv"),
     (["control.disturbance_observer=0.0001"], "control.disturbance_observer: must be 0"),
+    (["control.disturbance_observer=0.005", "control.load_observer=0.0001"],
+     "control.load_observer: must be 0"),
+    (["control.load_point=[0.0, 0.1]"], "control.load_point"),
+    (["safety.robot_margin=-0.001"], "safety.robot_margin: must be >= 0"),
+    (["safety.robot_margin=0.2"], "safety.activation_distance: must be > safety.clearance"),
+    (["safety.speed_target=1.2"], "safety.speed_target: must be in (0, 1]"),
 ])
 def test_the_model_error_section_is_checked(overrides, message):
     with pytest.raises(ScenarioError) as error:

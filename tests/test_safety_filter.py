@@ -195,3 +195,12 @@ def test_a_closing_speed_no_effort_can_answer_gets_the_least_violation_within_th
     # the row asks ḧ >= k1·30 + k0·0.001 = 3002.5 m/s², far beyond the efforts: the filter
     # pushes as hard as they allow (passing τ_nom on would give the row nothing)
     assert row @ qddot > 20.0
+
+
+def test_the_robot_margin_moves_the_clearance_the_filter_holds():
+    """Driven into a point obstacle the task cannot avoid, the filter holds the link at d_s;
+    with Z_r = 5 mm (safety.robot_margin) at d_s + Z_r, as exactly."""
+    for margin in (0.0, 0.005):
+        series, _ = run("drawback_perpendicular", "safety.enabled=true",
+                        f"safety.robot_margin={margin}")
+        assert series.capsule_distances.min() == pytest.approx(CLEARANCE_M + margin, abs=5e-5)
