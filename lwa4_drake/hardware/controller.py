@@ -31,6 +31,7 @@ from pydrake.systems.primitives import Multiplexer
 
 from lwa4_drake.control.law.kernels import OK
 from lwa4_drake.hardware import bus
+from lwa4_drake.hardware.collector import collector_paused
 from lwa4_drake.hardware.logfile import save_log
 from lwa4_drake.hardware.station import check_over_lcm, tick_times
 from lwa4_drake.person.body import POSE_NAMES
@@ -174,7 +175,8 @@ def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> Control
 def controller_process(scenario: Scenario, url: str, suffix: str, lockstep: bool,
                        log_file: Path) -> ControllerLog:
     """`lwa4-sim control`: open the bus (its probe first), run, save the log to `log_file`."""
-    log = run_controller(scenario, bus.Bus(url, suffix), lockstep)
+    with collector_paused():
+        log = run_controller(scenario, bus.Bus(url, suffix), lockstep)
     save_log(log_file, {"t": np.array(log.t), "compute": np.array(log.compute),
                         **{key: np.array(rows) for key, rows in log.rows.items()}},
              {"gain": log.gain, "skipped": log.skipped, "status": log.status,

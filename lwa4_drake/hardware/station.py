@@ -46,6 +46,7 @@ from lwa4_drake.hardware.bus import (
     matches,
     utime,
 )
+from lwa4_drake.hardware.collector import collector_paused
 from lwa4_drake.hardware.logfile import save_log
 from lwa4_drake.hardware.messages import read_command
 from lwa4_drake.robot.lwa4 import joint_limits
@@ -259,7 +260,8 @@ def run_station(scenario: Scenario, link: Bus, lockstep: bool) -> StationLog:
 def station_process(scenario: Scenario, url: str, suffix: str, lockstep: bool,
                     log_file: Path) -> StationLog:
     """`lwa4-sim station`: open the bus (its probe first), run, save the log to `log_file`."""
-    log = run_station(scenario, Bus(url, suffix), lockstep)
+    with collector_paused():
+        log = run_station(scenario, Bus(url, suffix), lockstep)
     save_log(log_file, {"t": log.t, "state": log.state, "torque": log.torque,
                         "person": log.person, "sent": np.array(log.sent),
                         "round_trip": np.array(log.round_trip), "missed": np.array(log.missed),
