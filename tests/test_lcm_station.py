@@ -4,13 +4,16 @@ reaches the machine's network; where none can be made, the tests skip and say wh
 
 from __future__ import annotations
 
+import gc
 import subprocess
 import sys
 import threading
+import weakref
 
 import numpy as np
 import pytest
 
+from lwa4_drake.hardware.collector import collector_paused
 from lwa4_drake.hardware.logfile import load_log
 from lwa4_drake.hardware.netns import Namespace, namespace_unavailable
 from lwa4_drake.hardware.over_lcm import process_command, run_over_lcm
@@ -227,3 +230,31 @@ def test_real_time_run_reports_its_timing(tmp_path):
     assert 0 < timing["round_trip"]["p50_ms"] < 5.0
     assert (tmp_path / "run" / "timing.json").exists()
     assert (tmp_path / "run" / "figures" / "timing.png").exists()
+
+
+def test_no_collection_runs_inside_the_loop_and_the_collector_comes_back():
+    """Within the loop's block the collector is off and what setup built is frozen (no
+    collection would scan it); cycles made there wait, and are collected after."""
+
+    class Node:
+        def __init__(self) -> None:
+            self.me = self
+
+    collections = []
+
+    def count(phase, info):
+        if phase == "stop":
+            collections.append(info["generation"])
+
+    gc.callbacks.append(count)
+    try:
+        with collector_paused():
+            assert not gc.isenabled() and gc.get_freeze_count() > 0
+            start = len(collections)
+            kept = [weakref.ref(Node()) for _ in range(100_000)]  # far past gen 0's threshold
+            assert len(collections) == start and all(ref() is not None for ref in kept)
+        assert gc.isenabled() and gc.get_freeze_count() == 0
+        gc.collect()
+        assert all(ref() is None for ref in kept)
+    finally:
+        gc.callbacks.remove(count)
