@@ -1,7 +1,8 @@
 """Critical points and J_cᵀû with its rate, per (link, obstacle) pair (compiled).
 
 Input per pair: Drake's exact signed distance (for a static sphere), the
-link's axis a + s·e (a the body origin o_b, e = length · z_b), and the
+link's axis a + s·e, the segment z0 -> z1 along its body's z axis (a = o_b + z0·z_b,
+e = (z1 − z0)·z_b, o_b the body's origin), and the
 obstacle's axis segment b + t·f with its radius: a sphere has f = 0 (the
 paper's obstacles), a capsule f ≠ 0 (a body part of the person). Each
 obstacle row of `motion` is [b, b + f, their velocities, their accelerations]
@@ -94,7 +95,7 @@ def closest_parameters(a, e, b, f, line_model):
 
 
 @jit
-def critical_points(capsule_distance, body, length, link_radius, obstacle_of_pair,
+def critical_points(capsule_distance, body, start, extent, link_radius, obstacle_of_pair,
                     obstacle_radius, motion, from_drake, line_model, origins, screws, rates,
                     twists):
     """Per pair k: (d (p,), û (p,3), nearest link surface point (p,3), J_cᵀû (p,n),
@@ -112,8 +113,8 @@ def critical_points(capsule_distance, body, length, link_radius, obstacle_of_pai
     obstacle_drift = np.empty(p)
     for k in range(p):
         bd, row = body[k], motion[obstacle_of_pair[k]]
-        a = origins[bd]
-        e = length[k] * screws[bd, :3]
+        a = origins[bd] + start[k] * screws[bd, :3]
+        e = extent[k] * screws[bd, :3]
         b, f = row[0:3], row[3:6] - row[0:3]
         s, t, s_free, t_free = closest_parameters(a, e, b, f, line_model)
         c = a + s * e

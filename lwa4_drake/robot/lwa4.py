@@ -77,7 +77,8 @@ def add_lwa4(plant: MultibodyPlant, owned_collision_geometry: bool = True) -> Mo
 
 @dataclass(frozen=True)
 class LinkCapsule:
-    """One paper link: a capsule whose axis runs from z=0 to z=length in its body.
+    """One paper link: a capsule whose axis is the segment z0 -> z1 along its body's z axis
+    (in the body's frame; z0 nearer the base).
 
     `joint_count` is k of arm_k_link: the joints 1..k move this link.
     """
@@ -86,7 +87,12 @@ class LinkCapsule:
     joint_count: int
     geometry_id: GeometryId
     radius: float
-    length: float
+    z0: float
+    z1: float
+
+    @property
+    def length(self) -> float:
+        return abs(self.z1 - self.z0)
 
 
 def register_link_capsules(plant: MultibodyPlant, scene_graph: SceneGraph,
@@ -124,12 +130,14 @@ def link_capsules(
         shape = inspector.GetShape(geometry_id)
         if not isinstance(shape, Capsule):
             raise ValueError(f"collision geometry of paper link {link} is not a capsule")
+        centre, half = inspector.GetPoseInFrame(geometry_id).translation(), 0.5 * shape.length()
         capsules[link] = LinkCapsule(
             paper_link=link,
             joint_count=k,
             geometry_id=geometry_id,
             radius=shape.radius(),
-            length=shape.length(),
+            z0=centre[2] - half,
+            z1=centre[2] + half,
         )
     return capsules
 

@@ -72,7 +72,7 @@ def objective_vector(kind, gain, decay_length, floor, look_ahead, distance, JTu,
 
 @jit
 def objective_tick(q, qdot, base_rotation, base_translation, joint_rotations, joint_translations,
-                   tool_point, capsule_distance, body, length, link_radius, obstacle_of_pair,
+                   tool_point, capsule_distance, body, start, extent, link_radius, obstacle_of_pair,
                    obstacle_radius, motion, from_drake, line_model, kind, gain, decay_length,
                    floor, look_ahead, with_clearance):
     """One tick of the objective block, fused: the block's two output vectors.
@@ -84,8 +84,8 @@ def objective_tick(q, qdot, base_rotation, base_translation, joint_rotations, jo
     origins, screws, rates, twists, _, _, _ = chain_kinematics(
         q, qdot, base_rotation, base_translation, joint_rotations, joint_translations,
         tool_point)
-    pairs = (capsule_distance, body, length, link_radius, obstacle_of_pair, obstacle_radius,
-             motion, from_drake)
+    pairs = (capsule_distance, body, start, extent, link_radius, obstacle_of_pair,
+             obstacle_radius, motion, from_drake)
     distance, direction, surface, JTu, JTu_rate, d_rate, obstacle_rate, obstacle_drift = \
         critical_points(*pairs, line_model, origins, screws, rates, twists)
     g, g_dot = objective_vector(kind, gain, decay_length, floor, look_ahead, distance, JTu,

@@ -104,7 +104,7 @@ class NullSpaceObjective(LeafSystem):
             if table.num_motion_rows else None
         self._gain = self.DeclareNumericParameter(BasicVector([gain]))
         query, geo = PairQuery(table), table.geometry
-        pairs = (geo["body"], geo["length"], geo["link_radius"], geo["obstacle"],
+        pairs = (geo["body"], geo["start"], geo["extent"], geo["link_radius"], geo["obstacle"],
                  geo["obstacle_radius"])
         no_distances = np.full(p, np.nan)
         static_motion = table.static_motion
