@@ -242,7 +242,7 @@ def test_a_path_through_an_obstacle_is_blocked_and_a_free_one_is_not():
     free = load_scenario("benchmark", ["avoidance.links=[1, 2, 3, 4]"])
     assert not path_feasibility(free, points=5, restarts=2).blocked
     search = PostureSearch(free)
-    q0 = np.radians(free.q0_deg)
+    q0 = free.q0
     tip0 = search.chain(q0, np.zeros(N)).tip
     q = search.posture(tip0 + np.array([-0.1, 0.0, 0.0]), q0)  # found: a checked posture
     assert q is not None and np.all(q >= search.lower) and np.all(q <= search.upper)

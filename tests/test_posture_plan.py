@@ -34,7 +34,7 @@ def pinch_scene(folder: Path, method: str):
 def test_planned_postures_put_the_tip_on_the_path_clear_of_the_spheres(tmp_path):
     scenario = pinch_scene(tmp_path, "plan+safety+limits")
     search = PostureSearch(scenario)
-    q0 = np.radians(scenario.q0_deg)
+    q0 = scenario.q0
     tip0 = search.chain(q0, np.zeros(N)).tip
     displacement = line_displacement(scenario, tip0)
     plan = plan_postures(scenario, tip0, displacement, search)
@@ -53,7 +53,7 @@ def test_a_held_tip_is_a_plan_of_q0_alone_that_pulls_nowhere():
                                            "avoidance.posture_plan=true",
                                            "trajectory.displacement=[0, 0, 0]"])
     search = PostureSearch(scenario)
-    q0 = np.radians(scenario.q0_deg)
+    q0 = scenario.q0
     plan = plan_postures(scenario, search.chain(q0, np.zeros(N)).tip, np.zeros(3), search)
     assert plan.complete and plan.arc.tolist() == [0.0] and plan.at(0.0) is None
     path = ScaledPath(np.zeros(3), np.zeros(3), 0.2, 0.5, speed_cap=SpeedCap(

@@ -174,7 +174,7 @@ def test_a_closing_speed_no_effort_can_answer_gets_the_least_violation_within_th
     n = plant.num_velocities()
     block = SafetyFilter(n, 1, controller_settings(scenario), safety_settings(scenario, plant))
     context = block.CreateDefaultContext()
-    q = np.radians(scenario.q0_deg)
+    q = scenario.q0
     scratch = plant.CreateDefaultContext()
     plant.SetPositions(scratch, q)
     M = plant.CalcMassMatrix(scratch)

@@ -31,8 +31,8 @@ import numpy as np
 from pydrake.geometry import GeometryId, QueryObject
 
 from lwa4_drake.geometry.critical_points_kernels import critical_points
+from lwa4_drake.robot.arm import LinkCapsule
 from lwa4_drake.robot.kinematics import ArmKinematics
-from lwa4_drake.robot.lwa4 import LinkCapsule
 
 
 class DistanceModel(str, Enum):
@@ -100,9 +100,9 @@ class PairTable:
 
     @property
     def keys(self) -> list[str]:
-        """Pair names in the paper's numbering, e.g. "link2/ob1"."""
+        """Pair names "LINK/OBSTACLE" by the robot file's link names, e.g. "link2/ob1"."""
         return [
-            f"link{self.links[i].paper_link}/{self.obstacles[j].name}"
+            f"{self.links[i].name}/{self.obstacles[j].name}"
             for i, j in zip(self.link_of_pair, self.obstacle_of_pair, strict=True)
         ]
 

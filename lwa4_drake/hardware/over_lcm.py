@@ -28,7 +28,7 @@ from lwa4_drake.hardware.netns import Namespace
 from lwa4_drake.hardware.station import check_over_lcm, tick_times
 from lwa4_drake.hardware.timing import timing_figure, timing_summary
 from lwa4_drake.results.run_folder import FIGURES_FOLDER, run_to_folder, write_json
-from lwa4_drake.robot.lwa4 import default_joint_limits
+from lwa4_drake.robot.lwa4 import joint_limits
 from lwa4_drake.simulation.diagram import build_diagram
 from lwa4_drake.simulation.scenario import Scenario, scenario_yaml
 from lwa4_drake.simulation.simulate import collect
@@ -113,10 +113,10 @@ def stop_metrics(scenario: Scenario, station: dict, stop_time: float | None) -> 
     if stop_time is None:
         return {}
     after = station["t"] >= stop_time
-    speeds = np.abs(station["state"][after, len(scenario.q0_deg):])
+    speeds = np.abs(station["state"][after, scenario.q0.size:])
     if speeds.size == 0:
         return {}
-    ratios = np.max(speeds / default_joint_limits().velocity, axis=1)
+    ratios = np.max(speeds / joint_limits(scenario.arm.plant).velocity, axis=1)
     moving = np.flatnonzero(np.max(speeds, axis=1) >= REST_SPEED)
     rest = 0.0 if moving.size == 0 else None if moving[-1] == ratios.size - 1 else \
         float(station["t"][after][moving[-1] + 1] - stop_time)

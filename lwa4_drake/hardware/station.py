@@ -166,7 +166,7 @@ def run_station(scenario: Scenario, link: Bus, lockstep: bool) -> StationLog:
     simulator = Simulator(diagram)
     ApplySimulatorConfig(simulator_config(scenario), simulator)
     root = simulator.get_mutable_context()
-    plant.SetPositions(plant.GetMyContextFromRoot(root), np.radians(scenario.q0_deg))
+    plant.SetPositions(plant.GetMyContextFromRoot(root), scenario.q0)
     command_port, stop_port = diagram.GetInputPort("command"), diagram.GetInputPort("stop")
     command_port.FixValue(root, np.zeros(len(effort)))
     stop_port.FixValue(root, [0.0])

@@ -29,7 +29,7 @@ from lwa4_drake.results.path_metrics import path_metrics, settling_time
 from lwa4_drake.results.perception_metrics import perception_metrics
 from lwa4_drake.results.serving_metrics import SPOON_TOLERANCE_M, serving_metrics
 from lwa4_drake.robot.info import drake_version
-from lwa4_drake.robot.lwa4 import JOINT_NAMES, JointLimits
+from lwa4_drake.robot.lwa4 import JointLimits
 from lwa4_drake.simulation.diagram import line_displacement
 from lwa4_drake.simulation.scenario import Scenario
 from lwa4_drake.simulation.timeseries import TimeSeries
@@ -48,11 +48,13 @@ def _by_pair(keys: list[str], values: np.ndarray) -> dict[str, float]:
     return {key: float(v) for key, v in zip(keys, values, strict=True)}
 
 
-def _violations(values: np.ndarray, lower: np.ndarray, upper: np.ndarray, dt: float) -> dict:
-    """Per joint with any violation: the largest excess and the time spent outside."""
+def _violations(values: np.ndarray, lower: np.ndarray, upper: np.ndarray, dt: float,
+                names: list[str]) -> dict:
+    """Per joint (by `names`) with any violation: the largest excess and the time spent
+    outside."""
     excess = np.maximum(values - upper, lower - values)
     report = {}
-    for j, name in enumerate(JOINT_NAMES):
+    for j, name in enumerate(names):
         outside = excess[:, j] > 0
         if outside.any():
             report[name] = {"max_excess": float(excess[outside, j].max()),
@@ -72,6 +74,7 @@ def compute_metrics(series: TimeSeries, scenario: Scenario, limits: JointLimits,
     capsule = series.capsule_distances
     collided = bool(has_pairs and (capsule < 0).any())
     status = series.status if series.status != "ok" else ("collided" if collided else "ok")
+    names = scenario.arm.joint_names
     metrics = {
         "scenario": scenario.name,
         "status": status,
@@ -104,9 +107,10 @@ def compute_metrics(series: TimeSeries, scenario: Scenario, limits: JointLimits,
         "max_abs_torque_nm": float(np.abs(series.torque).max()) if t.size else None,
         "damping_active_s": float((series.damping > 0).sum() * dt),
         "joint_limit_violations": {
-            "position": _violations(series.q, limits.position_lower, limits.position_upper, dt),
-            "velocity": _violations(series.qdot, -limits.velocity, limits.velocity, dt),
-            "effort": _violations(series.torque, -limits.effort, limits.effort, dt),
+            "position": _violations(series.q, limits.position_lower, limits.position_upper, dt,
+                                    names),
+            "velocity": _violations(series.qdot, -limits.velocity, limits.velocity, dt, names),
+            "effort": _violations(series.torque, -limits.effort, limits.effort, dt, names),
         },
         "drake_version": drake_version(),
     }

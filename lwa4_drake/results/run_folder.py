@@ -24,7 +24,7 @@ from lwa4_drake.results.metrics import (
     person_separation,
 )
 from lwa4_drake.results.output_folder import replaced
-from lwa4_drake.robot.lwa4 import default_joint_limits
+from lwa4_drake.robot.lwa4 import joint_limits
 from lwa4_drake.simulation.scenario import Scenario, scenario_yaml
 from lwa4_drake.simulation.simulate import simulate
 from lwa4_drake.simulation.timeseries import TimeSeries
@@ -85,7 +85,8 @@ def run_to_folder(
             series.save(folder / SERIES_FILE)
             separation = person_separation(series, scenario) if scenario.person.enabled \
                 else None
-            metrics = compute_metrics(series, scenario, default_joint_limits(), separation) | extra
+            metrics = compute_metrics(series, scenario, joint_limits(scenario.arm.plant),
+                                      separation) | extra
             write_json(folder / METRICS_FILE, metrics)
             if series.status != "interrupted":
                 if figures:

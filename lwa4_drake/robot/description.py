@@ -3,9 +3,8 @@
 The URDF gives the chain, the joint limits and the inertia. The robot file beside it,
 NAME.robot.yaml, gives the rest: the tool point (the spoon), the links that take part
 in avoidance with their capsules, the initial posture and the name each link has in
-the reports. Nothing in the package reads it yet: phase 2 makes the robot a setting
-(docs/robot_audit.md). Today the two shipped files are held to their URDFs and to
-robot/lwa4.py by tests/test_gen3_description.py.
+the reports. A scenario's `robot:` names one (robot/arm.py). The two shipped files are
+held to their URDFs and to robot/lwa4.py by tests/test_gen3_description.py.
 
     name: kinova_gen3
     urdf: kinova_gen3.urdf           # beside this file; its base is welded to the world
@@ -86,12 +85,18 @@ def urdf_of(path: Path, description: RobotDescription) -> Path:
     return Path(path).parent / description.urdf
 
 
-def add_described_robot(plant: MultibodyPlant, path: Path) -> tuple[RobotDescription,
-                                                                    ModelInstanceIndex]:
+def add_described_robot(plant: MultibodyPlant, path: Path, owned_collision_geometry: bool = True
+                        ) -> tuple[RobotDescription, ModelInstanceIndex]:
     """Parse the URDF of the robot file at `path` into `plant`, its base welded to the world
-    origin (the plant is not finalized)."""
+    origin (the plant is not finalized); without `owned_collision_geometry` the URDF's
+    <collision> elements are left out (robot/arm.py registers the file's capsules)."""
     description = load_robot_description(path)
-    (model,) = Parser(plant).AddModels(str(urdf_of(path, description)))
+    root = ElementTree.parse(urdf_of(path, description)).getroot()
+    if not owned_collision_geometry:
+        for link in root.iter("link"):
+            for collision in link.findall("collision"):
+                link.remove(collision)
+    (model,) = Parser(plant).AddModelsFromString(ElementTree.tostring(root, "unicode"), "urdf")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(description.base_frame, model))
     return description, model
 

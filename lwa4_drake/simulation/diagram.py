@@ -84,12 +84,7 @@ from lwa4_drake.person.body import POSE_NAMES
 from lwa4_drake.person.contact_limits import region_row
 from lwa4_drake.person.motion_source import PersonMotion, seated_body
 from lwa4_drake.robot.kinematics import ChainKinematics
-from lwa4_drake.robot.lwa4 import (
-    TOOL_FRAME,
-    TOOL_LINK,
-    default_joint_limits,
-    joint_limits,
-)
+from lwa4_drake.robot.lwa4 import joint_limits
 from lwa4_drake.simulation.model_error import (
     add_joint_disturbances,
     delayed,
@@ -133,12 +128,13 @@ def tool_load(scenario: Scenario, plant: MultibodyPlant, model: ModelInstanceInd
     """The load the controller's model holds at the tool, with control.load_observer."""
     if not scenario.control.load_observer > 0:
         return None
-    return ToolLoad(plant, plant.GetFrameByName(TOOL_FRAME, model), scenario.control.load_point)
+    return ToolLoad(plant, plant.GetFrameByName(scenario.arm.tool_frame, model),
+                    scenario.control.load_point)
 
 
 def controller_settings(scenario: Scenario) -> ControllerSettings:
     """The law's settings; with the safety filter's joint limits, the null-space velocity
-    target saturated at the speed rows' target (the URDF's speeds)."""
+    target saturated at the speed rows' target (the robot's URDF speeds)."""
     c = scenario.control
     return ControllerSettings(
         kp=c.gains.kp,
@@ -154,15 +150,16 @@ def controller_settings(scenario: Scenario) -> ControllerSettings:
         integral_limit=c.gains.integral_limit,
         disturbance_input=c.disturbance_observer > 0,
         null_space_speed_limits=tuple(scenario.safety.speed_target
-                                      * default_joint_limits().velocity)
+                                      * joint_limits(scenario.arm.plant).velocity)
         if scenario.safety.enabled and scenario.safety.joint_limits else None,
     )
 
 
 def pair_clearances(scenario: Scenario, table: PairTable) -> np.ndarray:
     """d_s of each pair: safety.clearance, but person.tool_head_clearance for the tool's
-    capsule (paper link 4) against the head, which the spoon must come near."""
-    tool_head = [table.links[i].paper_link == TOOL_LINK and table.obstacles[j].name == "head"
+    capsule (the robot file's tool_link) against the head, which the spoon must come near."""
+    tool_link = scenario.arm.tool_link
+    tool_head = [table.links[i].name == tool_link and table.obstacles[j].name == "head"
                  and table.obstacles[j].moving
                  for i, j in zip(table.link_of_pair, table.obstacle_of_pair, strict=True)]
     return np.where(tool_head, scenario.person.tool_head_clearance, scenario.safety.clearance)
@@ -327,8 +324,9 @@ def scene_model(scenario: Scenario, scene: Scene) -> tuple[PairTable, ChainKinem
     table = PairTable.all_pairs(
         [scene.capsules[link] for link in scenario.avoidance.links], scene.obstacles
     )
-    chain = ChainKinematics(scene.plant, scene.plant.GetFrameByName(TOOL_FRAME, scene.model))
-    q0 = np.radians(scenario.q0_deg)
+    chain = ChainKinematics(scene.plant, scene.plant.GetFrameByName(scene.robot.tool_frame,
+                                                                    scene.model))
+    q0 = scenario.q0
     return table, chain, q0, chain(q0, np.zeros(chain.num_joints)).tip
 
 

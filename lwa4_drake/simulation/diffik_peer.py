@@ -75,7 +75,6 @@ from lwa4_drake.geometry.critical_points import (
     compute_critical_points,
 )
 from lwa4_drake.robot.kinematics import ChainKinematics
-from lwa4_drake.robot.lwa4 import BASE_FRAME, TOOL_FRAME
 from lwa4_drake.simulation.scenario import DiffIkSpec, Scenario
 from lwa4_drake.simulation.scene import Scene, add_scene, populate_scene
 from lwa4_drake.simulation.stepping import simulator_config
@@ -124,11 +123,16 @@ def collision_checker(scenario: Scenario) -> tuple[SceneGraphCollisionChecker, S
     return checker, scene
 
 
+def scoped_frame(scene: Scene, frame: str) -> str:
+    """A frame of the scene's arm by its scoped name, MODEL::FRAME."""
+    return f"{scene.plant.GetModelInstanceName(scene.model)}::{frame}"
+
+
 def recipe(spec: DiffIkSpec, checker_scene: Scene) -> DifferentialInverseKinematicsSystem.Recipe:
     """LeastSquaresCost (position axes), JointCenteringCost toward the nominal posture
     input (q0), CollisionConstraint, and the URDF's joint speed limits if asked."""
     dik = DifferentialInverseKinematicsSystem
-    masks = {f"lwa4::{TOOL_FRAME}": POSITION_AXES}
+    masks = {scoped_frame(checker_scene, checker_scene.robot.tool_frame): POSITION_AXES}
     ingredients = [
         dik.LeastSquaresCost(dik.LeastSquaresCost.Config(
             cartesian_qp_weight=spec.cartesian_weight, cartesian_axis_masks=masks)),
@@ -199,10 +203,11 @@ def build_peer_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> Pe
     scene = add_scene(builder, scenario)
     plant, model = scene.plant, scene.model
     n = plant.num_positions()
-    q0 = np.radians(scenario.q0_deg)
+    q0 = scenario.q0
     checker, checker_scene = collision_checker(scenario)
     dik = DifferentialInverseKinematicsSystem(
-        recipe=recipe(scenario.diffik, checker_scene), task_frame=f"lwa4::{BASE_FRAME}",
+        recipe=recipe(scenario.diffik, checker_scene), task_frame=scoped_frame(
+            scene, scene.robot.description.base_frame),
         collision_checker=checker, active_dof=DofMask(n, True), time_step=period,
         K_VX=scenario.diffik.k_vx,
         Vd_TG_limit=SpatialVelocity(np.full(6, DESIRED_VELOCITY_LIMIT)))
@@ -215,8 +220,8 @@ def build_peer_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> Pe
     profile = TrapezoidalProfile(float(np.linalg.norm(t.displacement)), t.peak_speed,
                                  t.acceleration, t.start_time)
     target = builder.AddNamedSystem("tool_pose_target", ToolPoseTarget(
-        f"lwa4::{TOOL_FRAME}", plant.GetFrameByName(TOOL_FRAME, model).CalcPoseInWorld(
-            plant_context), np.asarray(t.displacement, float), profile, 0.5 * period))
+        scoped_frame(scene, scene.robot.tool_frame), plant.GetFrameByName(
+            scene.robot.tool_frame, model).CalcPoseInWorld(plant_context), np.asarray(t.displacement, float), profile, 0.5 * period))
     nominal = builder.AddSystem(ConstantVectorSource(q0))
     builder.Connect(plant.get_state_output_port(model), controller.GetInputPort("estimated_state"))
     builder.Connect(target.get_output_port(), controller.GetInputPort("desired_poses"))
@@ -322,7 +327,7 @@ def _replay(peer: PeerDiagram, scenario: Scenario, times: np.ndarray,
     plant_context = plant.GetMyMutableContextFromRoot(context)
     query_port = scene.scene_graph.get_query_output_port()
     scene_graph_context = scene.scene_graph.GetMyContextFromRoot(context)
-    chain = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME, scene.model))
+    chain = ChainKinematics(plant, plant.GetFrameByName(scene.robot.tool_frame, scene.model))
     pair_query = PairQuery(table)
     count, p = len(times), table.num_pairs
     tip = np.zeros((count, 3))

@@ -28,7 +28,6 @@ from pydrake.systems.framework import (
 from pydrake.systems.primitives import Adder, DiscreteTimeDelay, Gain, RandomSource
 
 from lwa4_drake.common.caching import declare_scratch_plant_context
-from lwa4_drake.robot.lwa4 import TOOL_FRAME
 from lwa4_drake.simulation.scenario import Scenario
 
 
@@ -44,7 +43,7 @@ def set_plant_errors(plant: MultibodyPlant, plant_context, model: ModelInstanceI
                 inertia.get_mass() * e.mass_scale, inertia.get_com(),
                 inertia.get_unit_inertia()))
     if e.payload_mass > 0:
-        tool = plant.GetFrameByName(TOOL_FRAME, model)
+        tool = plant.GetFrameByName(scenario.arm.tool_frame, model)
         body = tool.body()
         com = tool.GetFixedPoseInBodyFrame() @ np.asarray(e.payload_com, dtype=float)
         inertia = body.CalcSpatialInertiaInBodyFrame(plant_context)

@@ -43,7 +43,7 @@ def plan_postures(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray
                   search: PostureSearch | None = None) -> PosturePlan:
     """The plan along the line from tip0 by `displacement` (module docstring)."""
     search = search or PostureSearch(scenario)
-    q = np.radians(scenario.q0_deg)
+    q = scenario.q0
     length = float(np.linalg.norm(displacement))
     arc, postures, margins = [0.0], [q], [search.margin(q)]
     complete = True

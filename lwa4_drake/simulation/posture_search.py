@@ -18,7 +18,7 @@ from lwa4_drake.geometry.critical_points import (
     compute_critical_points,
 )
 from lwa4_drake.robot.kinematics import ChainKinematics
-from lwa4_drake.robot.lwa4 import TOOL_FRAME, joint_limits
+from lwa4_drake.robot.lwa4 import joint_limits
 from lwa4_drake.simulation.scenario import Scenario
 from lwa4_drake.simulation.scene import add_scene
 
@@ -42,7 +42,8 @@ class PostureSearch:
         self.table = PairTable.all_pairs([scene.capsules[k] for k in scenario.avoidance.links],
                                          scene.obstacles)
         self.query = PairQuery(self.table)
-        self.chain = ChainKinematics(self.plant, self.plant.GetFrameByName(TOOL_FRAME))
+        self.chain = ChainKinematics(self.plant, self.plant.GetFrameByName(
+            scene.robot.tool_frame, scene.model))
         limits = joint_limits(self.plant)
         self.lower, self.upper = limits.position_lower, limits.position_upper
         self.clearance = scenario.safety.clearance

@@ -1,7 +1,7 @@
-"""The physical scene of a scenario: the LWA4, its obstacles and the person, in plant + scene graph.
+"""The physical scene of a scenario: the arm, its obstacles and the person, in plant + scene graph.
 
 In a simulation the plant owns no collision geometry (robot/lwa4.py says why): the
-link capsules are registered on its body frames directly, the obstacle spheres
+robot file's link capsules are registered on its body frames directly, the obstacle spheres
 are anchored, and the person's body parts belong to the PersonMotion block,
 which poses them. Drake's CollisionChecker (the DiffIK peer) needs plant-owned
 geometry: `populate_scene(..., plant_owns_geometry=True)`.
@@ -30,9 +30,9 @@ from lwa4_drake.geometry.obstacles import (
     register_obstacles,
 )
 from lwa4_drake.person.motion_source import PersonMotion, person_motion
-from lwa4_drake.robot.lwa4 import (
+from lwa4_drake.robot.arm import (
     LinkCapsule,
-    add_lwa4,
+    Robot,
     link_capsules,
     register_link_capsules,
 )
@@ -45,7 +45,8 @@ class Scene:
     scene_graph: SceneGraph
     model: ModelInstanceIndex
     obstacles: list[Obstacle]  # the static spheres, then the body parts that are avoided
-    capsules: dict[int, LinkCapsule]
+    capsules: dict[int, LinkCapsule]  # by the link's number in the robot file
+    robot: Robot
     person: PersonMotion | None = None
 
 
@@ -53,7 +54,7 @@ def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
     """A continuous (time_step = 0) plant with the arm, the scenario's obstacles and, if it has
     one, the person with the block that moves them."""
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
-    plant.set_name("lwa4_plant")
+    plant.set_name(f"{scenario.arm.name}_plant")
     person = None
     if scenario.person.enabled:
         person = builder.AddNamedSystem("person_motion", person_motion(scene_graph,
@@ -73,7 +74,7 @@ def add_model_scene(builder: DiagramBuilder, scenario: Scenario, state: OutputPo
     [θ, θ̇, θ̈] (with a person)."""
     scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
     plant = MultibodyPlant(time_step=0.0)
-    plant.set_name("lwa4_model")
+    plant.set_name(f"{scenario.arm.name}_model")
     plant.RegisterAsSourceForSceneGraph(scene_graph)
     person = None
     if scenario.person.enabled:
@@ -95,18 +96,19 @@ def add_model_scene(builder: DiagramBuilder, scenario: Scenario, state: OutputPo
 
 def populate_scene(plant: MultibodyPlant, scene_graph: SceneGraph, scenario: Scenario,
                    plant_owns_geometry: bool = True, moving: Sequence[Obstacle] = ()) -> Scene:
-    """Add the arm and the obstacles to an empty plant, finalize it, filter the pairs (the
-    `moving` obstacles, already registered, are filtered with the rest)."""
-    model = add_lwa4(plant, owned_collision_geometry=plant_owns_geometry)
+    """Add the scenario's arm and the obstacles to an empty plant, finalize it, filter the
+    pairs (the `moving` obstacles, already registered, are filtered with the rest)."""
+    arm = scenario.arm
+    model = arm.add_to(plant, owned_collision_geometry=plant_owns_geometry)
     specs = [(o.name, o.position, o.radius) for o in scenario.obstacles]
     obstacles = add_obstacles(plant, specs) if plant_owns_geometry else []
     plant.Finalize()
     if not plant_owns_geometry:
-        register_link_capsules(plant, scene_graph, model)
+        register_link_capsules(plant, scene_graph, model, arm)
         obstacles = register_obstacles(scene_graph, specs)
     obstacles += list(moving)
-    capsules = link_capsules(plant, scene_graph.model_inspector(), model)
+    capsules = link_capsules(plant, scene_graph.model_inspector(), model, arm)
     keep_only_robot_obstacle_pairs(
         scene_graph, [c.geometry_id for c in capsules.values()], [o.geometry_id for o in obstacles]
     )
-    return Scene(plant, scene_graph, model, obstacles, capsules)
+    return Scene(plant, scene_graph, model, obstacles, capsules, arm)

@@ -3,7 +3,7 @@
 At points along the path p(s), a posture is searched for with the tip at the point, every
 joint inside its position range and every (link, sphere obstacle) pair at least d_s apart
 (simulation/posture_search.py): SLSQP from the previous point's posture, then from random
-postures. A path with a point where none is found is blocked: no controller, however it
+postures (a continuous joint's drawn in [−π, π]). A path with a point where none is found is blocked: no controller, however it
 times the path, passes there within the limits. It is a numerical search, so "none found"
 is evidence, not proof; "found" is a proof (the posture is checked).
 """
@@ -34,7 +34,9 @@ def path_feasibility(scenario: Scenario, points: int = 25, restarts: int = 10,
     same points), from q0."""
     search = PostureSearch(scenario)
     rng = np.random.default_rng(seed)
-    q = np.radians(scenario.q0_deg)
+    lower = np.where(np.isfinite(search.lower), search.lower, -np.pi)
+    upper = np.where(np.isfinite(search.upper), search.upper, np.pi)
+    q = scenario.q0
     start = search.chain(q, np.zeros(q.size)).tip
     displacement = line_displacement(scenario, start)
     length = float(np.linalg.norm(displacement))
@@ -42,7 +44,7 @@ def path_feasibility(scenario: Scenario, points: int = 25, restarts: int = 10,
         point = start + (s / length if length else 0.0) * displacement
         found = search.posture(point, q)
         for _ in range(restarts if found is None else 0):
-            found = search.posture(point, rng.uniform(search.lower, search.upper))
+            found = search.posture(point, rng.uniform(lower, upper))
             if found is not None:
                 break
         if found is None:

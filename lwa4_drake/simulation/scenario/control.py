@@ -8,7 +8,7 @@ from lwa4_drake.control.law.system import NonlinearTerms, NullSpaceLaw
 from lwa4_drake.control.objective.weights import Objective
 from lwa4_drake.control.safety.kernels import SPEED_TARGET
 from lwa4_drake.geometry.critical_points import DistanceModel
-from lwa4_drake.robot.lwa4 import NUM_JOINTS, PAPER_LINK_BODY
+from lwa4_drake.robot.lwa4 import NUM_JOINTS
 from lwa4_drake.simulation.scenario.checks import RangeCheck
 
 AXES = ("x", "y", "z")
@@ -37,7 +37,8 @@ class AvoidanceSpec:
     the gradient objectives; left empty, it is matched to the exponential method:
     both start with the same escape speed on the initially nearest pair,
     k = v_m exp(−d0/λ) / φ_unit(d0) (φ_unit the objective's weight for k = 1).
-    links lists the paper links that take part (1..4).
+    links lists the robot file's links that take part, numbered from the base (1..; the
+    LWA4's paper links 1..4).
     """
 
     objective: str = Objective.EXPONENTIAL.value
@@ -220,7 +221,7 @@ def check_control(c: ControlSpec, check: RangeCheck) -> None:
                    "need fewer task axes than active joints (a redundant task)")
 
 
-def check_avoidance(a: AvoidanceSpec, check: RangeCheck) -> None:
+def check_avoidance(a: AvoidanceSpec, link_count: int, check: RangeCheck) -> None:
     check.choice("avoidance.objective", a.objective, Objective)
     check.choice("avoidance.distance_model", a.distance_model, DistanceModel)
     check.non_negative("avoidance.escape_velocity", a.escape_velocity)
@@ -230,9 +231,9 @@ def check_avoidance(a: AvoidanceSpec, check: RangeCheck) -> None:
         check.non_negative("avoidance.gain", a.gain)
     check.non_negative("avoidance.look_ahead_time", a.look_ahead_time)
     check.non_negative("avoidance.posture_gain", a.posture_gain)
-    check.distinct("avoidance.links", a.links, PAPER_LINK_BODY,
-                   f"must be distinct paper links among {sorted(PAPER_LINK_BODY)}",
-                   may_be_empty=True)
+    numbers = list(range(1, link_count + 1))
+    check.distinct("avoidance.links", a.links, numbers,
+                   f"must be distinct links of the robot among {numbers}", may_be_empty=True)
 
 
 def check_safety(f: SafetySpec, check: RangeCheck) -> None:

@@ -3,10 +3,13 @@ span sections."""
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
+from lwa4_drake.common.errors import one_line
 from lwa4_drake.common.names import checked_name
 from lwa4_drake.geometry.critical_points import DistanceModel
 from lwa4_drake.person.body import PART_NAMES
-from lwa4_drake.robot.lwa4 import NUM_JOINTS, Q0_DEG
+from lwa4_drake.robot.arm import Robot, robot
 from lwa4_drake.simulation.scenario.checks import MAX_DURATION_S, RangeCheck
 from lwa4_drake.simulation.scenario.control import (
     AvoidanceSpec,
@@ -39,7 +42,10 @@ class Scenario:
     name: str = "custom"
     description: str = ""
     duration: float = 5.0
-    q0_deg: list[float] = field(default_factory=lambda: list(Q0_DEG))
+    #: The arm: a shipped robot's name or the path of a NAME.robot.yaml (robot/arm.py).
+    robot: str = "lwa4"
+    #: The initial posture (deg); left empty, the robot file's.
+    q0_deg: list[float] | None = None
     obstacles: list[ObstacleSpec] = field(default_factory=list)
     trajectory: TrajectorySpec = field(default_factory=TrajectorySpec)
     control: ControlSpec = field(default_factory=ControlSpec)
@@ -62,6 +68,16 @@ class Scenario:
         t = self.trajectory
         return self.duration + (t.allowed_delay if t.time_scaling else 0.0)
 
+    @property
+    def arm(self) -> Robot:
+        """The robot that `robot` names."""
+        return robot(self.robot)
+
+    @property
+    def q0(self) -> np.ndarray:
+        """The initial posture (rad): q0_deg, or the robot file's."""
+        return np.radians(self.q0_deg) if self.q0_deg is not None else self.arm.q0
+
 
 def check_scenario(s: Scenario, source: str) -> None:
     """Range checks; the first problem found raises ScenarioError."""
@@ -75,11 +91,16 @@ def check_scenario(s: Scenario, source: str) -> None:
         check.fail("log_period", f"gives more than {MAX_LOG_SAMPLES} samples over the duration: "
                                  f"{s.duration / MAX_LOG_SAMPLES:.3g} s at least")
     check.positive("divergence_speed", s.divergence_speed)
-    check.vector("q0_deg", s.q0_deg, NUM_JOINTS)
+    try:
+        arm = s.arm
+    except ValueError as error:
+        check.fail("robot", one_line(error))
+    if s.q0_deg is not None:
+        check.vector("q0_deg", s.q0_deg, arm.plant.num_positions())
     check_obstacles(s.obstacles, check)
     check_trajectory(s.trajectory, check)
     check_control(s.control, check)
-    check_avoidance(s.avoidance, check)
+    check_avoidance(s.avoidance, len(arm.links), check)
     check_safety(s.safety, check)
     if s.log_period < s.control.period:
         check.fail("log_period", f"must be >= control.period ({s.control.period})")
@@ -137,7 +158,8 @@ def check_posture_plan(s: Scenario, check: RangeCheck) -> None:
         (not s.person.enabled, "the plan is made against static spheres, not a person"),
         (s.trajectory.return_after is None, "the plan covers the way out: leave "
                                             "trajectory.return_after empty"),
-        (len(s.control.active_joints) == NUM_JOINTS and len(s.control.task_axes) == 3,
+        (len(s.control.active_joints) == s.arm.plant.num_positions()
+         and len(s.control.task_axes) == 3,
          "the plan places the whole tip with every joint: keep every joint active and the "
          "three task axes"),
         (s.controller == ControllerKind.TASK_SPACE.value,

@@ -172,7 +172,7 @@ def _tip_at_q0(scenario: Scenario) -> np.ndarray:
     builder = DiagramBuilder()
     scene = add_scene(builder, scenario)
     context = scene.plant.CreateDefaultContext()
-    scene.plant.SetPositions(context, np.radians(scenario.q0_deg))
+    scene.plant.SetPositions(context, scenario.q0)
     tool = scene.plant.GetFrameByName(TOOL_FRAME, scene.model)
     return tool.CalcPoseInWorld(context).translation()
 
