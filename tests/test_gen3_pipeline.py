@@ -1,7 +1,8 @@
 """The Kinova Gen3 through the package's own kinematics (issue 22): a scenario's `robot:`
 builds its scene, and the compiled chain (J, J̇q̇) and critical points (on capsules that
 run across their bodies' origins) match Drake's to 1e-10 at random configurations; an
-unknown robot or a malformed robot file is one ScenarioError line."""
+unknown robot or a malformed robot file is one ScenarioError line; the shipped
+gen3_benchmark runs with the controller and the safety filter."""
 
 from __future__ import annotations
 
@@ -17,10 +18,13 @@ from lwa4_drake.geometry.critical_points import (
     PairTable,
     compute_critical_points,
 )
+from lwa4_drake.results.metrics import compute_metrics
 from lwa4_drake.robot.description import shipped_robot_file
 from lwa4_drake.robot.kinematics import ChainKinematics
-from lwa4_drake.simulation.scenario import scenario_from_document
+from lwa4_drake.robot.lwa4 import joint_limits
+from lwa4_drake.simulation.scenario import load_scenario, scenario_from_document
 from lwa4_drake.simulation.scene import add_scene
+from lwa4_drake.simulation.simulate import simulate
 
 #: Spheres about the Gen3's workspace (name, centre, radius).
 SPHERES = (("front", (0.45, 0.1, 0.45), 0.05), ("side", (0.0, 0.4, 0.6), 0.08),
@@ -182,3 +186,19 @@ def test_the_robot_sets_the_length_of_q0_and_the_links_that_may_be_avoided():
         scenario_from_document({"robot": "kinova_gen3", "q0_deg": [0.0] * 6}, "mine.yaml")
     with pytest.raises(ScenarioError, match=r"avoidance.links: .* among \[1, 2, 3, 4\]"):
         scenario_from_document({"robot": "kinova_gen3", "avoidance": {"links": [5]}}, "m.yaml")
+
+
+def test_the_gen3_benchmark_runs_with_the_controller_and_the_filter():
+    """The shipped gen3_benchmark: the task-space law and the safety filter with the arm's
+    limits (four continuous joints) track the line, keep d_s and stay within the limits."""
+    scenario = load_scenario("gen3_benchmark")
+    assert (scenario.arm.name, scenario.safety.enabled, scenario.safety.joint_limits) == (
+        "kinova_gen3", True, True)
+    series = simulate(scenario)
+    metrics = compute_metrics(series, scenario, joint_limits(scenario.arm.plant))
+    assert metrics["status"] == "ok" and metrics["completed"]
+    assert metrics["max_tracking_error_m"] < 2e-3
+    assert metrics["min_capsule_distance_m"] >= scenario.safety.clearance - 1e-4
+    assert metrics["within_limits"]
+    assert np.linalg.norm(series.tip_position[-1] - series.tip_position[0]
+                          - np.array(scenario.trajectory.displacement)) < 1e-3
