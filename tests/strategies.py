@@ -152,11 +152,14 @@ def dotted(path: tuple) -> str:
 
 
 def _hint_at(path: tuple):
-    """The schema type at a document path."""
+    """The schema type at a document path (an optional list: the list)."""
     hint = Scenario
     for step in path:
         hint = (typing.get_args(hint)[0] if isinstance(step, int)
                 else typing.get_type_hints(hint)[step])
+        listed = [a for a in typing.get_args(hint) if typing.get_origin(a) is list]
+        if type(None) in typing.get_args(hint) and listed:
+            hint = listed[0]
     return hint
 
 
@@ -230,6 +233,7 @@ OUT_OF_RANGE = {
     ("duration",): st.one_of(st.floats(max_value=0.0), st.floats(3600.5, 1e300)),
     ("log_period",): st.floats(max_value=0.0),
     ("divergence_speed",): st.floats(max_value=0.0),
+    ("robot",): st.sampled_from(["kuka_iiwa", "lwa4.urdf", "no/such.robot.yaml"]),
     ("q0_deg",): st.lists(st.floats(-90, 90), max_size=12).filter(lambda q: len(q) != 7),
     ("obstacles",): st.just([{"name": "a"}, {"name": "a"}]),
     ("trajectory", "peak_speed"): st.floats(max_value=0.0),
