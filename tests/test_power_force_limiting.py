@@ -34,7 +34,10 @@ from lwa4_drake.person.contact_monitor import (
     approach_speeds,
     monitor_contacts,
 )
+from lwa4_drake.robot.arm import robot
 from lwa4_drake.robot.lwa4 import PAPER_LINK_BODY, arm_plant
+
+LWA4 = robot("lwa4")
 
 Q = np.array([0.3, 0.6, -0.4, 1.1, 0.2, -0.5, 0.4])
 
@@ -51,10 +54,10 @@ def _link_point(arm: ArmAtSample, link: int, along: float = 0.5) -> np.ndarray:
 def test_the_effective_mass_is_the_plants_impulse_response_at_a_critical_point(link):
     """An impulse P along n̂ at a point of a link changes the point's speed along n̂ by
     P / m_R: the plant, simulated through a 1 ms push, against the filter's m_R."""
-    arm = ArmAtSample()
+    arm = ArmAtSample(LWA4)
     point = _link_point(arm, link)
     n = np.array([0.3, -0.8, 0.5]) / np.linalg.norm([0.3, -0.8, 0.5])
-    J = arm.point_jacobian(Q, link, point)
+    J = arm.point_jacobian(Q, f"link{link}", point)
     plant = arm_plant()
     body = plant.GetBodyByName(f"arm_{PAPER_LINK_BODY[link]}_link")
 
@@ -83,13 +86,13 @@ def test_the_effective_mass_is_the_plants_impulse_response_at_a_critical_point(l
 
 def _region_rows(part: str, distance: float, clearance: float = 0.03):
     """The filter's one contact speed row for a pair of `part` at `distance` (m)."""
-    arm = ArmAtSample()
+    arm = ArmAtSample(LWA4)
     plant = arm_plant()
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, Q)
     M = plant.CalcMassMatrix(context)
     n = np.array([0.0, 0.6, -0.8])
-    jtu = arm.point_jacobian(Q, 3, _link_point(arm, 3)).T @ n
+    jtu = arm.point_jacobian(Q, "link3", _link_point(arm, 3)).T @ n
     qdot, acc, drift, rate = 0.1 * np.ones(7), np.linspace(-1, 1, 7), 0.07, -0.05
     C, d, touching = np.zeros((1, 7)), np.zeros(1), np.zeros(1, dtype=bool)
     r = contact_speed_rows(C, d, 0, M, acc, qdot, np.arange(7), jtu[None, :], np.array([drift]),
@@ -161,7 +164,7 @@ def test_the_spoon_slows_linearly_to_the_approach_speed_and_still_arrives():
 
 def _contact_arrays(link: int, normal: np.ndarray, robot_speed: float, part_speed: float):
     """A 1 kHz log of one pair whose distance goes below 0 at t = 0.1 s."""
-    arm = ArmAtSample()
+    arm = ArmAtSample(LWA4)
     t = np.arange(0.0, 0.2, 1e-3)
     point = _link_point(arm, link)
     capsule = (0.1 - t)[:, None] * 0.05
@@ -176,15 +179,15 @@ def _contact_arrays(link: int, normal: np.ndarray, robot_speed: float, part_spee
     (4, 0.0, 5.0, UNAVOIDABLE),       # faster than any retreat within the speed limits
 ])
 def test_contacts_are_classified_by_who_closed_in(link, robot_speed, part_speed, cause):
-    arm = ArmAtSample()
+    arm = ArmAtSample(LWA4)
     n = np.array([0.6, 0.0, 0.8])
     arrays = _contact_arrays(link, n, robot_speed, part_speed)
     result = monitor_contacts(*arrays, ["link4/hand_right"], np.array([0.03]), np.array([0.04]),
-                              ContactRules(True, 0.06, 0.15))
+                              ContactRules(True, 0.06, 0.15), LWA4)
     contact = result["contact_list"][0]
     assert result["contacts"] == 1 and contact["cause"] == cause
     assert contact["region"] == "hands and fingers" and contact["force_limit_n"] == 280.0
-    jtu = arm.point_jacobian(Q, link, arrays[5][0, 0]).T @ n
+    jtu = arm.point_jacobian(Q, f"link{link}", arrays[5][0, 0]).T @ n
     assert contact["arm_retreat_speed_m_s"] == pytest.approx(np.abs(jtu) @ arm.speed_limits)
     assert result["robot_approach_violations"] == (robot_speed > 0) * int(
         (arrays[2][:, 0] < 0.03).sum())
@@ -197,7 +200,7 @@ def test_a_part_through_the_link_is_not_judged_past_its_own_radius():
     arrays = _contact_arrays(4, np.array([0.6, 0.0, 0.8]), 0.05, 0.0)
     capsule = arrays[2][:, 0]
     result = monitor_contacts(*arrays, ["link4/hand_right"], np.array([0.03]), np.array([0.002]),
-                              ContactRules(True, 0.06, 0.15))
+                              ContactRules(True, 0.06, 0.15), LWA4)
     through = int((capsule < -0.002).sum())
     assert through > 0 and result["pass_through_samples"] == through
     assert result["robot_approach_violations"] == int((capsule < 0.03).sum()) - through
@@ -208,7 +211,7 @@ def test_a_part_through_the_link_is_not_judged_past_its_own_radius():
 def test_the_approach_figure_data_hold_the_speed_against_each_regions_limit():
     """Per part, the nearest pair's robot speed; its limit NaN beyond the activation distance,
     0 inside d_s, the standard's v_max (with m_R at that sample) in between."""
-    arm = ArmAtSample()
+    arm = ArmAtSample(LWA4)
     n = np.array([0.6, 0.0, 0.8])
     t, q, _, _, part_rate, points, normals = _contact_arrays(4, n, 0.05, 0.0)
     capsule = np.column_stack([0.2 - t, 0.3 - t])  # link4 nearer than link3
@@ -216,13 +219,13 @@ def test_the_approach_figure_data_hold_the_speed_against_each_regions_limit():
               np.repeat(points, 2, axis=1), np.repeat(normals, 2, axis=1))
     rules = ContactRules(True, 0.06, 0.15)
     result = approach_speeds(*arrays, ["link4/head", "link3/head"], np.array([0.03, 0.03]),
-                             rules, stride=7)
+                             rules, LWA4, stride=7)
     assert result.parts == ["head"] and np.allclose(result.t, t[::7])
     d = 0.2 - result.t
     assert np.allclose(result.speed[:, 0], 0.05)
     assert np.isnan(result.limit[d >= 0.15, 0]).all() and (result.limit[d < 0.03, 0] == 0).all()
     i = int(np.flatnonzero((d < 0.15) & (d >= 0.03))[0])
-    J = arm.point_jacobian(Q, 4, points[0, 0])
+    J = arm.point_jacobian(Q, "link4", points[0, 0])
     assert result.limit[i, 0] == pytest.approx(
         rules.limit_speed("head", arm.effective_mass(Q, J, n)))
 
@@ -230,12 +233,12 @@ def test_the_approach_figure_data_hold_the_speed_against_each_regions_limit():
 def test_a_part_pressing_on_the_base_column_is_unavoidable():
     """Link 1 turns about the vertical only: a part pushing at it horizontally, towards its
     axis, meets a point no joint can move away."""
-    arm = ArmAtSample()
+    arm = ArmAtSample(LWA4)
     radial = np.array([1.0, 0.0, 0.0])
     point = _link_point(arm, 1) + 0.05 * radial  # on the column's surface
     arrays = list(_contact_arrays(1, radial, 0.0, 0.01))
     arrays[5] = np.tile(point, (arrays[0].size, 1, 1))
     result = monitor_contacts(*arrays, ["link1/hand_left"], np.array([0.03]), np.array([0.04]),
-                              ContactRules(True, 0.06, 0.15))
+                              ContactRules(True, 0.06, 0.15), LWA4)
     assert result["contact_list"][0]["cause"] == UNAVOIDABLE
     assert result["contact_list"][0]["arm_retreat_speed_m_s"] < 1e-6

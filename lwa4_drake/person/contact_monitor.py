@@ -40,13 +40,9 @@ from lwa4_drake.person.contact_limits import (
     region_of,
 )
 from lwa4_drake.person.separation_monitor import pair_link, pair_part
+from lwa4_drake.robot.arm import Robot
 from lwa4_drake.robot.kinematics import ChainKinematics
-from lwa4_drake.robot.lwa4 import (
-    PAPER_LINK_BODY,
-    TOOL_FRAME,
-    arm_plant,
-    default_joint_limits,
-)
+from lwa4_drake.robot.lwa4 import joint_limits
 
 #: A robot speed towards a part below this (m/s) is not an approach (the filter's rows hold
 #: speeds to about 1e-4 m/s; integration and the hold move the arm by less).
@@ -85,20 +81,21 @@ class ContactRules:
 
 
 class ArmAtSample:
-    """J_cᵀn̂ and M of the arm at a logged posture, for any link's critical point."""
+    """J_cᵀn̂ and M of the robot `arm` at a logged posture, for any link's critical point."""
 
-    def __init__(self) -> None:
-        self.plant = arm_plant()
+    def __init__(self, arm: Robot) -> None:
+        self.plant = arm.plant
         self.context = self.plant.CreateDefaultContext()
-        self.chain = ChainKinematics(self.plant, self.plant.GetFrameByName(TOOL_FRAME))
-        self.speed_limits = default_joint_limits().velocity
+        self.chain = ChainKinematics(self.plant, self.plant.GetFrameByName(arm.tool_frame))
+        self.speed_limits = joint_limits(self.plant).velocity
+        self.joint_counts = arm.joint_counts
 
-    def point_jacobian(self, q: np.ndarray, link: int, point: np.ndarray) -> np.ndarray:
-        """J_c (3 × n) of `point` on paper link `link` (the joints up to its body move it):
-        column j is z_j × (c − o_j). A point of the capsule's surface serves for J_cᵀn̂:
+    def point_jacobian(self, q: np.ndarray, link: str, point: np.ndarray) -> np.ndarray:
+        """J_c (3 × n) of `point` on the link named `link` (the joints up to its body move
+        it): column j is z_j × (c − o_j). A point of the capsule's surface serves for J_cᵀn̂:
         n̂ᵀ(ω × r n̂) = 0."""
         kinematics = self.chain(q, np.zeros(q.size))
-        body = PAPER_LINK_BODY[link]
+        body = self.joint_counts[link]
         z, m = kinematics.screws[:, :3], kinematics.screws[:, 3:]
         J = np.zeros((3, q.size))
         J[:, :body] = (np.cross(z[:body], point) + m[:body]).T
@@ -128,10 +125,10 @@ class ApproachSpeeds:
 def approach_speeds(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance_rate: np.ndarray,
                     obstacle_rate: np.ndarray, points: np.ndarray, directions: np.ndarray,
                     keys: Sequence[str], clearances: np.ndarray, rules: ContactRules,
-                    stride: int = 10) -> ApproachSpeeds:
+                    robot: Robot, stride: int = 10) -> ApproachSpeeds:
     """The robot's approach to each part against its power-and-force limit, for a figure
     (the arrays as for monitor_contacts)."""
-    arm = ArmAtSample()
+    arm = ArmAtSample(robot)
     links = [pair_link(key) for key in keys]
     pair_parts = [pair_part(key) for key in keys]
     parts = list(dict.fromkeys(pair_parts))
@@ -155,11 +152,11 @@ def approach_speeds(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance_
 def monitor_contacts(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance_rate: np.ndarray,
                      obstacle_rate: np.ndarray, points: np.ndarray, directions: np.ndarray,
                      keys: Sequence[str], clearances: np.ndarray, part_radii: np.ndarray,
-                     rules: ContactRules) -> dict:
-    """The run's approach violations and contacts (module docstring) over its body-part pairs:
-    arrays (T, p) (points, directions (T, p, 3)), keys "link{k}/{part}", d_s and the parts'
+                     rules: ContactRules, robot: Robot) -> dict:
+    """The run's approach violations and contacts (module docstring) over `robot`'s body-part
+    pairs: arrays (T, p) (points, directions (T, p, 3)), keys "LINK/PART", d_s and the parts'
     radii (p,)."""
-    arm = ArmAtSample()
+    arm = ArmAtSample(robot)
     links = [pair_link(key) for key in keys]
     parts = [pair_part(key) for key in keys]
     robot_speed = -(distance_rate + obstacle_rate)

@@ -140,13 +140,13 @@ def stopping_time(plant: MultibodyPlant, q: np.ndarray, qdot: np.ndarray,
 
 
 def pair_part(key: str) -> str:
-    """The body part (or obstacle) of a pair key "link{k}/{part}"."""
+    """The body part (or obstacle) of a pair key "LINK/PART"."""
     return key.split("/", 1)[1] if "/" in key else key
 
 
-def pair_link(key: str) -> int:
-    """The paper link k of a pair key "link{k}/{part}"."""
-    return int(key.split("/", 1)[0].removeprefix("link"))
+def pair_link(key: str) -> str:
+    """The link's name in a pair key "LINK/PART" (the LWA4's link1..link4)."""
+    return key.split("/", 1)[0]
 
 
 @dataclass(frozen=True)

@@ -197,7 +197,7 @@ def person_metrics(series: TimeSeries, scenario: Scenario, dt: float,
                 series.t, series.q, capsule, series.distance_rates[:, moving],
                 series.obstacle_rates[:, moving], series.critical_points[:, moving],
                 series.directions[:, moving], keys, series.pair_clearances[moving],
-                part_radii(scenario, keys), contact_rules(scenario)),
+                part_radii(scenario, keys), contact_rules(scenario), scenario.arm),
             "separation_monitor": separation_metrics(separation)}
 
 
@@ -221,7 +221,8 @@ def person_approach_speeds(series: TimeSeries, scenario: Scenario) -> ApproachSp
         series.t, series.q, series.capsule_distances[:, moving],
         series.distance_rates[:, moving], series.obstacle_rates[:, moving],
         series.critical_points[:, moving], series.directions[:, moving],
-        series.body_part_keys, series.pair_clearances[moving], contact_rules(scenario))
+        series.body_part_keys, series.pair_clearances[moving], contact_rules(scenario),
+        scenario.arm)
 
 
 def person_separation(series: TimeSeries, scenario: Scenario) -> SeparationMonitor:
@@ -231,7 +232,8 @@ def person_separation(series: TimeSeries, scenario: Scenario) -> SeparationMonit
     return monitor_separation(
         series.t, series.q, series.qdot, series.capsule_distances[:, moving],
         -(series.distance_rates[:, moving] + series.obstacle_rates[:, moving]),
-        series.obstacle_rates[:, moving], series.body_part_keys, monitor_parameters(scenario))
+        series.obstacle_rates[:, moving], series.body_part_keys, monitor_parameters(scenario),
+        scenario.arm.plant)
 
 
 def monitor_parameters(scenario: Scenario) -> MonitorParameters:

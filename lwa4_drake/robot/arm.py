@@ -118,6 +118,15 @@ class Robot:
         outside a diagram: limits, M and gravity along a logged run)."""
         return self._alone[0]
 
+    @cached_property
+    def joint_counts(self) -> dict[str, int]:
+        """Each avoided link's number of moving joints: its body's place in the chain."""
+        plant, model = self._alone
+        place = {plant.get_joint(index).child_body().name(): k for k, index in enumerate(
+            (i for i in plant.GetJointIndices(model)
+             if isinstance(plant.get_joint(i), RevoluteJoint)), 1)}
+        return {link.name: place[link.body] for link in self.links if link.body in place}
+
     @property
     def joint_names(self) -> list[str]:
         """The names of the plant's joints, in the order of its positions."""
@@ -129,6 +138,8 @@ class Robot:
     def problems(self) -> list[str]:
         """What in the robot file does not fit its plant or the package (empty: it fits)."""
         found = check_description(self.description, *self._alone)
+        found += [f"{link.name}: no joint of the chain moves its body {link.body!r}"
+                  for link in self.links if link.name not in self.joint_counts and not found]
         for link in self.links:
             if len(link.start) == 3 == len(link.end) and any(
                     link.start[:2] + link.end[:2]):
@@ -141,13 +152,13 @@ class Robot:
 def load_robot(path: Path) -> Robot:
     """The robot file at `path`, checked (ValueError, one line, if it does not fit)."""
     try:
-        robot = Robot(path)
-        problems = robot.problems()
+        arm = Robot(path)
+        problems = arm.problems()
     except Exception as error:  # noqa: BLE001  (pydrake's YAML and URDF readers)
         raise ValueError(f"{path}: {one_line(error)}") from None
     if problems:
         raise ValueError(f"{path}: {problems[0]}")
-    return robot
+    return arm
 
 
 def robot(name_or_path: str) -> Robot:
@@ -178,10 +189,7 @@ def register_link_capsules(plant: MultibodyPlant, scene_graph: SceneGraph,
 def link_capsules(plant: MultibodyPlant, inspector: SceneGraphInspector,
                   model: ModelInstanceIndex, arm: Robot) -> dict[int, LinkCapsule]:
     """The proximity capsule on each avoided link's body (plant-owned or registered
-    directly), keyed by its number; its joint count is its body's place in the chain."""
-    joints = [plant.get_joint(index) for index in plant.GetJointIndices(model)
-              if isinstance(plant.get_joint(index), RevoluteJoint)]
-    place = {joint.child_body().name(): k for k, joint in enumerate(joints, 1)}
+    directly), keyed by its number."""
     capsules = {}
     for number, link in enumerate(arm.links, 1):
         body = plant.GetBodyByName(link.body, model)
@@ -189,11 +197,12 @@ def link_capsules(plant: MultibodyPlant, inspector: SceneGraphInspector,
                                                  Role.kProximity)
         shape, pose = inspector.GetShape(geometry_id), inspector.GetPoseInFrame(geometry_id)
         centre = pose.translation()
-        if not isinstance(shape, Capsule) or link.body not in place:
-            raise ValueError(f"{link.name}: expected a capsule on a body the chain moves")
+        if not isinstance(shape, Capsule):
+            raise ValueError(f"{link.name}: expected a capsule")
         if not np.array_equal(pose.rotation().matrix(), np.eye(3)) or centre[0] or centre[1]:
             raise ValueError(f"{link.name}: the capsule must lie along its body's z axis")
         half = 0.5 * shape.length()
-        capsules[number] = LinkCapsule(number, link.name, place[link.body], geometry_id,
-                                       shape.radius(), centre[2] - half, centre[2] + half)
+        capsules[number] = LinkCapsule(number, link.name, arm.joint_counts[link.name],
+                                       geometry_id, shape.radius(), centre[2] - half,
+                                       centre[2] + half)
     return capsules

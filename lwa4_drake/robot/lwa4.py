@@ -14,11 +14,11 @@ The capsules are the URDF's <collision> elements, restated in lwa4.robot.yaml
 on the plant's body frames, not through the plant (`owned_collision_geometry=False`):
 a MultibodyPlant that owns collision geometry asks SceneGraph for every penetrating
 pair and throws on one it does not own (drake#22164: "It is supposed to throw"), such
-as a body part of the person posed by another geometry source. The plant then computes no contact
-at all, which is the paper's model ("there is no collision model in the
-simulation"); the distance queries see the same capsules. Drake's
-CollisionChecker (the DiffIK peer) needs plant-owned geometry and loads the
-URDF as it is.
+as a body part of the person posed by another geometry source. The plant then
+computes no contact at all, which is the paper's model ("there is no collision model
+in the simulation"); the distance queries see the same capsules. Drake's
+CollisionChecker (the DiffIK peer) needs plant-owned geometry and loads the URDF as
+it is.
 """
 
 from __future__ import annotations

@@ -42,7 +42,8 @@ class Scenario:
     name: str = "custom"
     description: str = ""
     duration: float = 5.0
-    #: The arm: a shipped robot's name or the path of a NAME.robot.yaml (robot/arm.py).
+    #: The arm: a shipped robot's name or the path of a NAME.robot.yaml (from the working
+    #: directory; robot/arm.py).
     robot: str = "lwa4"
     #: The initial posture (deg); left empty, the robot file's.
     q0_deg: list[float] | None = None
