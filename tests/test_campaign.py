@@ -326,8 +326,8 @@ def test_the_fault_section_counts_violations_on_the_truth(tmp_path):
             for i, (level, margin) in enumerate([("perfect", "0.0"), ("worst", "-0.002"),
                                                  ("worst", "0.001")])]
     text = "\n".join(fault_section(rows))
-    assert "| `exp_vm20+safety+limits` | `perfect` | 1 | 0 (0 %) |" in text
-    assert "| `exp_vm20+safety+limits` | `worst` | 2 | 1 (50 %) |" in text
+    assert "| `exp_vm20+safety+limits` | `perfect` | 1 | 0 (0 %) | 0.00 |" in text
+    assert "| `exp_vm20+safety+limits` | `worst` | 2 | 1 (50 %) | -2.00 |" in text
     assert fault_section(rows[:0]) == []
 
 

@@ -327,10 +327,14 @@ def fault_section(rows: Sequence[dict]) -> list[str]:
     lines = ["## Faults (judged on the truth)", "",
              f"Clearance violation: a run closer than d_s − {1e3 * CLEARANCE_TOLERANCE_M:g} mm "
              "to an obstacle or a body part. Contact: a capsule penetrated. Levels: "
-             "`lwa4_drake/studies/campaign/faults.py`.", "",
-             "| preset | level | runs | clearance violations | contacts | success within "
-             "limits | median delay (s) | median max task error (mm) | d_s rule kept |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "`lwa4_drake/studies/campaign/faults.py`. The least true margin is the least "
+             "d − d_s over the level's runs: a level's violations vanish once the filter "
+             f"holds that much more, less {1e3 * CLEARANCE_TOLERANCE_M:g} mm (the robot margin "
+             "Z_r, `safety.robot_margin`, or the tracker's `perception.margin_sigmas`).", "",
+             "| preset | level | runs | clearance violations | least true margin (mm) | "
+             "contacts | success within limits | median delay (s) | median max task error "
+             "(mm) | d_s rule kept |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for method, group in _by_method(leveled).items():
         preset, level = split_method(method)
         violated = sum(number(r["min_clearance_margin_m"]) < -CLEARANCE_TOLERANCE_M
@@ -340,6 +344,7 @@ def fault_section(rows: Sequence[dict]) -> list[str]:
         kept = f"{100 * (1 - broken / near):.2f} %" if near > 0 else "n/a"
         lines.append(
             f"| `{preset}` | `{level}` | {len(group)} | {violated} ({_pct(violated / len(group))})"
+            f" | {_mm(_nan_stat(np.nanmin, _column(group, 'min_clearance_margin_m')))}"
             f" | {_pct(_rate(group, 'collided'))} | "
             f"{_pct(_rate(group, 'success_within_limits'))} | "
             f"{_seconds(_nan_stat(np.nanmedian, _column(group, 'delay_s')))} | "
