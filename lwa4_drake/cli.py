@@ -21,7 +21,18 @@ EXIT_RUN_FAILED = 1
 def _info(args) -> int:
     from lwa4_drake.robot.info import robot_info
 
-    print(robot_info())
+    if args.robot and args.scenario:
+        raise ScenarioError("give a scenario or --robot, not both")
+    if args.scenario:
+        from lwa4_drake.simulation.scenario import load_scenario
+
+        name = load_scenario(args.scenario, []).robot
+    else:
+        name = args.robot or "lwa4"
+    try:
+        print(robot_info(name))
+    except ValueError as error:  # an unknown robot, or a robot file that does not fit
+        raise ScenarioError(str(error)) from None
     return 0
 
 
@@ -235,7 +246,11 @@ def build_parser() -> argparse.ArgumentParser:
         "(Dede, Maaroof, Tatlicioglu).",
     )
     commands = parser.add_subparsers(dest="command", required=True)
-    info = commands.add_parser("info", help="print the robot model: DH table, masses, limits, tip")
+    info = commands.add_parser("info", help="print a robot model: chain, masses, limits, "
+                               "capsules, tip (the LWA4's DH table)")
+    info.add_argument("scenario", nargs="?", help="print this scenario's robot")
+    info.add_argument("--robot", help="a shipped robot (lwa4, kinova_gen3) or a NAME.robot.yaml "
+                      "(default lwa4)")
     info.set_defaults(handler=_info)
 
     run = commands.add_parser("run", help="run one scenario into a folder")

@@ -25,12 +25,14 @@ from lwa4_drake.control.trajectory import trapezoidal_line
 from lwa4_drake.results.limit_metrics import limit_metrics
 from lwa4_drake.results.path_metrics import distance_to_segment, settling_time
 from lwa4_drake.results.run_folder import run_to_folder
-from lwa4_drake.robot.lwa4 import default_joint_limits
+from lwa4_drake.robot.arm import robot
+from lwa4_drake.robot.lwa4 import default_joint_limits, joint_limits
 from lwa4_drake.simulation.scenario import load_scenario
 from lwa4_drake.simulation.simulate import simulate
 
 RNG = np.random.default_rng(19)
 N = 7
+NAMES = [f"j{k}" for k in range(1, N + 1)]
 PERIOD = 1e-3
 
 
@@ -172,18 +174,36 @@ def test_limit_metrics_hold_the_tolerances():
     series.q = np.zeros((3, N))
     series.qdot = np.zeros((3, N))
     series.torque = np.zeros((3, N))
-    assert limit_metrics(series, limits)["within_limits"]
+    assert limit_metrics(series, limits, NAMES)["within_limits"]
     series.qdot[1, 1] = 1.009 * limits.velocity[1]
-    assert limit_metrics(series, limits)["within_limits"]
+    assert limit_metrics(series, limits, NAMES)["within_limits"]
     series.qdot[1, 1] = 1.011 * limits.velocity[1]
-    metrics = limit_metrics(series, limits)
+    metrics = limit_metrics(series, limits, NAMES)
     assert not metrics["within_limits"] and metrics["max_joint_speed_ratio"] == pytest.approx(
         1.011)
     series.qdot[1, 1] = 0.0
     series.q[2, 5] = limits.position_upper[5] + 0.011
-    metrics = limit_metrics(series, limits)
+    metrics = limit_metrics(series, limits, NAMES)
     assert not metrics["within_limits"]
     assert metrics["min_position_limit_margin_rad"] == pytest.approx(-0.011)
+    assert metrics["position_limit_margin_by_joint_rad"]["j6"] == pytest.approx(-0.011)
+
+
+def test_limit_metrics_say_continuous_for_a_joint_without_a_range():
+    limits = joint_limits(robot("kinova_gen3").plant)
+    series = type("Series", (), {})()
+    series.t = np.arange(2) * 1e-3
+    series.q = np.full((2, N), 10.0)  # far past 2π on every joint: the ranged ones violate
+    series.qdot = np.zeros((2, N))
+    series.torque = np.zeros((2, N))
+    metrics = limit_metrics(series, limits, NAMES)
+    by_joint = metrics["position_limit_margin_by_joint_rad"]
+    assert [by_joint[f"j{k}"] for k in (1, 3, 5, 7)] == ["continuous"] * 4
+    assert by_joint["j2"] == pytest.approx(2.41 - 10.0)
+    assert metrics["min_position_limit_margin_rad"] == pytest.approx(2.23 - 10.0)
+    assert not metrics["within_limits"]
+    series.q[:] = [10.0, 0.0, -10.0, 0.0, 10.0, 0.0, 100.0]
+    assert limit_metrics(series, limits, NAMES)["within_limits"]
 
 
 def test_path_error_and_arrival_against_hand_geometry():

@@ -90,3 +90,18 @@ def test_info_command_prints_the_model(tmp_path):
                             capture_output=True, text=True, check=True)
     assert "tip at q0 (Drake): [0.4908, 0.0000, 0.7841] m" in result.stdout
     assert "total moving mass: 11.950 kg" in result.stdout
+
+
+def test_info_prints_another_robot_and_refuses_an_unknown_one(tmp_path):
+    def info(*args):
+        return subprocess.run([sys.executable, "-m", "lwa4_drake.cli", "info", *args],
+                              cwd=tmp_path, capture_output=True, text=True)
+
+    gen3 = info("--robot", "kinova_gen3")
+    assert gen3.returncode == 0 and "total moving mass: 6.491 kg" in gen3.stdout
+    assert gen3.stdout.count("continuous") == 4 and "±2.410" in gen3.stdout
+    assert "upper_arm on half_arm_2_link: r = 0.055 m" in gen3.stdout
+    assert "DH table" not in gen3.stdout
+    assert info("gen3_benchmark").stdout == gen3.stdout
+    unknown = info("--robot", "nope")
+    assert unknown.returncode == 2 and unknown.stderr.count("\n") == 1

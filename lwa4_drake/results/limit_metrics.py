@@ -1,5 +1,6 @@
 """Whether a run stayed within the arm's real limits (issue 19): the URDF's joint speeds,
-position ranges and efforts, with the tolerances a safety claim is judged by."""
+position ranges and efforts, with the tolerances a safety claim is judged by. A joint
+without a position range (continuous: the Gen3's 1, 3, 5, 7) has no position margin."""
 
 from __future__ import annotations
 
@@ -16,21 +17,29 @@ POSITION_TOLERANCE_RAD = 0.01
 EFFORT_TOLERANCE_NM = 1e-9
 
 
-def limit_metrics(series: TimeSeries, limits: JointLimits) -> dict:
+def limit_metrics(series: TimeSeries, limits: JointLimits, names: list[str]) -> dict:
     """within_limits, max_joint_speed_ratio (max |q̇ᵢ|/vᵢ), min_position_limit_margin_rad
-    (negative: beyond the range), max_effort_ratio (max |τᵢ|/τ_maxᵢ)."""
+    (negative: beyond the range; over the joints with a range, None if none has),
+    position_limit_margin_by_joint_rad (per joint of `names`: its margin or "continuous"),
+    max_effort_ratio (max |τᵢ|/τ_maxᵢ)."""
     if series.t.size == 0:
         return {"within_limits": None, "max_joint_speed_ratio": None,
-                "min_position_limit_margin_rad": None, "max_effort_ratio": None}
+                "min_position_limit_margin_rad": None,
+                "position_limit_margin_by_joint_rad": {}, "max_effort_ratio": None}
     speed_ratio = float((np.abs(series.qdot) / limits.velocity).max())
-    margin = float(np.minimum(series.q - limits.position_lower,
-                              limits.position_upper - series.q).min())
+    ranged = np.isfinite(limits.position_lower) | np.isfinite(limits.position_upper)
+    margins = np.minimum(series.q - limits.position_lower,
+                         limits.position_upper - series.q).min(axis=0)
+    margin = float(margins[ranged].min()) if ranged.any() else None
     effort_excess = float((np.abs(series.torque) - limits.effort).max())
     return {
         "within_limits": bool(speed_ratio <= 1.0 + SPEED_TOLERANCE
-                              and margin >= -POSITION_TOLERANCE_RAD
+                              and (margin is None or margin >= -POSITION_TOLERANCE_RAD)
                               and effort_excess <= EFFORT_TOLERANCE_NM),
         "max_joint_speed_ratio": speed_ratio,
         "min_position_limit_margin_rad": margin,
+        "position_limit_margin_by_joint_rad": {
+            name: float(value) if finite else "continuous"
+            for name, value, finite in zip(names, margins, ranged, strict=True)},
         "max_effort_ratio": float((np.abs(series.torque) / limits.effort).max()),
     }

@@ -114,7 +114,7 @@ def compute_metrics(series: TimeSeries, scenario: Scenario, limits: JointLimits,
         },
         "drake_version": drake_version(),
     }
-    metrics |= limit_metrics(series, limits)
+    metrics |= limit_metrics(series, limits, names)
     metrics |= path_metrics(series, scenario, line_displacement(scenario, series.x_desired[0])
                             if t.size else np.zeros(3))
     if scenario.safety.enabled:
