@@ -166,7 +166,7 @@ def _campaign(args) -> int:
             raise ScenarioError("--faults: name the --methods to run at each level")
         methods = with_faults(methods, [f for f in args.faults.split(",") if f])
     config = CampaignConfig(Path(args.out), args.scenes, args.seed, methods, args.scheduler,
-                            args.workers, args.resume, args.family)
+                            args.workers, args.resume, args.family, args.robot)
     bar = RowProgress()
     try:
         rows = run_campaign(config, bar, lambda note: print(f"lwa4-sim: {note}", file=sys.stderr))
@@ -312,6 +312,9 @@ def build_parser() -> argparse.ArgumentParser:
                           help="scenes: sphere obstacles by the arm's path (default), the "
                                "seated person eating while served (person), or moving at "
                                "random (adversarial)")
+    campaign.add_argument("--robot", default="lwa4",
+                          help="every scene's robot: lwa4 (default), kinova_gen3 or a "
+                          "NAME.robot.yaml; scenes drawn in its reachable shell")
     campaign.add_argument("--methods", help="comma-separated presets (default: all supported)")
     campaign.add_argument("--faults", help="comma-separated fault levels to run every method "
                           "at (campaign/faults.py: perfect, sensing, latency150, default, ...)")

@@ -32,6 +32,7 @@ from pathlib import Path
 from lwa4_drake.common.atomic import write_text_atomically
 from lwa4_drake.common.errors import ScenarioError
 from lwa4_drake.results.run_folder import SERIES_FILE, run_to_folder, write_error_folder
+from lwa4_drake.robot.arm import robot
 from lwa4_drake.simulation.scenario import load_scenario
 from lwa4_drake.studies.campaign.methods import (
     check_methods,
@@ -66,12 +67,15 @@ class CampaignConfig:
     workers: int = 2
     resume: bool = False
     family: str = "spheres"  # scenes/FAMILIES: sphere obstacles, or the moving person
+    robot: str = "lwa4"  # every scene's `robot:` (a shipped robot or a NAME.robot.yaml)
 
 
-def scene_task(seed: int, index: int, folder: str, family: str = "spheres") -> str:
+def scene_task(seed: int, index: int, folder: str, family: str = "spheres",
+               robot_name: str = "lwa4") -> str:
     """The scene file's path; generated unless it is already there (a resumed campaign)."""
     path = Path(folder) / f"{scene_name(index)}.yaml"
-    return str(path if path.exists() else write_scene(seed, index, Path(folder), family))
+    return str(path if path.exists()
+               else write_scene(seed, index, Path(folder), family, robot_name))
 
 
 def method_task(scene_path: str, method: str, runs: str) -> dict:
@@ -136,6 +140,13 @@ def _check_config(config: CampaignConfig) -> dict:
     if config.family not in FAMILIES:
         raise ScenarioError(f"--family: must be one of {', '.join(FAMILIES)}, got "
                             f"{config.family!r}")
+    try:
+        robot(config.robot)
+    except ValueError as error:
+        raise ScenarioError(f"--robot: {error}") from None
+    if config.robot != "lwa4" and config.family != "spheres":
+        raise ScenarioError(f"--family {config.family}: its scenes are the LWA4's serving "
+                            "scene; another robot runs the spheres family")
     check_methods(config.methods, config.family)
     path = Path(config.out) / CONFIG_FILE
     if path.exists():  # its scene files are reused: they must be of this seed and family
@@ -143,6 +154,9 @@ def _check_config(config: CampaignConfig) -> dict:
         if before["seed"] != config.seed:
             raise ScenarioError(f"{path}: a campaign of seed {before['seed']}, not "
                                 f"{config.seed}: choose another --out")
+        if before.get("robot", "lwa4") != config.robot:
+            raise ScenarioError(f"{path}: a campaign of the robot {before.get('robot', 'lwa4')}"
+                                f", not {config.robot}: choose another --out")
         if before.get("family", "spheres") != config.family:
             raise ScenarioError(f"{path}: a campaign of {before.get('family', 'spheres')} "
                                 f"scenes, not {config.family}: choose another --out")
@@ -150,7 +164,7 @@ def _check_config(config: CampaignConfig) -> dict:
         raise ScenarioError(f"{Path(config.out) / RESULTS_FILE} exists: pass --resume to "
                             "complete it, or choose another --out")
     return {"seed": config.seed, "scenes": config.scenes, "methods": config.methods,
-            "family": config.family}
+            "family": config.family, "robot": config.robot}
 
 
 def run_campaign(
@@ -184,7 +198,7 @@ def run_campaign(
     write_parquet(results)
     from lwa4_drake.studies.campaign.report import write_report
 
-    write_report(rows, out)
+    write_report(rows, out, robot(config.robot).name)
     return rows
 
 
@@ -198,7 +212,8 @@ def _run_rows(config: CampaignConfig, todo: list[tuple[str, int, str]], results:
         for _, index, _ in todo:
             if index not in scenes:
                 scenes[index] = client.submit(scene_task, config.seed, index,
-                                              str(out / "scenes"), config.family, pure=False)
+                                              str(out / "scenes"), config.family,
+                                              config.robot, pure=False)
         futures = {client.submit(method_task, scenes[index], method, str(out / "runs"),
                                  pure=False): (scene, method)
                    for scene, index, method in todo}

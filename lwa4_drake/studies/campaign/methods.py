@@ -71,6 +71,9 @@ LIMITS_VARIANTS: dict[str, tuple[str, ...]] = {
 #: velocity (simulation/posture_plan.py).
 LIMITS_VARIANTS["plan+safety+limits"] = (*BASE_METHODS["exp_vm20"], *LIMITS,
                                          "avoidance.posture_plan=true")
+#: The same at v_m = 5, for an arm whose joints v_m = 20 drives past their speeds (the
+#: Gen3: 2.3 times its limits in gen3_benchmark); by name only, not in the default list.
+SLOW_ESCAPE_VARIANTS = {"exp_vm5+safety+limits": (*BASE_METHODS["exp_vm5"], *LIMITS)}
 
 _SERVE = (*CORRECTED_LAW, *_EXPONENTIAL)
 #: Everything that is a row of the filter, off (the serving scenes ship them on) ...
@@ -86,7 +89,7 @@ PERSON_METHODS: dict[str, tuple[str, ...]] = {
 }
 
 METHODS: dict[str, tuple[str, ...]] = {**BASE_METHODS, **SAFETY_VARIANTS, **LIMITS_VARIANTS,
-                                       **PERSON_METHODS}
+                                       **SLOW_ESCAPE_VARIANTS, **PERSON_METHODS}
 #: The presets each scene family runs by default (when they are supported).
 FAMILY_METHODS = {"spheres": [*BASE_METHODS, *SAFETY_VARIANTS, *LIMITS_VARIANTS],
                   "person": [*PERSON_METHODS], "adversarial": [*PERSON_METHODS]}

@@ -1,7 +1,7 @@
 """campaign.md and its figures, from the rows of results.csv only (redrawable).
 
 Per method: success (no penetration, status ok, max task error < 1 mm), success
-within the LWA4's limits (issue 19: clearance >= d_s − 1 mm, no joint beyond its URDF
+within the arm's limits (issue 19: clearance >= d_s − 1 mm, no joint beyond its URDF
 speed by 1 % or its range by 0.01 rad, no torque beyond its effort, the tip within 1 mm
 of the path curve and arrived; table.success_within_limits), collision, frozen and
 failed (error, failed or diverged) rates, median and worst min capsule distance and
@@ -128,7 +128,7 @@ def summary_table(summary: dict[str, dict[str, float]]) -> str:
 #: The needs a user chooses for: (summary key, higher is better, wording, unit formatter).
 NEEDS = (
     ("success", True, "succeed (clear of every obstacle and on the path to 1 mm)", "pct"),
-    ("success_within_limits", True, "succeed within the LWA4's limits (clearance to 1 mm, "
+    ("success_within_limits", True, "succeed within the {arm}'s limits (clearance to 1 mm, "
      "joint limits, on the path, arrived)", "pct"),
     ("collision", False, "touch an obstacle in the fewest runs", "pct"),
     ("median_error", False, "follow the path most closely", "mm"),
@@ -237,10 +237,12 @@ def meal_section(rows: Sequence[dict]) -> list[str]:
             "transient force against the region's limit):", "", *(listed or ["- none"]), ""]
 
 
-def _readings(summary: dict[str, dict[str, float]]) -> list[str]:
-    """What follows from the table: the method for each need, ours against the peer."""
+def _readings(summary: dict[str, dict[str, float]], arm: str) -> list[str]:
+    """What follows from the table: the method for each need, ours against the peer (`arm`
+    names the robot)."""
     lines = []
-    for key, higher, need, unit in NEEDS:
+    needs = [(key, higher, need.format(arm=arm), unit) for key, higher, need, unit in NEEDS]
+    for key, higher, need, unit in needs:
         values = {m: s[key] for m, s in summary.items() if not math.isnan(s[key])}
         if not values:
             continue
@@ -254,7 +256,7 @@ def _readings(summary: dict[str, dict[str, float]]) -> list[str]:
     ours = {m: s for m, s in summary.items() if not m.startswith(PEER) and m != BASELINE}
     if peer is None or not ours:
         return lines
-    for key, higher, need, unit in NEEDS:
+    for key, higher, need, unit in needs:
         if math.isnan(peer[key]):
             continue
         better = [f"`{m}`" for m, s in ours.items()
@@ -267,8 +269,9 @@ def _readings(summary: dict[str, dict[str, float]]) -> list[str]:
     return lines
 
 
-def write_report(rows: Sequence[dict], out: Path) -> Path:
-    """out/campaign.md and out/figures/*.png from the table rows."""
+def write_report(rows: Sequence[dict], out: Path, arm: str = "lwa4") -> Path:
+    """out/campaign.md and out/figures/*.png from the table rows of a campaign of the robot
+    named `arm`."""
     out = Path(out)
     summary = method_summary(rows)
     _figures(rows, out / "figures")
@@ -277,7 +280,7 @@ def write_report(rows: Sequence[dict], out: Path) -> Path:
     text = "\n".join([
         "# Campaign",
         "",
-        f"{scenes} scenes, {len(rows)} runs (`results.csv`, one row per scene and method). "
+        f"The arm: `{arm}`. {scenes} scenes, {len(rows)} runs (`results.csv`, one row per scene and method). "
         f"Success: status ok, no penetration of a capsule, max task error below "
         f"{1e3 * TASK_ERROR_SUCCESS_M:g} mm. Success within limits: clearance at least d_s − "
         f"{1e3 * CLEARANCE_TOLERANCE_M:g} mm, no joint beyond its URDF speed by 1 % or its range "
@@ -288,7 +291,7 @@ def write_report(rows: Sequence[dict], out: Path) -> Path:
         "nominal schedule, of the runs that arrived. Distances are exact capsule distances; "
         "tick = simulation wall time / control steps (plant integration included).",
         "",
-        *_path_sections(rows, summary),
+        *_path_sections(rows, summary, arm),
         *fault_section(rows),
         *[f"![{name}](figures/{name})" for name in FIGURES],
         "",
@@ -301,10 +304,11 @@ def write_report(rows: Sequence[dict], out: Path) -> Path:
     return path
 
 
-def _path_sections(rows: Sequence[dict], summary: dict[str, dict[str, float]]) -> list[str]:
+def _path_sections(rows: Sequence[dict], summary: dict[str, dict[str, float]], arm: str
+                   ) -> list[str]:
     """The table and readings by path and clearance; with a person, after the meal, which is
     what a serving campaign is judged by."""
-    path = [summary_table(summary), *_readings(summary), "", *failure_kinds(rows)]
+    path = [summary_table(summary), *_readings(summary, arm), "", *failure_kinds(rows)]
     meal = meal_section(rows)
     if not meal:
         return path
