@@ -2,7 +2,8 @@
 builds its scene, and the compiled chain (J, J̇q̇) and critical points (on capsules that
 run across their bodies' origins) match Drake's to 1e-10 at random configurations; an
 unknown robot or a malformed robot file is one ScenarioError line; the shipped
-gen3_benchmark runs with the controller and the safety filter."""
+gen3_benchmark runs with the controller and the safety filter, and gen3_serve_still
+serves the seated man."""
 
 from __future__ import annotations
 
@@ -202,3 +203,17 @@ def test_the_gen3_benchmark_runs_with_the_controller_and_the_filter():
     assert metrics["within_limits"]
     assert np.linalg.norm(series.tip_position[-1] - series.tip_position[0]
                           - np.array(scenario.trajectory.displacement)) < 1e-3
+
+
+def test_gen3_serve_still_delivers_the_bite_clear_of_the_person():
+    """The Gen3 on the table serves the seated man with the filter: the bite is delivered,
+    no link comes closer to a body part than its d_s − 1 mm (30 mm; 5 mm for the wrist
+    against the head), within the arm's limits."""
+    scenario = load_scenario("gen3_serve_still")
+    assert scenario.arm.name == "kinova_gen3" and scenario.person.enabled
+    series = simulate(scenario)
+    metrics = compute_metrics(series, scenario, joint_limits(scenario.arm.plant))
+    assert metrics["status"] == "ok" and metrics["person"]["serving"]["delivered"]
+    assert metrics["min_clearance_margin_m"] >= -1e-3
+    assert metrics["person"]["contact_monitor"]["contacts"] == 0
+    assert metrics["within_limits"]
