@@ -1,7 +1,7 @@
 """The campaign for another arm (issue 22, audit rows 29-32): the reachable shell comes from
 the plant (the LWA4's is the one its scenes were always drawn in, to the bit), a Gen3 scene
 names its robot, runs in the Gen3's shell and places its spheres beside the Gen3's links,
-and the report names the arm."""
+its person scenes start from its own serving scene, and the report names the arm."""
 
 from __future__ import annotations
 
@@ -9,10 +9,12 @@ import numpy as np
 import pytest
 
 from lwa4_drake.common.errors import ScenarioError
+from lwa4_drake.common.yaml_input import load_yaml_file
 from lwa4_drake.robot.arm import robot
-from lwa4_drake.simulation.scenario import scenario_from_document
+from lwa4_drake.simulation.scenario import resolve, scenario_from_document
 from lwa4_drake.simulation.simulate import simulate
 from lwa4_drake.studies.campaign.execute import CampaignConfig, run_campaign
+from lwa4_drake.studies.campaign.person_scenes import person_scene_document
 from lwa4_drake.studies.campaign.report import write_report
 from lwa4_drake.studies.campaign.scenes import (
     link_axes,
@@ -62,3 +64,11 @@ def test_the_report_names_the_arm(tmp_path):
 def test_a_campaign_of_an_unknown_robot_is_one_line(tmp_path):
     with pytest.raises(ScenarioError, match="--robot: 'nope' is neither"):
         run_campaign(CampaignConfig(tmp_path, 1, methods=["none"], robot="nope"))
+
+
+def test_the_gen3s_person_scenes_are_drawn_from_its_serving_scene():
+    document = person_scene_document(3, 1, "scene_0001", "meal", "kinova_gen3")
+    assert document["robot"] == "kinova_gen3" and document["person"]["motion"] == "meal"
+    assert document["q0_deg"] == load_yaml_file(resolve("gen3_serve_still"))["q0_deg"]
+    with pytest.raises(ScenarioError, match="the robot 'mine.robot.yaml' has none"):
+        person_scene_document(3, 1, "scene_0001", "meal", "mine.robot.yaml")

@@ -39,6 +39,7 @@ from lwa4_drake.studies.campaign.methods import (
     default_methods,
     method_overrides,
 )
+from lwa4_drake.studies.campaign.person_scenes import serving_scene
 from lwa4_drake.studies.campaign.scenes import FAMILIES, scene_name, write_scene
 from lwa4_drake.studies.campaign.table import (
     append_row,
@@ -144,9 +145,8 @@ def _check_config(config: CampaignConfig) -> dict:
         robot(config.robot)
     except ValueError as error:
         raise ScenarioError(f"--robot: {error}") from None
-    if config.robot != "lwa4" and config.family != "spheres":
-        raise ScenarioError(f"--family {config.family}: its scenes are the LWA4's serving "
-                            "scene; another robot runs the spheres family")
+    if config.family != "spheres":
+        serving_scene(config.robot)
     check_methods(config.methods, config.family)
     path = Path(config.out) / CONFIG_FILE
     if path.exists():  # its scene files are reused: they must be of this seed and family

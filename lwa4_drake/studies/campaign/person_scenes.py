@@ -2,7 +2,8 @@
 or moving at random (the "adversarial" family).
 
 Scene i of seed S depends on (S, i) only (`numpy.random.default_rng([S, i])`),
-as the sphere scenes do (campaign/scenes.py). From the shipped `serve_still`
+as the sphere scenes do (campaign/scenes.py). From the robot's shipped serving scene
+(SERVING_SCENES: `serve_still` for the LWA4, `gen3_serve_still` for the Gen3)
 (the bowl, the spoon's path to the mouth and back, the arm's start, the filter with the
 limits, the scaled path and power and force limiting), in order:
 
@@ -12,7 +13,7 @@ limits, the scaled path and power and force limiting), in order:
    everyday motions of a meal at their published speeds, under the default 1 m/s bound),
    for "adversarial" a `random` one with part speeds up to U(MAX_SPEED_M_S) m/s (at most
    ISO 13855's 1.6 m/s).
-2. The scene file keeps serve_still's controller and filter; a method changes them.
+2. The scene file keeps that scene's controller and filter; a method changes them.
 3. A draw is rejected when, at q0, a link is within START_CLEARANCE_M of a body
    part, or when the shipped serving run with the person still does not deliver the bite:
    the scene's task must be feasible for the arm alone.
@@ -24,13 +25,15 @@ import copy
 
 import numpy as np
 
+from lwa4_drake.common.errors import ScenarioError
 from lwa4_drake.common.yaml_input import load_yaml_file
 from lwa4_drake.person.anthropometry import Percentile
 from lwa4_drake.results.serving_metrics import serving_metrics
 from lwa4_drake.simulation.scenario import resolve, scenario_from_document
 from lwa4_drake.simulation.simulate import simulate
 
-BASE_SCENE = "serve_still"
+#: Each shipped robot's serving scene: its seat, posture and path to the mouth.
+SERVING_SCENES = {"lwa4": "serve_still", "kinova_gen3": "gen3_serve_still"}
 SEAT_JITTER_M = 0.03
 MOTION_START_S = (0.5, 5.0)
 MAX_SPEED_M_S = (0.5, 1.6)
@@ -41,12 +44,24 @@ MAX_DRAWS = 50
 FEASIBILITY_RUN_S = 8.0
 
 
-def person_scene_document(seed: int, index: int, name: str, motion: str = "meal") -> dict:
-    """Scene `index` of `seed` (rules 1-3 of the module docstring) as a scenario document;
-    `motion` "meal" (the person family) or "random" (the adversarial one)."""
+def serving_scene(robot_name: str) -> str:
+    """The shipped serving scene of `robot_name` (ScenarioError, one line, if it has none)."""
+    if robot_name not in SERVING_SCENES:
+        raise ScenarioError(f"the person families need a shipped serving scene; the robot "
+                            f"{robot_name!r} has none (robots with one: "
+                            f"{', '.join(SERVING_SCENES)})")
+    return SERVING_SCENES[robot_name]
+
+
+def person_scene_document(seed: int, index: int, name: str, motion: str = "meal",
+                          robot_name: str = "lwa4") -> dict:
+    """Scene `index` of `seed` for `robot_name` (rules 1-3 of the module docstring) as a
+    scenario document; `motion` "meal" (the person family) or "random" (the adversarial
+    one)."""
     rng = np.random.default_rng([seed, index])
+    base = serving_scene(robot_name)
     for _ in range(MAX_DRAWS):
-        document = load_yaml_file(resolve(BASE_SCENE))
+        document = load_yaml_file(resolve(base))
         document.update(name=name, description=f"campaign person scene {index} of seed {seed} "
                                                "(lwa4_drake.studies.campaign.person_scenes)")
         person = document["person"]

@@ -237,7 +237,7 @@ def write_scene(seed: int, index: int, folder: Path, family: str = "spheres",
         from lwa4_drake.studies.campaign.person_scenes import person_scene_document
 
         document = person_scene_document(seed, index, scene_name(index),
-                                         PERSON_FAMILIES[family])
+                                         PERSON_FAMILIES[family], robot_name)
     else:
         document = scene_document(seed, index, robot_name)
     write_text_atomically(path, yaml_dump(document))
