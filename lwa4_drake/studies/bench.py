@@ -44,7 +44,6 @@ from lwa4_drake.control.trajectory import desired_motion
 from lwa4_drake.geometry.critical_points import PairQuery
 from lwa4_drake.robot.info import drake_version
 from lwa4_drake.robot.kinematics import ChainKinematics
-from lwa4_drake.robot.lwa4 import TOOL_FRAME
 from lwa4_drake.simulation.diagram import (
     build_diagram,
     controller_settings,
@@ -216,7 +215,7 @@ def safety_filter_cost(states: np.ndarray, active_rows=(1, 4, 8, 16), samples: i
     scenario = load_scenario("benchmark", ["safety.enabled=true", *overrides])
     builder = DiagramBuilder()
     plant = add_scene(builder, scenario).plant
-    chain = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME))
+    chain = ChainKinematics(plant, plant.GetFrameByName(scenario.arm.tool_frame))
     scratch = plant.CreateDefaultContext()
     rng = np.random.default_rng(11)
     n, result = plant.num_velocities(), {}
