@@ -21,7 +21,18 @@ EXIT_RUN_FAILED = 1
 def _info(args) -> int:
     from lwa4_drake.robot.info import robot_info
 
-    print(robot_info())
+    if args.robot and args.scenario:
+        raise ScenarioError("give a scenario or --robot, not both")
+    if args.scenario:
+        from lwa4_drake.simulation.scenario import load_scenario
+
+        name = load_scenario(args.scenario, []).robot
+    else:
+        name = args.robot or "lwa4"
+    try:
+        print(robot_info(name))
+    except ValueError as error:  # an unknown robot, or a robot file that does not fit
+        raise ScenarioError(str(error)) from None
     return 0
 
 
@@ -155,7 +166,7 @@ def _campaign(args) -> int:
             raise ScenarioError("--faults: name the --methods to run at each level")
         methods = with_faults(methods, [f for f in args.faults.split(",") if f])
     config = CampaignConfig(Path(args.out), args.scenes, args.seed, methods, args.scheduler,
-                            args.workers, args.resume, args.family)
+                            args.workers, args.resume, args.family, args.robot)
     bar = RowProgress()
     try:
         rows = run_campaign(config, bar, lambda note: print(f"lwa4-sim: {note}", file=sys.stderr))
@@ -235,7 +246,11 @@ def build_parser() -> argparse.ArgumentParser:
         "(Dede, Maaroof, Tatlicioglu).",
     )
     commands = parser.add_subparsers(dest="command", required=True)
-    info = commands.add_parser("info", help="print the robot model: DH table, masses, limits, tip")
+    info = commands.add_parser("info", help="print a robot model: chain, masses, limits, "
+                               "capsules, tip (the LWA4's DH table)")
+    info.add_argument("scenario", nargs="?", help="print this scenario's robot")
+    info.add_argument("--robot", help="a shipped robot (lwa4, kinova_gen3) or a NAME.robot.yaml "
+                      "(default lwa4)")
     info.set_defaults(handler=_info)
 
     run = commands.add_parser("run", help="run one scenario into a folder")
@@ -297,6 +312,9 @@ def build_parser() -> argparse.ArgumentParser:
                           help="scenes: sphere obstacles by the arm's path (default), the "
                                "seated person eating while served (person), or moving at "
                                "random (adversarial)")
+    campaign.add_argument("--robot", default="lwa4",
+                          help="every scene's robot: lwa4 (default), kinova_gen3 or a "
+                          "NAME.robot.yaml; scenes drawn in its reachable shell")
     campaign.add_argument("--methods", help="comma-separated presets (default: all supported)")
     campaign.add_argument("--faults", help="comma-separated fault levels to run every method "
                           "at (campaign/faults.py: perfect, sensing, latency150, default, ...)")
