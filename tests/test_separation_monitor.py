@@ -17,7 +17,7 @@ from lwa4_drake.person.separation_monitor import (
     stopping_time,
 )
 from lwa4_drake.results.figures import separation_figure
-from lwa4_drake.robot.lwa4 import add_lwa4, joint_limits, q0
+from lwa4_drake.robot.lwa4 import add_lwa4, arm_plant, joint_limits, q0
 
 PARAMETERS = MonitorParameters()
 CONSTANT = (PARAMETERS.intrusion_distance + PARAMETERS.human_uncertainty
@@ -45,6 +45,7 @@ def still_arm(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def one_pair(t, d, robot_speed, human_speed, parameters=PARAMETERS, qdot=None, plant=None):
+    plant = arm_plant() if plant is None else plant
     q, still = still_arm(t)
     columns = [np.broadcast_to(np.asarray(a, dtype=float), t.shape)[:, None]
                for a in (d, robot_speed, human_speed)]
@@ -145,7 +146,8 @@ def test_grouping_by_part_takes_the_least_over_links():
                          0.60 - 0.2 * t])
     # link1/head approaches fast: its margin is the least although link2/head is closer.
     human = np.column_stack([1.5 + 0 * t, 0 * t, 0 * t, 0 * t, 0 * t])
-    result = monitor_separation(t, q, qdot, d, np.zeros_like(d), human, keys, PARAMETERS)
+    result = monitor_separation(t, q, qdot, d, np.zeros_like(d), human, keys, PARAMETERS,
+                                arm_plant())
     assert result.parts == ["head", "torso", "ob1"]
     np.testing.assert_allclose(result.part_separation,
                                np.column_stack([np.minimum(d[:, 0], d[:, 1]),
@@ -193,7 +195,7 @@ def test_figure_writes_a_png(tmp_path):
             ("head", "torso", "hand_left", "hand_right", "upper_arm_right", "ob1")]
     d = 0.5 - 0.4 * t[:, None] + 0.02 * np.arange(len(keys))
     speed = np.full_like(d, 0.4)
-    result = monitor_separation(t, q, qdot, d, speed, speed, keys, PARAMETERS)
+    result = monitor_separation(t, q, qdot, d, speed, speed, keys, PARAMETERS, arm_plant())
     approach = ApproachSpeeds(t, result.parts, speed[:, :len(result.parts)],
                               np.where(d[:, :len(result.parts)] < 0.15, 0.06, np.nan))
     for drawn in (None, approach):

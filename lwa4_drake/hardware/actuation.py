@@ -18,7 +18,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem
 
 from lwa4_drake.common.caching import declare_scratch_plant_context
-from lwa4_drake.robot.lwa4 import joint_limits
+from lwa4_drake.robot.limits import joint_limits
 
 #: T_d (s): the stop's time constant; ten of them fit in the 0.5 s the issue allows.
 STOP_TIME_CONSTANT_S = 0.05

@@ -28,7 +28,7 @@ from lwa4_drake.hardware.netns import Namespace
 from lwa4_drake.hardware.station import check_over_lcm, tick_times
 from lwa4_drake.hardware.timing import timing_figure, timing_summary
 from lwa4_drake.results.run_folder import FIGURES_FOLDER, run_to_folder, write_json
-from lwa4_drake.robot.lwa4 import joint_limits
+from lwa4_drake.robot.limits import joint_limits
 from lwa4_drake.simulation.diagram import build_diagram
 from lwa4_drake.simulation.scenario import Scenario, scenario_yaml
 from lwa4_drake.simulation.simulate import collect

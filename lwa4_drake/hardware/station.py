@@ -49,7 +49,7 @@ from lwa4_drake.hardware.bus import (
 from lwa4_drake.hardware.collector import collector_paused
 from lwa4_drake.hardware.logfile import save_log
 from lwa4_drake.hardware.messages import read_command
-from lwa4_drake.robot.lwa4 import joint_limits
+from lwa4_drake.robot.limits import joint_limits
 from lwa4_drake.simulation.diagram import log_ports
 from lwa4_drake.simulation.scenario import ControllerKind, ModelErrorSpec, Scenario
 from lwa4_drake.simulation.scene import add_scene

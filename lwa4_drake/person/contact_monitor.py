@@ -42,7 +42,7 @@ from lwa4_drake.person.contact_limits import (
 from lwa4_drake.person.separation_monitor import pair_link, pair_part
 from lwa4_drake.robot.arm import Robot
 from lwa4_drake.robot.kinematics import ChainKinematics
-from lwa4_drake.robot.lwa4 import joint_limits
+from lwa4_drake.robot.limits import joint_limits
 
 #: A robot speed towards a part below this (m/s) is not an approach (the filter's rows hold
 #: speeds to about 1e-4 m/s; integration and the hold move the arm by less).

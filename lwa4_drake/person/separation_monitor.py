@@ -42,7 +42,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 
-from lwa4_drake.robot.lwa4 import arm_plant, joint_limits
+from lwa4_drake.robot.limits import joint_limits
 
 
 @dataclass(frozen=True)
@@ -194,13 +194,11 @@ class SeparationMonitor:
 
 def monitor_separation(t: np.ndarray, q: np.ndarray, qdot: np.ndarray, separation: np.ndarray,
                        robot_speed: np.ndarray, human_speed: np.ndarray, pair_keys: list[str],
-                       parameters: MonitorParameters = MonitorParameters(),
-                       plant: MultibodyPlant | None = None) -> SeparationMonitor:
+                       parameters: MonitorParameters, plant: MultibodyPlant) -> SeparationMonitor:
     """S_p per pair and sample, and the margins d - S_p per pair and per body part.
 
     `robot_speed`, `human_speed` (T, p): directed speeds towards the other body (m/s,
-    positive = approaching); `plant` None: the LWA4 alone (built once)."""
-    plant = arm_plant() if plant is None else plant
+    positive = approaching); `plant`: the run's arm alone (robot/arm.py's Robot.plant)."""
     t = np.asarray(t, dtype=float).ravel()
     q, qdot = (np.asarray(a, dtype=float).reshape(t.size, -1) for a in (q, qdot))
     pair_keys = [str(key) for key in pair_keys]

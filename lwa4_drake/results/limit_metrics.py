@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lwa4_drake.robot.lwa4 import JointLimits
+from lwa4_drake.robot.limits import JointLimits
 from lwa4_drake.simulation.timeseries import TimeSeries
 
 #: A joint may pass its URDF speed by this fraction (the 1 ms hold's overshoot) ...

@@ -29,7 +29,7 @@ from lwa4_drake.results.path_metrics import path_metrics, settling_time
 from lwa4_drake.results.perception_metrics import perception_metrics
 from lwa4_drake.results.serving_metrics import SPOON_TOLERANCE_M, serving_metrics
 from lwa4_drake.robot.info import drake_version
-from lwa4_drake.robot.lwa4 import JointLimits
+from lwa4_drake.robot.limits import JointLimits
 from lwa4_drake.simulation.diagram import line_displacement
 from lwa4_drake.simulation.scenario import Scenario
 from lwa4_drake.simulation.timeseries import TimeSeries

@@ -24,7 +24,7 @@ from lwa4_drake.results.metrics import (
     person_separation,
 )
 from lwa4_drake.results.output_folder import replaced
-from lwa4_drake.robot.lwa4 import joint_limits
+from lwa4_drake.robot.limits import joint_limits
 from lwa4_drake.simulation.scenario import Scenario, scenario_yaml
 from lwa4_drake.simulation.simulate import simulate
 from lwa4_drake.simulation.timeseries import TimeSeries

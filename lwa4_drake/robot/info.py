@@ -10,7 +10,7 @@ from pydrake.multibody.tree import RevoluteJoint
 from lwa4_drake.robot.arm import Robot, robot
 from lwa4_drake.robot.description import urdf_of
 from lwa4_drake.robot.dh import DH_TABLE, tool_position
-from lwa4_drake.robot.lwa4 import joint_limits
+from lwa4_drake.robot.limits import joint_limits
 
 
 def drake_version() -> str:

@@ -23,7 +23,6 @@ it is.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import cache
 from importlib.resources import files
 from pathlib import Path
@@ -33,6 +32,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 
 from lwa4_drake.robot.arm import robot
+from lwa4_drake.robot.limits import JointLimits, joint_limits
 
 NUM_JOINTS = 7
 JOINT_NAMES = tuple(f"arm_{k}_joint" for k in range(1, NUM_JOINTS + 1))
@@ -55,25 +55,6 @@ def urdf_path() -> Path:
 def add_lwa4(plant: MultibodyPlant, owned_collision_geometry: bool = True) -> ModelInstanceIndex:
     """Parse the LWA4 into `plant` and weld its base to the world origin (robot/arm.py)."""
     return robot("lwa4").add_to(plant, owned_collision_geometry)
-
-
-@dataclass(frozen=True)
-class JointLimits:
-    """Per-joint limits as loaded from the URDF (rad, rad/s, N·m)."""
-
-    position_lower: np.ndarray
-    position_upper: np.ndarray
-    velocity: np.ndarray
-    effort: np.ndarray
-
-
-def joint_limits(plant: MultibodyPlant) -> JointLimits:
-    return JointLimits(
-        position_lower=plant.GetPositionLowerLimits(),
-        position_upper=plant.GetPositionUpperLimits(),
-        velocity=plant.GetVelocityUpperLimits(),
-        effort=plant.GetEffortUpperLimits(),
-    )
 
 
 def arm_plant() -> MultibodyPlant:

@@ -84,7 +84,7 @@ from lwa4_drake.person.body import POSE_NAMES
 from lwa4_drake.person.contact_limits import region_row
 from lwa4_drake.person.motion_source import PersonMotion, seated_body
 from lwa4_drake.robot.kinematics import ChainKinematics
-from lwa4_drake.robot.lwa4 import joint_limits
+from lwa4_drake.robot.limits import joint_limits
 from lwa4_drake.simulation.model_error import (
     add_joint_disturbances,
     delayed,

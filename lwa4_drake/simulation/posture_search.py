@@ -18,7 +18,7 @@ from lwa4_drake.geometry.critical_points import (
     compute_critical_points,
 )
 from lwa4_drake.robot.kinematics import ChainKinematics
-from lwa4_drake.robot.lwa4 import joint_limits
+from lwa4_drake.robot.limits import joint_limits
 from lwa4_drake.simulation.scenario import Scenario
 from lwa4_drake.simulation.scene import add_scene
 
