@@ -14,6 +14,7 @@ from lwa4_drake.studies.bench import (
     reference_run,
     safety_filter_cost,
     scaling,
+    scene_speed,
     tick_cost,
 )
 
@@ -55,3 +56,11 @@ def test_safety_filter_cost_reports_each_row_count(overrides):
         np.hstack([series.q, series.qdot]), active_rows=(1, 4), samples=5, overrides=overrides)
     assert set(cost) == {"1", "4"} and all(0 < v["median_us"] <= v["p99_us"]
                                             for v in cost.values())
+
+
+def test_the_second_arm_row_runs_the_gen3_and_names_it():
+    """`lwa4-sim bench`'s second-arm row: the Gen3's benchmark (its 4 links, one sphere), a
+    real-time factor that is its simulated time over its wall time."""
+    row = scene_speed("gen3_benchmark", repeats=1)
+    assert row["robot"] == "kinova_gen3" and row["pairs"] == 4
+    assert row["real_time_factor"] == pytest.approx(row["sim_time_s"] / row["wall_time_s"])

@@ -22,12 +22,19 @@ def test_notebook_is_committed_clean(name):
             assert not cell.outputs and cell.execution_count is None
 
 
-@pytest.mark.parametrize("name", sorted(SHORT))
-def test_notebook_executes(name, tmp_path):
+#: Notebook 01 once more with its one line that switches arms set to the Kinova Gen3.
+GEN3 = ('SCENE = "benchmark"', 'SCENE = "gen3_benchmark"')
+
+
+@pytest.mark.parametrize("name, switches", [*((name, ()) for name in sorted(SHORT)),
+                                            ("01_build_the_diagram.ipynb", GEN3)])
+def test_notebook_executes(name, switches, tmp_path):
     notebook = nbformat.read(NOTEBOOKS / name, as_version=4)
-    old, new = SHORT[name]
-    (parameters,) = [c for c in notebook.cells if c.cell_type == "code" and old in c.source]
-    parameters.source = parameters.source.replace(old, new)
+    (parameters,) = [c for c in notebook.cells
+                     if c.cell_type == "code" and SHORT[name][0] in c.source]
+    for old, new in (SHORT[name], *([switches] if switches else [])):
+        assert old in parameters.source
+        parameters.source = parameters.source.replace(old, new)
     NotebookClient(notebook, timeout=600, kernel_name="python3",
                    resources={"metadata": {"path": str(tmp_path)}}).execute()
     errors = [o for c in notebook.cells if c.cell_type == "code" for o in c.outputs

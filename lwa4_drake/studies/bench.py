@@ -282,13 +282,14 @@ def sweep_speedup(values: tuple[float, ...]) -> dict:
             "cores": cores, "speedup": times[1] / times[cores]}
 
 
-def person_scene_speed(name: str = "serve_raise_hand", repeats: int = 2) -> dict:
-    """Wall time of a whole serving run (the person's 48 pairs, the filter on), over the
-    simulated time it covers (the allowed delay included)."""
+def scene_speed(name: str, repeats: int = 2) -> dict:
+    """Wall time of a whole run of a shipped scene, over the simulated time it covers (the
+    allowed delay included): a serving run (the person's 48 pairs, the filter on), or the
+    second arm's benchmark."""
     scenario = load_scenario(name)
     series = simulate(scenario)
     wall = _median_time(lambda: simulate(scenario), repeats)
-    return {"scenario": name, "pairs": len(series.pair_keys),
+    return {"scenario": name, "robot": scenario.robot, "pairs": len(series.pair_keys),
             "sim_time_s": scenario.run_duration, "wall_time_s": wall,
             "real_time_factor": scenario.run_duration / wall}
 
@@ -317,7 +318,8 @@ def run_bench(repeats: int = 5, tick_samples: int = 2000,
                                                          overrides=LIMITS_FILTER_STIFF),
         "scaling": scaling("benchmark", states[::4], times[::4]),
         "sweep": sweep_speedup(sweep_values),
-        "person": person_scene_speed(),
+        "person": scene_speed("serve_raise_hand"),
+        "second_arm": scene_speed("gen3_benchmark"),
     }
 
 
@@ -359,6 +361,11 @@ def format_bench(result: dict) -> str:
         lines.append(f"person scene {h['scenario']} ({h['pairs']} pairs, filter on): "
                      f"{h['wall_time_s']:.2f} s for {h['sim_time_s']:g} s, real-time factor "
                      f"{h['real_time_factor']:.2f}")
+    if "second_arm" in result:
+        a = result["second_arm"]
+        lines.append(f"second arm {a['scenario']} ({a['robot']}, {a['pairs']} pairs, filter on): "
+                     f"{a['wall_time_s']:.2f} s for {a['sim_time_s']:g} s, real-time factor "
+                     f"{a['real_time_factor']:.2f}")
     lines.append("sweep escape " + ", ".join(f"jobs={k}: {v:.1f} s"
                                              for k, v in sw["wall_time_by_jobs_s"].items())
                  + f"; speed-up {sw['speedup']:.2f}")
