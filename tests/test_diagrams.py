@@ -14,8 +14,9 @@ from lwa4_drake.results.system_diagrams import (
 )
 
 COMMITTED = Path(__file__).resolve().parents[1] / "diagrams"
+#: The arm's plant is "NAME_plant" (lwa4_plant, kinova_gen3_plant).
 PAPER_BLOCKS = ("task_space_controller (11)", "_objective (17)", "zero_order_hold",
-                "lwa4_plant", "scene_graph")
+                "_plant", "scene_graph")
 #: The trajectory block: the paper's trapezoid, or the path whose speed the filter scales.
 TRAJECTORY_BLOCKS = ("trapezoidal_trajectory", "scaled_path")
 
