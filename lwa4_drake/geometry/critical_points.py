@@ -133,8 +133,8 @@ class PairTable:
     @cached_property
     def geometry(self) -> dict[str, np.ndarray]:
         """Per-pair static arrays: body index (0-based; joints 0..body move it), the axis'
-        start z0 and extent z1 − z0 along the body's z, link radii, obstacle index, whether Drake gives the distance (a static sphere); per
-        obstacle: radii."""
+        start z0 and extent z1 − z0 along the body's z, link radii, obstacle index, whether
+        Drake gives the distance (a static sphere); per obstacle: radii."""
         links = [self.links[i] for i in self.link_of_pair]
         return {
             "body": np.array([link.joint_count - 1 for link in links], dtype=np.int64),
@@ -240,8 +240,8 @@ def compute_critical_points(
     geo = table.geometry
     distance, direction, surface, JTu, JTu_rate, d_rate, obstacle_rate, obstacle_drift = \
         critical_points(
-            capsule_distance, geo["body"], geo["start"], geo["extent"], geo["link_radius"], geo["obstacle"],
-            geo["obstacle_radius"], table.obstacle_motion(moving), geo["from_drake"],
+            capsule_distance, geo["body"], geo["start"], geo["extent"], geo["link_radius"],
+            geo["obstacle"], geo["obstacle_radius"], table.obstacle_motion(moving), geo["from_drake"],
             model is DistanceModel.LINE,
             kinematics.origins, kinematics.screws, kinematics.screw_rates, kinematics.twists)
     if model is not DistanceModel.LINE:  # the body parts' exact distances are the kernel's

@@ -185,7 +185,8 @@ def safety_settings(scenario: Scenario, plant: MultibodyPlant, table: PairTable 
     urdf_speeds = f.joint_speed_limits or f.joint_limits
     return SafetySettings(
         clearances=(pair_clearances(scenario, table) if table is not None else
-                    np.array(f.clearance)) + f.robot_margin, activation_distance=f.activation_distance, k0=f.k0,
+                    np.array(f.clearance)) + f.robot_margin,
+        activation_distance=f.activation_distance, k0=f.k0,
         k1=f.k1 if f.k1 is not None else 2.0 * float(np.sqrt(f.k0)),
         task_may_yield=f.task_may_yield, yield_weight=f.yield_weight, effort=limits.effort,
         speed_limits=limits.velocity if urdf_speeds else np.full(

@@ -219,9 +219,10 @@ def build_peer_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> Pe
     t = scenario.trajectory
     profile = TrapezoidalProfile(float(np.linalg.norm(t.displacement)), t.peak_speed,
                                  t.acceleration, t.start_time)
+    tool = scene.robot.tool_frame
     target = builder.AddNamedSystem("tool_pose_target", ToolPoseTarget(
-        scoped_frame(scene, scene.robot.tool_frame), plant.GetFrameByName(
-            scene.robot.tool_frame, model).CalcPoseInWorld(plant_context), np.asarray(t.displacement, float), profile, 0.5 * period))
+        scoped_frame(scene, tool), plant.GetFrameByName(tool, model).CalcPoseInWorld(
+            plant_context), np.asarray(t.displacement, float), profile, 0.5 * period))
     nominal = builder.AddSystem(ConstantVectorSource(q0))
     builder.Connect(plant.get_state_output_port(model), controller.GetInputPort("estimated_state"))
     builder.Connect(target.get_output_port(), controller.GetInputPort("desired_poses"))

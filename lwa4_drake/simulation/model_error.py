@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.common import RandomDistribution
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import ModelInstanceIndex, SpatialInertia, UnitInertia
+from pydrake.multibody.tree import ModelInstanceIndex, SpatialInertia
 from pydrake.systems.framework import (
     BasicVector,
     DiagramBuilder,
@@ -28,6 +28,7 @@ from pydrake.systems.framework import (
 from pydrake.systems.primitives import Adder, DiscreteTimeDelay, Gain, RandomSource
 
 from lwa4_drake.common.caching import declare_scratch_plant_context
+from lwa4_drake.control.law.tool_load import ToolLoad
 from lwa4_drake.simulation.scenario import Scenario
 
 
@@ -43,12 +44,8 @@ def set_plant_errors(plant: MultibodyPlant, plant_context, model: ModelInstanceI
                 inertia.get_mass() * e.mass_scale, inertia.get_com(),
                 inertia.get_unit_inertia()))
     if e.payload_mass > 0:
-        tool = plant.GetFrameByName(scenario.arm.tool_frame, model)
-        body = tool.body()
-        com = tool.GetFixedPoseInBodyFrame() @ np.asarray(e.payload_com, dtype=float)
-        inertia = body.CalcSpatialInertiaInBodyFrame(plant_context)
-        inertia += SpatialInertia(e.payload_mass, com, UnitInertia.PointMass(com))
-        body.SetSpatialInertiaInBodyFrame(plant_context, inertia)
+        ToolLoad(plant, plant.GetFrameByName(scenario.arm.tool_frame, model),
+                 e.payload_com).add_mass(plant_context, e.payload_mass)
 
 
 class JointFriction(LeafSystem):

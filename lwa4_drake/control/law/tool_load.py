@@ -29,17 +29,25 @@ class ToolLoad:
     """A point mass at `point` (m, in `frame`) on `frame`'s body, set on plant contexts."""
 
     def __init__(self, plant: MultibodyPlant, frame: Frame, point: np.ndarray) -> None:
-        self.plant, self.frame = plant, frame
-        self.body = frame.body()
+        self.plant, self.body = plant, frame.body()
         self.point = frame.GetFixedPoseInBodyFrame() @ np.asarray(point, dtype=float)
         self.bare = self.body.CalcSpatialInertiaInBodyFrame(plant.CreateDefaultContext())
 
-    def set_mass(self, plant_context, mass: float) -> None:
-        """The body's inertia at `plant_context` = the URDF's + `mass` at the point."""
-        inertia = copy.copy(self.bare)
+    def _plus(self, inertia: SpatialInertia, mass: float) -> SpatialInertia:
         if mass > 0.0:
             inertia += SpatialInertia(mass, self.point, UnitInertia.PointMass(self.point))
-        self.body.SetSpatialInertiaInBodyFrame(plant_context, inertia)
+        return inertia
+
+    def set_mass(self, plant_context, mass: float) -> None:
+        """The body's inertia at `plant_context` = the URDF's + `mass` at the point."""
+        self.body.SetSpatialInertiaInBodyFrame(plant_context,
+                                               self._plus(copy.copy(self.bare), mass))
+
+    def add_mass(self, plant_context, mass: float) -> None:
+        """The body's inertia at `plant_context` grows by `mass` at the point (the simulated
+        plant's payload, simulation/model_error.py)."""
+        self.body.SetSpatialInertiaInBodyFrame(plant_context, self._plus(
+            self.body.CalcSpatialInertiaInBodyFrame(plant_context), mass))
 
     def gravity_per_kg(self, plant_context) -> np.ndarray:
         """J_pᵀ g⃗ (n): the generalized gravity force of 1 kg at the point."""

@@ -280,7 +280,8 @@ def write_report(rows: Sequence[dict], out: Path, arm: str = "lwa4") -> Path:
     text = "\n".join([
         "# Campaign",
         "",
-        f"The arm: `{arm}`. {scenes} scenes, {len(rows)} runs (`results.csv`, one row per scene and method). "
+        f"The arm: `{arm}`. {scenes} scenes, {len(rows)} runs (`results.csv`, one row per "
+        "scene and method). "
         f"Success: status ok, no penetration of a capsule, max task error below "
         f"{1e3 * TASK_ERROR_SUCCESS_M:g} mm. Success within limits: clearance at least d_s − "
         f"{1e3 * CLEARANCE_TOLERANCE_M:g} mm, no joint beyond its URDF speed by 1 % or its range "
