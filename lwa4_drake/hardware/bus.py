@@ -97,19 +97,19 @@ class Bus:
     def wait_until(self, channels: list[str], done: Callable[[], bool], timeout: float,
                    slice_ms: int = 5) -> bool:
         """Handle the `channels`' messages until `done()` or `timeout` (s of wall time) has
-        passed; the first channel's wait blocks, the others' are polled."""
+        passed; the first channel's wait blocks, the others' are polled before each check
+        (what was sent before the first channel's message is in hand when it wakes)."""
         first, *others = (self.lcms[c] for c in channels)
         deadline = time.perf_counter() + timeout
-        while not done():
-            left = deadline - time.perf_counter()
-            if left <= 0:
-                return False
+        while True:
             for lcm in others:
                 lcm.HandleSubscriptions(0)
             if done():
                 return True
+            left = deadline - time.perf_counter()
+            if left <= 0:
+                return False
             first.HandleSubscriptions(max(0, min(slice_ms, int(left * 1000))))
-        return True
 
 
 def utime(t: float) -> int:

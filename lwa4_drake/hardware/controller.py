@@ -3,16 +3,20 @@ and safety filter (simulation/diagram.add_controls), fed from the station's stat
 skeleton channels and publishing a torque command (Drake's lcmt_iiwa_command) for each
 status.
 
-Its diagram has no continuous state and is stepped by hand, once a status: the periodic
-discrete update (the scaled path's) of the tick answered last, at that tick's inputs, as a
-simulator would; then the subscribers take the newest messages (their forced update) and
-the command is published with the context at the status's time (its utime). So a lockstep
-run reproduces the in-process one bit for bit, and a repeated status (the station sends it
-again when an answer is lost: LCM drops some messages sent back to back) is answered with
-the very same command. Real time: the newest status is answered (the
-skipped ones are counted); with none for longer than station.status_timeout, the
-controller holds its last command (the station holds it) and then stops commanding, and
-says so. In lockstep it waits station.lockstep_timeout of wall time.
+Its diagram has no continuous state and is stepped by hand, once a status, as a simulator
+would: the subscribers take the newest messages (their forced update; the skeleton, which
+the loop decodes anyway for its utime, is fixed on the diagram's `skeleton` input), the
+command is computed with the context at the status's time (its utime) and published, and
+then, while the next status is awaited, the periodic discrete update (the scaled path's)
+is applied at that tick's inputs. So a lockstep run reproduces the in-process one bit for
+bit, the update is not in the status-to-command time, and no block is computed twice a
+tick (the context's time is set once a tick: setting it invalidates every cache). A
+repeated status (the station sends it again when an answer is lost: LCM drops some
+messages sent back to back) is answered with the very same bytes. Real time: the newest
+status is answered (the skipped ones are counted, their updates applied at the inputs in
+hand); with none for longer than station.status_timeout, the controller holds its last
+command (the station holds it) and then stops commanding, and says so. In lockstep it waits
+station.lockstep_timeout of wall time.
 """
 
 from __future__ import annotations
@@ -23,11 +27,10 @@ from pathlib import Path
 
 import numpy as np
 from drake import lcmt_iiwa_command, lcmt_iiwa_status, lcmt_scope
-from pydrake.common.value import AbstractValue
-from pydrake.manipulation import IiwaCommandSender, IiwaStatusReceiver
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, TriggerType
-from pydrake.systems.lcm import LcmPublisherSystem, LcmSubscriberSystem
-from pydrake.systems.primitives import Multiplexer
+from pydrake.manipulation import IiwaStatusReceiver
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.lcm import LcmSubscriberSystem
+from pydrake.systems.primitives import Multiplexer, PassThrough
 
 from lwa4_drake.control.law.kernels import OK
 from lwa4_drake.hardware import bus
@@ -39,16 +42,6 @@ from lwa4_drake.simulation.diagram import Controls, add_controls, scene_model
 from lwa4_drake.simulation.scenario import Scenario
 from lwa4_drake.simulation.scene import add_model_scene
 from lwa4_drake.simulation.simulate import resolve_gain
-
-
-class SkeletonReceiver(LeafSystem):
-    """lcmt_scope (the skeleton channel) -> its values, a vector of `size`."""
-
-    def __init__(self, size: int) -> None:
-        super().__init__()
-        message = self.DeclareAbstractInputPort("lcmt_scope", AbstractValue.Make(lcmt_scope()))
-        self.DeclareVectorOutputPort("skeleton", size, lambda context, out: out.SetFromVector(
-            np.asarray(message.Eval(context).value, dtype=float)))
 
 
 @dataclass
@@ -65,8 +58,8 @@ class ControllerLog:
 
 
 def build_controller(scenario: Scenario, link: bus.Bus) -> tuple[Diagram, Controls, dict]:
-    """The controller's diagram: status (and skeleton) subscribers, the scene's model, the
-    controls, the command publisher; and its bus systems by name."""
+    """The controller's diagram: the status subscriber, the scene's model (its person posed
+    by the exported `skeleton` input), the controls; and the ports the loop reads."""
     builder = DiagramBuilder()
     status = builder.AddNamedSystem("status_subscriber", LcmSubscriberSystem.Make(
         bus.STATUS_CHANNEL, lcmt_iiwa_status, link[bus.STATUS_CHANNEL], use_cpp_serializer=True))
@@ -76,31 +69,29 @@ def build_controller(scenario: Scenario, link: bus.Bus) -> tuple[Diagram, Contro
     state = builder.AddNamedSystem("measured_state", Multiplexer([n, n]))
     builder.Connect(receiver.GetOutputPort("position_measured"), state.get_input_port(0))
     builder.Connect(receiver.GetOutputPort("velocity_estimated"), state.get_input_port(1))
-    subscribers = {"status": status}
     skeleton = None
     if scenario.person.enabled:
-        subscribers["skeleton"] = builder.AddNamedSystem(
-            "skeleton_subscriber",
-            LcmSubscriberSystem.Make(bus.SKELETON_CHANNEL, lcmt_scope,
-                                     link[bus.SKELETON_CHANNEL]))
-        tracker = builder.AddNamedSystem("skeleton_receiver",
-                                         SkeletonReceiver(3 * len(POSE_NAMES)))
-        builder.Connect(subscribers["skeleton"].get_output_port(), tracker.get_input_port())
+        tracker = builder.AddNamedSystem("skeleton", PassThrough(3 * len(POSE_NAMES)))
+        builder.ExportInput(tracker.get_input_port(), "skeleton")
         skeleton = tracker.get_output_port()
     scene = add_model_scene(builder, scenario, state.get_output_port(), skeleton)
     measured = state.get_output_port()  # the truth is not the controller's to know
     controls = add_controls(builder, scenario, scene, measured, measured,
                             *scene_model(scenario, scene))
-    sender = builder.AddNamedSystem("command_sender", IiwaCommandSender(n))
-    builder.Connect(receiver.GetOutputPort("position_measured"), sender.GetInputPort("position"))
-    builder.Connect(controls.torque, sender.GetInputPort("torque"))
-    publisher = builder.AddNamedSystem("command_publisher", LcmPublisherSystem.Make(
-        bus.COMMAND_CHANNEL, lcmt_iiwa_command, link[bus.COMMAND_CHANNEL], use_cpp_serializer=True,
-        publish_triggers={TriggerType.kForced}))
-    builder.Connect(sender.get_output_port(), publisher.get_input_port())
     diagram = builder.Build()
     diagram.set_name(f"{scenario.name}_controller")
-    return diagram, controls, {"subscribers": subscribers, "publisher": publisher}
+    return diagram, controls, {"status_subscriber": status,
+                               "position": receiver.GetOutputPort("position_measured")}
+
+
+def command_bytes(t: float, position: np.ndarray, torque: np.ndarray) -> bytes:
+    """The lcmt_iiwa_command answering the status of time t, encoded (IiwaCommandSender's
+    fields: utime truncated, the measured positions, the torques)."""
+    message = lcmt_iiwa_command()
+    message.utime = bus.utime(t)
+    message.num_joints, message.joint_position = len(position), list(position)
+    message.num_torques, message.joint_torque = len(torque), list(torque)
+    return message.encode()
 
 
 def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> ControllerLog:
@@ -108,34 +99,45 @@ def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> Control
     check_over_lcm(scenario)
     diagram, controls, systems = build_controller(scenario, link)
     root = diagram.CreateDefaultContext()
-    subscribers = [(s, s.GetMyContextFromRoot(root)) for s in systems["subscribers"].values()]
-    publisher = systems["publisher"]
-    publisher_context = publisher.GetMyContextFromRoot(root)
+    status = systems["status_subscriber"]
+    status_context = status.GetMyContextFromRoot(root)
+    position = systems["position"]
+    position_context = position.get_system().GetMyContextFromRoot(root)
+    torque_context = controls.torque.get_system().GetMyContextFromRoot(root)
+    command = link[bus.COMMAND_CHANNEL]
     discrete = root.num_discrete_state_groups() > 0
-    heard: list[int] = []  # the statuses' utimes, and the skeletons'
-    skeletons: set[int] = set()
+    heard: list[int] = []  # the statuses' utimes
+    skeletons: dict[int, list[float]] = {}  # the skeletons heard, by utime
     link[bus.STATUS_CHANNEL].Subscribe(bus.STATUS_CHANNEL,
                   lambda data: heard.append(lcmt_iiwa_status.decode(data).utime))
-    skeletons_heard = "skeleton" in systems["subscribers"]
-    if skeletons_heard:
-        link[bus.SKELETON_CHANNEL].Subscribe(bus.SKELETON_CHANNEL,
-                      lambda data: skeletons.add(lcmt_scope.decode(data).utime))
+    tracked = scenario.person.enabled
+    if tracked:
+        def hear_skeleton(data: bytes) -> None:
+            message = lcmt_scope.decode(data)
+            skeletons[message.utime] = message.value
+
+        link[bus.SKELETON_CHANNEL].Subscribe(bus.SKELETON_CHANNEL, hear_skeleton)
+        skeleton_input = diagram.GetInputPort("skeleton")
     log, spec = ControllerLog(), scenario.station
-    channels = [bus.STATUS_CHANNEL] + ([bus.SKELETON_CHANNEL] if skeletons_heard else [])
+    channels = [bus.STATUS_CHANNEL] + ([bus.SKELETON_CHANNEL] if tracked else [])
     times = tick_times(scenario)
-    last = None  # the tick answered last: its discrete update is still to be applied
+    last, answer = None, b""  # the tick answered last (its update applied), its command
     while (k := 0 if last is None else last + 1) < len(times):
         timeout = spec.start_timeout if k == 0 else \
             spec.lockstep_timeout if lockstep else spec.status_timeout
 
         def ready() -> bool:
-            """A status of t_k or later (in lockstep with its skeleton); a repeated status
-            of the tick answered last is answered again, with the same command."""
+            """A status of t_k or later (in lockstep with its skeleton; in real time, the
+            first with a skeleton in hand); a repeated status of the tick answered last is
+            answered again, with the same command."""
             if last is not None and any(bus.matches(u, times[last]) for u in heard):
-                publisher.ForcedPublish(publisher_context)
+                command.Publish(bus.COMMAND_CHANNEL, answer)
             heard[:] = [u for u in heard if u >= times[k] * 1e6 - 1]
-            return bool(heard) and (not lockstep or "skeleton" not in systems["subscribers"]
-                                    or any(bus.matches(u, times[k]) for u in skeletons))
+            if lockstep:
+                skeleton = any(bus.matches(u, times[k]) for u in skeletons)
+            else:
+                skeleton = last is not None or bool(skeletons)
+            return bool(heard) and (not tracked or skeleton)
 
         if not link.wait_until(channels, ready, timeout):
             log.status, log.message = "stale", (
@@ -147,18 +149,21 @@ def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> Control
         if not bus.matches(newest, times[j]) or (lockstep and j != k):
             raise bus.BusError(f"status stamped {newest} µs, expected t = {times[k]:.6f} s")
         begin = time.perf_counter()
-        if discrete and last is not None:  # the last tick's update, then the skipped ones'
-            for i in range(last, j):
+        if discrete:  # the skipped ticks' updates, at the inputs in hand
+            for i in range(k, j):
                 root.SetTime(times[i])
                 root.SetDiscreteState(diagram.EvalUniquePeriodicDiscreteUpdate(root))
         log.skipped += j - k
-        for subscriber, context in subscribers:
-            subscriber.ExecuteForcedEvents(context)
+        status.ExecuteForcedEvents(status_context)
+        if tracked and skeletons:
+            skeleton_input.FixValue(root, skeletons[max(skeletons)])
         root.SetTime(times[j])
         if last is None:
             log.gain = resolve_gain(scenario, controls.objective, root)
             controls.objective.set_gain(controls.objective.GetMyContextFromRoot(root), log.gain)
-        publisher.ForcedPublish(publisher_context)
+        answer = command_bytes(times[j], position.Eval(position_context),
+                               controls.torque.Eval(torque_context))
+        command.Publish(bus.COMMAND_CHANNEL, answer)
         log.compute.append(time.perf_counter() - begin)
         log.t.append(times[j])
         for key, port in controls.logged.items():
@@ -167,8 +172,10 @@ def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> Control
         if controls.controller.tick(controls.controller.GetMyContextFromRoot(root)).status != OK:
             log.status, log.message = "diverged", f"the controller's tick at t = {times[j]:.4f} s"
             break
+        if discrete:  # this tick's update, at its inputs, before the next status
+            root.SetDiscreteState(diagram.EvalUniquePeriodicDiscreteUpdate(root))
         last = j
-        skeletons = {u for u in skeletons if u >= newest - 1}
+        skeletons = {u: value for u, value in skeletons.items() if u >= newest - 1}
     return log
 
 
