@@ -271,3 +271,22 @@ def test_overrides_leave_the_callers_document_as_it_was():
                                       ["avoidance.escape_velocity=7", "safety.enabled=true"])
     assert scenario.avoidance.escape_velocity == 7.0 and scenario.safety.enabled
     assert document == {"name": "mine", "avoidance": {"escape_velocity": 5.0}}
+
+
+@pytest.mark.parametrize("name, overrides, expected", [
+    ("serve_lean", ["perception.enabled=true"], "perception.enabled: not over LCM yet"),
+    ("benchmark", ["model_error.payload_mass=0.3"],
+     "model_error: only control_delay runs over LCM yet"),
+    ("benchmark", ["model_error.control_delay=1", "model_error.friction=true"],
+     "model_error: only control_delay runs over LCM yet"),
+    ("benchmark", ["log_period=0.0015"],
+     "log_period: must be a multiple of control.period over LCM"),
+])
+def test_what_the_hardware_path_cannot_run_is_refused_in_one_line(name, overrides, expected,
+                                                                  tmp_path, capsys):
+    """Before any process starts or any LCM traffic goes (no namespace needed)."""
+    sets = [item for override in overrides for item in ("--set", override)]
+    assert main(["run", name, "--over-lcm", *sets, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and expected in err, err
+    assert not (tmp_path / "o").exists()

@@ -29,11 +29,14 @@ FIELDS = ("q", "qdot", "torque", "tip_position", "distances", "safety", "path", 
 @pytest.mark.parametrize("name, overrides", [
     ("benchmark", ["duration=0.4"]),
     ("serve_lean", ["duration=0.3", "trajectory.allowed_delay=0.1"]),  # filter, person, path
+    ("serve_lean", ["duration=0.3", "trajectory.allowed_delay=0.1",
+                    "model_error.control_delay=1"]),  # a real arm's bus: a cycle late
 ])
 def test_lockstep_over_lcm_is_the_in_process_run_bit_for_bit(tmp_path, name, overrides):
     """Every logged array equal, not close: the doubles travel unchanged in lcmt_iiwa_status
-    and lcmt_scope, the command of t_k is applied over [t_k, t_k+1) as the hold does, and
-    the controller's discrete update runs at the tick's inputs, as the simulator's."""
+    and lcmt_scope, the command of t_k is applied over [t_k+d, t_k+d+1) as the in-process
+    delay and hold apply it, and the controller's discrete update runs at the tick's
+    inputs, as the simulator's."""
     scenario = load_scenario(name, overrides)
     metrics = run_over_lcm(scenario, tmp_path / "run", lockstep=True, netns=True,
                            replay=False, figures=False)
@@ -216,16 +219,20 @@ def test_controller_stops_commanding_when_the_status_goes_stale(tmp_path):
     assert len(arrays["t"]) == 3  # one command a status, none after the last
 
 
-def test_real_time_run_reports_its_timing(tmp_path):
+@pytest.mark.parametrize("delay", [0, 1])
+def test_real_time_run_reports_its_timing(tmp_path, delay):
     """At 200 Hz on the wall clock: the usual folder, timing.json, the percentiles in
-    metrics.json and the histogram. Deadlines are reported, not asserted: CI machines are
+    metrics.json and the histogram; with a one-period delay the last tick's answer is never
+    due, so one tick fewer is judged. Deadlines are reported, not asserted: CI machines are
     shared (README, "The hardware path", has the numbers measured here)."""
     scenario = load_scenario("benchmark", ["duration=0.5", "control.period=0.005",
-                                           "log_period=0.005", "station.command_timeout=0.05"])
+                                           "log_period=0.005", "station.command_timeout=0.05",
+                                           f"model_error.control_delay={delay}"])
     metrics = run_over_lcm(scenario, tmp_path / "run", netns=True, replay=False)
     timing = metrics["timing"]
     assert metrics["station"]["mode"] == "real time"
-    assert timing["ticks"] == 100 and isinstance(timing["missed_deadlines"], int)
+    assert metrics["station"]["scheduling"]["controller"] in ("SCHED_FIFO", "SCHED_OTHER")
+    assert timing["ticks"] == 100 - delay and isinstance(timing["missed_deadlines"], int)
     assert timing["compute"]["count"] >= 50 and 0 < timing["compute"]["p50_ms"] < 5.0
     assert 0 < timing["round_trip"]["p50_ms"] < 5.0
     assert (tmp_path / "run" / "timing.json").exists()

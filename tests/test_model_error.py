@@ -7,12 +7,20 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    Integrator,
+    LogVectorOutput,
+    ZeroOrderHold,
+)
 
 from lwa4_drake.common.errors import ScenarioError
 from lwa4_drake.control.law.disturbance_observer import DisturbanceObserver
 from lwa4_drake.robot.lwa4 import TOOL_FRAME, arm_plant, default_joint_limits, q0
 from lwa4_drake.simulation.diagram import build_diagram
-from lwa4_drake.simulation.model_error import JointFriction
+from lwa4_drake.simulation.model_error import JointFriction, delayed
 from lwa4_drake.simulation.scenario import load_scenario, scenario_from_document
 from lwa4_drake.simulation.simulate import simulate
 
@@ -57,6 +65,32 @@ def test_friction_stops_a_joint_and_never_reverses_it():
     assert np.allclose(tau, -np.sign(qdot) * np.minimum(0.5 * np.abs(qdot) + 1.0, stopping))
     assert np.abs(tau[0]) == pytest.approx(0.5 * 0.5 + 1.0)  # a heavy joint: the full model
     assert np.abs(tau[6]) < 1.0  # the light wrist at 1e-4 rad/s: no more than stops it
+
+
+def held_signal(delay: int, period: float = 1e-3, ticks: int = 8) -> np.ndarray:
+    """A ramp u = t/period through `delayed` and the hold, logged at each tick."""
+    scenario = load_scenario("benchmark", [f"model_error.control_delay={delay}"])
+    builder = DiagramBuilder()
+    ramp = builder.AddSystem(Integrator(1))
+    builder.Connect(builder.AddSystem(ConstantVectorSource([1.0 / period])).get_output_port(),
+                    ramp.get_input_port())
+    hold = builder.AddSystem(ZeroOrderHold(period, 1))
+    builder.Connect(delayed(builder, ramp.get_output_port(), 1, scenario), hold.get_input_port())
+    logger = LogVectorOutput(hold.get_output_port(), builder, period)
+    simulator = Simulator(builder.Build())
+    simulator.AdvanceTo(ticks * period)
+    return logger.FindLog(simulator.get_context()).data()[0]
+
+
+@pytest.mark.parametrize("delay", [1, 2, 3])
+def test_the_control_delay_holds_each_command_that_many_periods_late(delay):
+    """The value sampled at t_k is held over [t_k+d, t_k+d+1): the undelayed signal shifted
+    by d ticks, zero before (Drake's DiscreteTimeDelay of m steps is m + 1 periods in front
+    of the hold; the LCM station applies commands the same way)."""
+    direct, late = held_signal(0), held_signal(delay)
+    assert np.allclose(direct[2:], np.arange(1, direct.size - 1))  # the ramp, one tick held
+    assert np.allclose(late[delay:], direct[:direct.size - delay])
+    assert np.all(late[:delay + 1] == 0.0)
 
 
 def test_without_model_error_the_diagram_has_none_of_its_blocks():

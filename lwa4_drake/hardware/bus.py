@@ -33,6 +33,11 @@ SKELETON_CHANNEL = "LWA4_SKELETON"
 #: Each channel's port, after the URL's own (the status's).
 PORT_OFFSETS = {STATUS_CHANNEL: 0, COMMAND_CHANNEL: 1, SKELETON_CHANNEL: 2}
 PROBE_CHANNEL = "LWA4_PROBE"
+#: LCM waits in whole milliseconds; below one, a wait polls, sleeping this long between
+#: polls (s): a process at real-time priority leaves its core to the kernel's network work
+#: (loopback delivery runs in softirq: a hot spin at SCHED_FIFO starved it, and no command
+#: reached the station; measured).
+POLL_SLEEP_S = 20e-6
 #: How long the start's probe waits for its own message to come back (s).
 PROBE_TIMEOUT_S = 1.0
 NO_ROUTE = ("LCM delivers nothing on {url}: no multicast route; add one with `ip route add "
@@ -109,7 +114,10 @@ class Bus:
             left = deadline - time.perf_counter()
             if left <= 0:
                 return False
-            first.HandleSubscriptions(max(0, min(slice_ms, int(left * 1000))))
+            if (wait_ms := min(slice_ms, int(left * 1000))) > 0:
+                first.HandleSubscriptions(wait_ms)
+            elif first.HandleSubscriptions(0) == 0:
+                time.sleep(min(left, POLL_SLEEP_S))
 
 
 def utime(t: float) -> int:

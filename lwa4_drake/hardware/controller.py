@@ -13,10 +13,13 @@ bit, the update is not in the status-to-command time, and no block is computed t
 tick (the context's time is set once a tick: setting it invalidates every cache). A
 repeated status (the station sends it again when an answer is lost: LCM drops some
 messages sent back to back) is answered with the very same bytes. Real time: the newest
-status is answered (the skipped ones are counted, their updates applied at the inputs in
-hand); with none for longer than station.status_timeout, the controller holds its last
-command (the station holds it) and then stops commanding, and says so. In lockstep it waits
-station.lockstep_timeout of wall time.
+status is answered and the skipped ones are counted; a skipped tick makes no update, so the
+scaled path holds for it (the schedule gives way). Making each at the inputs in hand cost a
+whole tick of computing (its time invalidates every cache), so a controller that had
+fallen behind took tens of ticks to catch up (measured: a 15 ms stall, then 6.6, 3.3,
+2.1 ms ticks). With no status for longer than station.status_timeout, the controller holds
+its last command (the station holds it) and then stops commanding, and says so. In
+lockstep it waits station.lockstep_timeout of wall time.
 """
 
 from __future__ import annotations
@@ -149,11 +152,7 @@ def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> Control
         if not bus.matches(newest, times[j]) or (lockstep and j != k):
             raise bus.BusError(f"status stamped {newest} µs, expected t = {times[k]:.6f} s")
         begin = time.perf_counter()
-        if discrete:  # the skipped ticks' updates, at the inputs in hand
-            for i in range(k, j):
-                root.SetTime(times[i])
-                root.SetDiscreteState(diagram.EvalUniquePeriodicDiscreteUpdate(root))
-        log.skipped += j - k
+        log.skipped += j - k  # real time: their updates are not made (the docstring)
         status.ExecuteForcedEvents(status_context)
         if tracked and skeletons:
             skeleton_input.FixValue(root, skeletons[max(skeletons)])

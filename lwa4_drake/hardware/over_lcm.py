@@ -11,11 +11,13 @@ status "stopped" and the cause, and metrics.json's "station" says how the arm ca
 
 from __future__ import annotations
 
+import contextlib
 import os
 import subprocess
 import sys
 import tempfile
 import uuid
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +40,15 @@ TRAFFIC_FILE = "traffic.csv"
 TIMING_FILE = "timing.json"
 #: Speeds below this count as at rest (rad/s).
 REST_SPEED = 1e-3
+#: Real time: the two processes' SCHED_FIFO priority, where permitted (1-99; below the
+#: kernel's threaded interrupts, at 50). At the default policy the controller was
+#: preempted: 2-3 ms of wall time in a tick of 0.8-1.2 ms of its own CPU time, measured at
+#: 200 Hz. The kernel caps real-time tasks at sched_rt_runtime_us (95 % of each second):
+#: a controller that needs more is stopped for the rest of the second (50 ms, measured).
+REAL_TIME_PRIORITY = 49
+#: What a process's stderr holds when it ended on an uncaught exception (exit status 1,
+#: as a run that failed; its last line is the error).
+TRACEBACK = "Traceback (most recent call last)"
 #: How long after the station ends the controller may take to end (s).
 END_GRACE_S = 10.0
 
@@ -49,11 +60,32 @@ def process_command(verb: str, scenario_file: Path, suffix: str, lockstep: bool,
             "--url", url, "--log", str(log_file), *(["--lockstep"] if lockstep else [])]
 
 
+def real_time_setup(core: int) -> Callable[[], None]:
+    """A real-time child's setup before it runs: pinned to `core`, and at SCHED_FIFO
+    priority REAL_TIME_PRIORITY where the system permits it (root, CAP_SYS_NICE), as a
+    robot's control loop runs; else at the default policy (scheduling_policy says which)."""
+    def setup() -> None:
+        os.sched_setaffinity(0, {core})
+        with contextlib.suppress(OSError):
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(REAL_TIME_PRIORITY))
+    return setup
+
+
+def scheduling_policy(pid: int) -> str:
+    """A running process's scheduling policy, by name."""
+    try:
+        policy = os.sched_getscheduler(pid)
+    except OSError:
+        return "unknown"
+    return {os.SCHED_FIFO: "SCHED_FIFO", os.SCHED_RR: "SCHED_RR"}.get(policy, "SCHED_OTHER")
+
+
 def run_pair(scenario: Scenario, work: Path, lockstep: bool, netns: bool | Namespace
-             ) -> tuple[Path, Path, str]:
+             ) -> tuple[Path, Path, str, dict[str, str]]:
     """Run the two processes to their end (in a namespace of their own with `netns`, or in
-    the one given, which other runs may share); their log files and the error lines of a
-    process that failed."""
+    the one given, which other runs may share); their log files, the error lines of a
+    process that failed (a Python traceback's last line too) and their scheduling
+    policies."""
     scenario_file = work / "scenario.yaml"
     scenario_file.write_text(scenario_yaml(scenario), encoding="utf-8")
     suffix = f"_{os.getpid()}_{uuid.uuid4().hex[:8]}"
@@ -62,8 +94,7 @@ def run_pair(scenario: Scenario, work: Path, lockstep: bool, netns: bool | Names
     wrap = namespace.command if namespace else list
     cores = sorted(os.sched_getaffinity(0))
     pinned = [None, None] if lockstep or len(cores) < 2 else [
-        (lambda: os.sched_setaffinity(0, {cores[0]})),
-        (lambda: os.sched_setaffinity(0, {cores[1]}))]
+        real_time_setup(cores[0]), real_time_setup(cores[1])]
     try:
         station = subprocess.Popen(wrap(process_command("station", scenario_file, suffix,
                                                          lockstep, logs[0])),
@@ -73,6 +104,8 @@ def run_pair(scenario: Scenario, work: Path, lockstep: bool, netns: bool | Names
                                                             lockstep, logs[1])),
                                       stderr=subprocess.PIPE, stdout=subprocess.DEVNULL,
                                       preexec_fn=pinned[1])
+        policies = {"station": scheduling_policy(station.pid),
+                    "controller": scheduling_policy(controller.pid)}
         _, station_error = station.communicate()
         try:
             _, controller_error = controller.communicate(timeout=END_GRACE_S)
@@ -82,11 +115,11 @@ def run_pair(scenario: Scenario, work: Path, lockstep: bool, netns: bool | Names
     finally:
         if namespace and namespace is not netns:
             namespace.close()
-    errors = [f"{name}: {lines[-1]}" for name, process, text in (
+    errors = [f"{name}: {lines[-1]}" for name, process, raw in (
         ("station", station, station_error), ("controller", controller, controller_error))
-        if process.returncode not in (0, 1)
-        and (lines := text.decode(errors="replace").strip().splitlines())]
-    return logs[0], logs[1], "; ".join(errors)
+        if (process.returncode not in (0, 1) or TRACEBACK in (text := raw.decode(
+            errors="replace"))) and (lines := text.strip().splitlines())]
+    return logs[0], logs[1], "; ".join(errors), policies
 
 
 def series_of(scenario: Scenario, station: dict, controller: dict, gain: float) -> TimeSeries:
@@ -140,8 +173,8 @@ def lcm_run(lockstep: bool, netns: bool | Namespace):
 
     def run(scenario: Scenario, folder: Path) -> tuple[TimeSeries, dict]:
         with tempfile.TemporaryDirectory(prefix="lwa4_lcm_") as work:
-            station_file, controller_file, error = run_pair(scenario, Path(work), lockstep,
-                                                            netns)
+            station_file, controller_file, error, policies = run_pair(
+                scenario, Path(work), lockstep, netns)
             if not station_file.exists():
                 raise ScenarioError(f"the station did not run: {error}")
             # the controller may have been killed or have failed: its log may be missing
@@ -162,7 +195,8 @@ def lcm_run(lockstep: bool, netns: bool | Namespace):
         if not lockstep and len(controller["t"]):
             timing_figure(station, controller, folder / FIGURES_FOLDER / "timing.png")
         station_metrics = {"mode": "lockstep" if lockstep else "real time",
-                           "netns": bool(netns), "protective_stop": stop is not None,
+                           "netns": bool(netns), "scheduling": policies,
+                           "protective_stop": stop is not None,
                            "stop_time_s": stop, "stop_cause": station_facts["stop_cause"],
                            "refused_commands": station_facts["refused"],
                            "controller_status": controller_facts["status"],

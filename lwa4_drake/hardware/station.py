@@ -3,15 +3,19 @@ publishing the arm's status (Drake's lcmt_iiwa_status: 7 joints' positions, velo
 torques) and the person's skeleton (lcmt_scope: [θ, θ̇, θ̈], what a skeleton tracker would
 publish) every control period, and applying the torque commands it receives.
 
+The command answering t_k is applied over [t_k+d, t_k+d+1), d = model_error.control_delay
+periods (the in-process DiscreteTimeDelay before the hold; no torque before the first).
 The loop is driven by hand (SPEC §12): AdvanceTo(t_k), a forced publish, then the bus is
 handled until the command that answers t_k (its utime within ±1 µs) or a deadline:
-  lockstep   the deadline is station.lockstep_timeout of wall time: deterministic; the
-             command answering t_k is applied over [t_k, t_k+1), as the in-process hold;
-  real time  t_k + period on the wall clock, less the station's own step: the plant's
-             period is simulated as soon as its command is in (or the deadline passed), so
-             that the next status goes out on its tick, as a real arm's would; the step's
-             time is reserved at its recent largest (STEP_RESERVE_DECAY). A late command
-             is applied from the next tick.
+  lockstep   the deadline is station.lockstep_timeout of wall time: deterministic, the
+             in-process run bit for bit;
+  real time  the status goes out on its tick of the wall clock, as a real arm's would,
+             the plant's next period simulated beforehand. With d = 0 the command's
+             deadline is t_k + period less the station's own step, reserved at its recent
+             largest (STEP_RESERVE_DECAY), since the period is simulated with it; with
+             d >= 1 (a real arm's bus: the command takes effect on a later cycle) it is
+             the tick it is applied at, d whole periods, the station's step running beside
+             the controller's. A late command is applied from the next tick.
 The watchdog: with no valid command for longer than station.command_timeout (of simulated
 time; in lockstep, a controller that does not answer within lockstep_timeout), the station
 makes a protective stop (hardware/actuation.py), latched for the rest of the run and
@@ -24,7 +28,7 @@ from __future__ import annotations
 import math
 import time
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -43,12 +47,11 @@ from lwa4_drake.hardware.bus import (
     STATUS_CHANNEL,
     Bus,
     BusError,
-    matches,
     utime,
 )
 from lwa4_drake.hardware.collector import collector_paused
 from lwa4_drake.hardware.logfile import save_log
-from lwa4_drake.hardware.messages import read_command
+from lwa4_drake.hardware.messages import Command, read_command
 from lwa4_drake.robot.limits import joint_limits
 from lwa4_drake.simulation.diagram import log_ports
 from lwa4_drake.simulation.scenario import ControllerKind, ModelErrorSpec, Scenario
@@ -66,14 +69,16 @@ STEP_RESERVE_DECAY = 0.99
 
 def check_over_lcm(scenario: Scenario) -> None:
     """What the hardware path does not run yet, refused in one line: perception (the
-    station would publish the tracker's estimates), model errors (the station's plant and
-    encoders, the link's delay) and the disturbance observer (the torque held)."""
+    station would publish the tracker's estimates), model errors other than the command's
+    delay (the station's plant and encoders) and the disturbance observer (the torque
+    held)."""
     if scenario.perception.enabled:
         raise ScenarioError("perception.enabled: not over LCM yet (the station would own "
                             "the tracker); run it in process")
-    if scenario.model_error != ModelErrorSpec():
-        raise ScenarioError("model_error: not over LCM yet (the station would own the "
-                            "plant's errors and the encoders); run it in process")
+    if replace(scenario.model_error, control_delay=0) != ModelErrorSpec():
+        raise ScenarioError("model_error: only control_delay runs over LCM yet (the "
+                            "station would own the plant's errors and the encoders); run "
+                            "the others in process")
     if scenario.control.disturbance_observer > 0:
         raise ScenarioError("control.disturbance_observer: not over LCM yet (it reads the "
                             "torque the station holds); run it in process")
@@ -173,17 +178,26 @@ def run_station(scenario: Scenario, link: Bus, lockstep: bool) -> StationLog:
     stop_port.FixValue(root, [0.0])
     simulator.Initialize()
     log = StationLog(np.zeros(0), np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0)))
-    inbox = []
+    pending: list[Command] = []  # accepted, not yet applied nor passed over
+    arrival: dict[int, float] = {}  # each accepted command's first arrival, by utime
+    newest = [0]  # the newest accepted command's utime
     start = time.perf_counter()
 
     def receive(data: bytes) -> None:
         command = read_command(data, effort)
-        log.traffic.append((time.perf_counter() - start, command.utime,
-                            command.refusal or "ok"))
+        now = time.perf_counter()
+        log.traffic.append((now, command.utime, command.refusal or "ok"))
         if command.torque is None:
             log.refused[command.refusal] += 1
         else:
-            inbox.append(command)
+            arrival.setdefault(command.utime, now)
+            pending.append(command)
+            newest[0] = max(newest[0], command.utime)
+
+    def answered(t: float) -> bool:
+        """Whether the command answering t has come (its utime within ±1 µs)."""
+        u = utime(t)
+        return u in arrival or u - 1 in arrival or u + 1 in arrival
 
     commands = [COMMAND_CHANNEL]
     link[COMMAND_CHANNEL].Subscribe(COMMAND_CHANNEL, receive)
@@ -191,56 +205,56 @@ def run_station(scenario: Scenario, link: Bus, lockstep: bool) -> StationLog:
     publish = [(p, p.GetMyContextFromRoot(root)) for _, p in sorted(
         systems["publishers"].items(), key=lambda item: item[0] == "status")]
     spec, period = scenario.station, scenario.control.period
-    last_answered, lost = 0.0, False
+    delay = scenario.model_error.control_delay
+    applied, lost = -1, False  # the utime of the command applied last
     step = 0.0  # the station's own step of a period, its recent largest (s of wall time)
     ticks = tick_times(scenario)
+    sent, deadline = np.zeros(len(ticks)), np.full(len(ticks), np.nan)  # perf_counter s
     for k, t in enumerate(ticks):
         if lockstep or k == 0:
             simulator.AdvanceTo(t)
-        else:  # simulated within the last period: the status goes out on its tick
+        elif delay == 0:  # simulated within the last period: the status goes out on its tick
             time.sleep(max(0.0, start + t - time.perf_counter()))
-        answered, arrival = [], []  # the commands applied this tick; when t_k's came
-
-        def take() -> bool:
-            while inbox:
-                command = inbox.pop(0)
-                # the newest answer, late ones too (real time), never an older one's repeat
-                if utime(last_answered) - 1 <= command.utime <= utime(t) + 1:
-                    command_port.FixValue(root, command.torque)
-                    answered.append(command.utime)
-                    if matches(command.utime, t) and not arrival:
-                        arrival.append(time.perf_counter())
-            return bool(arrival)
-
-        sent = time.perf_counter()
+        else:  # simulated too; the commands on their way are heard until the tick
+            link.wait_until(commands, lambda: False, max(0.0, start + t - time.perf_counter()))
+        sent[k] = time.perf_counter()
         for system, context in publish:
             system.ForcedPublish(context)
         if k == 0 or (lockstep and not lost):  # say it again until it is answered
-            deadline = sent + (spec.start_timeout if k == 0 else spec.lockstep_timeout)
-            while not link.wait_until(commands, take, RESEND_S) \
-                    and time.perf_counter() < deadline:
+            until = sent[k] + (spec.start_timeout if k == 0 else spec.lockstep_timeout)
+            while not link.wait_until(commands, lambda: answered(t), RESEND_S) \
+                    and time.perf_counter() < until:
                 for system, context in publish:
                     system.ForcedPublish(context)
-            if k == 0 and not answered:
+            if k == 0 and not answered(t):
                 raise BusError(f"no command from the controller within "
                                f"station.start_timeout ({spec.start_timeout:g} s)")
             if k == 0:
-                start = sent = time.perf_counter() - t  # the wall clock starts at the answer
-        elif not lockstep:
-            link.wait_until(commands, take,
+                start = sent[k] = time.perf_counter() - t  # the wall clock starts at the answer
+        elif delay == 0:  # the command answering t_k, while the period's step still fits
+            link.wait_until(commands, lambda: answered(t),
                             max(0.0, start + t + period - step - time.perf_counter()))
-        got = bool(arrival)
-        log.sent.append(sent - start)
-        log.round_trip.append(arrival[0] - sent if got else math.nan)
-        log.missed.append(not got)
-        if answered:
-            last_answered = max(answered) * 1e-6
-        lost = lost or (lockstep and not got)
-        if log.stop_time is None and (lost or t - last_answered > spec.command_timeout):
+        else:
+            link[COMMAND_CHANNEL].HandleSubscriptions(0)  # what is in, without waiting
+        # over [t_k, t_k+1): the newest answer of t_k-delay or before (late ones too, real
+        # time), never an older one's repeat; until the first, no torque (the in-process
+        # DiscreteTimeDelay's zeros)
+        if (due := k - delay) >= 0:
+            deadline[due] = time.perf_counter()
+            ready = [c for c in pending if applied - 1 <= c.utime <= utime(ticks[due]) + 1]
+            if ready:
+                command = max(ready, key=lambda c: c.utime)
+                command_port.FixValue(root, command.torque)
+                applied = command.utime
+            pending[:] = [c for c in pending if c.utime > utime(ticks[due]) + 1]
+        lost = lost or (lockstep and not answered(t))
+        # how far the newest valid command lags the one due now (t_k-delay), to the µs
+        behind = round(t - delay * period - newest[0] * 1e-6, 6)
+        if log.stop_time is None and (lost or behind > spec.command_timeout):
             log.stop_time = t
             log.stop_cause = (f"no command within station.lockstep_timeout "
                               f"({spec.lockstep_timeout:g} s of wall time)" if lost else
-                              f"no command for {1e3 * (t - last_answered):.1f} ms > "
+                              f"no command for {1e3 * behind:.1f} ms > "
                               f"station.command_timeout")
             stop_port.FixValue(root, [1.0])
         if not lockstep and k + 1 < len(ticks):  # the next period, ahead of its tick
@@ -248,6 +262,9 @@ def run_station(scenario: Scenario, link: Bus, lockstep: bool) -> StationLog:
             simulator.AdvanceTo(ticks[k + 1])
             step = max(STEP_RESERVE_DECAY * step, time.perf_counter() - begin)
     simulator.AdvanceTo(scenario.run_duration)
+    log.traffic = [(wall - start, u, verdict) for wall, u, verdict in log.traffic]
+    deadlines(log, ticks, sent - start, deadline - start,
+              {u: a - start for u, a in arrival.items()})
     logs = {key: logger.FindLog(root) for key, logger in systems["loggers"].items()}
     count = min(entry.num_samples() for entry in logs.values())
     log.t = logs["state"].sample_times()[:count]
@@ -255,6 +272,20 @@ def run_station(scenario: Scenario, link: Bus, lockstep: bool) -> StationLog:
     log.person = logs["person"].data()[:, :count].T if "person" in logs else \
         np.zeros((count, 0))
     return log
+
+
+def deadlines(log: StationLog, ticks: np.ndarray, sent: np.ndarray, deadline: np.ndarray,
+              arrival: dict[int, float]) -> None:
+    """Each tick's status time, the round trip to its answer's first arrival (NaN: none)
+    and whether that answer missed its deadline (the station's choice of what to apply for
+    it; the last control_delay ticks have none and are not counted)."""
+    log.sent = list(sent)
+    for t, out, due in zip(ticks, sent, deadline, strict=True):
+        u = utime(t)
+        came = next((arrival[v] for v in (u, u - 1, u + 1) if v in arrival), math.nan)
+        log.round_trip.append(came - out)
+        if np.isfinite(due):
+            log.missed.append(not came <= due)
 
 
 def station_process(scenario: Scenario, url: str, suffix: str, lockstep: bool,

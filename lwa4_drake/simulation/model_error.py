@@ -11,6 +11,8 @@ defaults (common/caching.py).
 * Encoders of finite resolution: the controller, the objective and the filter read
   q rounded to it (the logs keep the truth; measured_state).
 * A control delay of whole periods: the torque passes a DiscreteTimeDelay before the hold.
+  The hold samples the delay's output as it was before their common update, so Drake's
+  DiscreteTimeDelay of m steps is m + 1 periods in front of it: d periods take d − 1 steps.
 """
 
 from __future__ import annotations
@@ -128,11 +130,12 @@ def measured_state(builder: DiagramBuilder, state: OutputPort, n: int,
 
 def delayed(builder: DiagramBuilder, torque: OutputPort, n: int,
             scenario: Scenario) -> OutputPort:
-    """The torque `control_delay` periods late, or as it is."""
+    """The torque `control_delay` periods late, or as it is: the command computed at t_k is
+    held over [t_k+d, t_k+d+1) (zero before t_d), as the LCM station applies it."""
     periods = scenario.model_error.control_delay
     if periods == 0:
         return torque
     delay = builder.AddNamedSystem("control_delay", DiscreteTimeDelay(
-        scenario.control.period, periods, n))
+        scenario.control.period, periods - 1, n))
     builder.Connect(torque, delay.get_input_port())
     return delay.get_output_port()
