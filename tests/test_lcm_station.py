@@ -103,6 +103,39 @@ def test_killed_controller_makes_the_station_stop_within_its_limits(tmp_path, mo
     assert load_metrics(tmp_path / "run")["station"]["stop_cause"]
 
 
+def test_in_real_time_the_watchdog_stops_the_arm_a_timeout_after_the_command_due(
+        tmp_path, monkeypatch):
+    """Real time, a one-period bus (d = 1) at 200 Hz: the controller dies mid-run; the
+    station stops at the first tick whose due command (that of t_k - d) the newest one lags
+    by more than command_timeout, t = last + (d + 1)·period + timeout, and the arm comes to
+    rest within its limits. Until then the last torque is held open loop: at the default
+    10 ms the fastest joint is at 0.52 of its limit at the stop; at 50 ms it was at 1.15
+    (measured), so the timeout is part of the safety claim."""
+    scenario = load_scenario("benchmark", [
+        "duration=2.0", "control.period=0.005", "log_period=0.005",
+        "model_error.control_delay=1", *WITHIN_LIMITS])
+    launcher = tmp_path / "dying_controller.py"
+    launcher.write_text(DYING_CONTROLLER.format(ticks=100))
+
+    def command(verb, *args, **kwargs):
+        line = process_command(verb, *args, **kwargs)
+        return [line[0], str(launcher), *line[3:]] if verb == "control" else line
+
+    monkeypatch.setattr("lwa4_drake.hardware.over_lcm.process_command", command)
+    metrics = run_over_lcm(scenario, tmp_path / "run", netns=True, replay=False,
+                           figures=False)
+    station, period = metrics["station"], scenario.control.period
+    assert metrics["status"] == "stopped" and "no command for" in station["stop_cause"]
+    commands = [line.split(",") for line in (tmp_path / "run" / "traffic.csv").read_text()
+                .splitlines()[1:] if ",COMMAND," in line and line.endswith(",ok")]
+    last = max(int(utime) for _, _, utime, _ in commands) * 1e-6
+    assert last >= 0.45  # it answered up to its death, at its 101st wait
+    assert station["stop_time_s"] == pytest.approx(
+        last + 2 * period + scenario.station.command_timeout, abs=1e-6)
+    assert station["stop_max_speed_ratio"] <= 1.01
+    assert station["stop_rest_after_s"] is not None and station["stop_rest_after_s"] <= 0.5
+
+
 def test_without_a_multicast_route_the_station_says_so_in_one_line(tmp_path):
     scenario_file = tmp_path / "scenario.yaml"
     scenario_file.write_text(scenario_yaml(load_scenario("benchmark", ["duration=0.01"])))
