@@ -110,7 +110,8 @@ class StationLog:
     stop_cause: str = ""
     refused: Counter = field(default_factory=Counter)
     #: per tick: wall time the status went (s from start), the round trip to its answer
-    #: (s, NaN: none), whether the answer missed its deadline
+    #: (s, NaN: none); whether the answer missed its deadline (the last control_delay
+    #: ticks, whose answers are never due, left out)
     sent: list[float] = field(default_factory=list)
     round_trip: list[float] = field(default_factory=list)
     missed: list[bool] = field(default_factory=list)
@@ -195,9 +196,7 @@ def run_station(scenario: Scenario, link: Bus, lockstep: bool) -> StationLog:
             newest[0] = max(newest[0], command.utime)
 
     def answered(t: float) -> bool:
-        """Whether the command answering t has come (its utime within ±1 µs)."""
-        u = utime(t)
-        return u in arrival or u - 1 in arrival or u + 1 in arrival
+        return first_arrival(arrival, t) is not None
 
     commands = [COMMAND_CHANNEL]
     link[COMMAND_CHANNEL].Subscribe(COMMAND_CHANNEL, receive)
@@ -274,6 +273,13 @@ def run_station(scenario: Scenario, link: Bus, lockstep: bool) -> StationLog:
     return log
 
 
+def first_arrival(arrival: dict[int, float], t: float) -> float | None:
+    """When the command answering t first came (its utime within ±1 µs, as bus.matches),
+    or None: a lookup, since the station asks for it while it waits."""
+    u = utime(t)
+    return next((arrival[v] for v in (u, u - 1, u + 1) if v in arrival), None)
+
+
 def deadlines(log: StationLog, ticks: np.ndarray, sent: np.ndarray, deadline: np.ndarray,
               arrival: dict[int, float]) -> None:
     """Each tick's status time, the round trip to its answer's first arrival (NaN: none)
@@ -281,8 +287,8 @@ def deadlines(log: StationLog, ticks: np.ndarray, sent: np.ndarray, deadline: np
     it; the last control_delay ticks have none and are not counted)."""
     log.sent = list(sent)
     for t, out, due in zip(ticks, sent, deadline, strict=True):
-        u = utime(t)
-        came = next((arrival[v] for v in (u, u - 1, u + 1) if v in arrival), math.nan)
+        came = first_arrival(arrival, t)
+        came = math.nan if came is None else came
         log.round_trip.append(came - out)
         if np.isfinite(due):
             log.missed.append(not came <= due)
