@@ -84,8 +84,11 @@ def test_the_effective_mass_is_the_plants_impulse_response_at_a_critical_point(l
     assert robot_effective_mass(M, J.T @ n) == pytest.approx(1.0 / response, rel=2e-3)
 
 
-def _region_rows(part: str, distance: float, clearance: float = 0.03):
-    """The filter's one contact speed row for a pair of `part` at `distance` (m)."""
+def _region_rows(part: str, distance: float, clearance: float = 0.03, margin: float = 0.0,
+                 radii: float = 0.0, across: float = 0.0):
+    """The filter's one contact speed row for a pair of `part` at `distance` (m), held at
+    `clearance` of which `margin` is the tracker's, the link point moving at `across` m/s
+    across n̂."""
     arm = ArmAtSample(LWA4)
     plant = arm_plant()
     context = plant.CreateDefaultContext()
@@ -98,7 +101,8 @@ def _region_rows(part: str, distance: float, clearance: float = 0.03):
     r = contact_speed_rows(C, d, 0, M, acc, qdot, np.arange(7), jtu[None, :], np.array([drift]),
                            np.array([distance]), np.array([rate]), np.array([clearance]),
                            np.array([1.0]), 1e-9, 0.15, 20.0,
-                           np.array([region_row(part, True, 0.06)]), touching)
+                           np.array([region_row(part, True, 0.06)]), touching,
+                           np.array([margin]), np.array([radii]), np.array([across]))
     assert touching[0] == (r == 1 and distance < 0.0)
     return r, C[0], d[0], M, jtu, qdot, acc, drift, rate
 
@@ -242,3 +246,32 @@ def test_a_part_pressing_on_the_base_column_is_unavoidable():
                               ContactRules(True, 0.06, 0.15), LWA4)
     assert result["contact_list"][0]["cause"] == UNAVOIDABLE
     assert result["contact_list"][0]["arm_retreat_speed_m_s"] < 1e-6
+
+
+def test_with_a_tracker_margin_the_row_holds_for_every_true_geometry_within_it():
+    """On a perceived pair (margin m), the bound is taken at the least true distance d − m and
+    lowered by sin θ |v_c⊥|, sin θ = m / (d + R): the true approach speed −n̂ᵀv_c then stays
+    within the true bound for every normal n̂ within θ of the seen one."""
+    m, radii, across = 0.02, 0.12, 0.1
+    v_max = 0.06  # the face's cap (its quasi-static speed at this m_R is higher)
+    distance = 0.1
+    bound_at = {}
+    for margin, speed in ((0.0, 0.0), (m, across)):
+        _, _, d_at, M, jtu, qdot, acc, drift, rate = _region_rows(
+            "head", distance, 0.03 + margin, margin, radii, speed)
+        bound_at[margin] = -(d_at + jtu @ acc + drift) / 20.0 - jtu @ qdot
+    assert bound_at[0.0] == pytest.approx(CONTACT_SPEED_TARGET * v_max)
+    sin_theta = m / (distance + radii)
+    assert bound_at[m] == pytest.approx(CONTACT_SPEED_TARGET * v_max - sin_theta * across)
+    # the link point at the row's bound towards the seen normal, `across` m/s across it:
+    # every true normal within θ sees at most the bound the truth allows
+    theta = np.arcsin(sin_theta)
+    for phi in np.linspace(-theta, theta, 41):
+        true_speed = bound_at[m] * np.cos(phi) + across * np.sin(abs(phi))
+        assert true_speed <= CONTACT_SPEED_TARGET * v_max + 1e-12
+    # the lead before the activation distance starts at d − m: no head start from the margin
+    at_lead = 0.15 + 0.01
+    _, _, d_lead, M, jtu, qdot, acc, drift, rate = _region_rows("head", at_lead, 0.03 + m, m,
+                                                                radii, 0.0)
+    lead = -(d_lead + jtu @ acc + drift) / 20.0 - jtu @ qdot  # no lead, so no rate term
+    assert lead == pytest.approx(CONTACT_SPEED_TARGET * v_max)  # (at_lead − m) < 0.15

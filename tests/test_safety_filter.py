@@ -64,7 +64,7 @@ def test_barrier_rates_match_finite_differences_of_the_distance():
 
         c = clearance(0.0)
         d, d_rate = c[:p], c[p:2 * p]
-        JTu, drift = c[2 * p:2 * p + p * n].reshape(p, n), c[-p:]
+        JTu, drift = c[2 * p:2 * p + p * n].reshape(p, n), c[3 * p + p * n:4 * p + p * n]
         d_plus, d_minus = clearance(h)[:p], clearance(-h)[:p]
         np.testing.assert_allclose(d_rate, (d_plus - d_minus) / (2 * h), atol=1e-6)
         np.testing.assert_allclose(JTu @ a + drift, (d_plus - 2 * d + d_minus) / h**2, atol=2e-3)
@@ -181,7 +181,7 @@ def test_a_closing_speed_no_effort_can_answer_gets_the_least_violation_within_th
     J = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME))(q, np.zeros(n)).J
     row = np.zeros(n)
     row[1] = 0.4  # joint 2 moves the link away at 0.4 m per rad
-    block.clearance_port.FixValue(context, np.concatenate(([0.009], [-30.0], row, [0.0, 0.0])))
+    block.clearance_port.FixValue(context, np.concatenate(([0.009], [-30.0], row, [0.0, 0.0, 0.0])))
     tau_nom = -plant.CalcGravityGeneralizedForces(scratch)
     block.torque_port.FixValue(context, tau_nom)
     block.acceleration_port.FixValue(context, np.zeros(n))

@@ -181,6 +181,7 @@ class CriticalPoints:
     distance_rate: np.ndarray  # (p,) ḋ = (J_cᵀû)·q̇ − û·v_o
     obstacle_rate: np.ndarray  # (p,) û·v_o, the obstacle's approach speed
     obstacle_drift: np.ndarray  # (p,) the obstacle's part of ḧ
+    across_speed: np.ndarray  # (p,) the link point's speed across û, |v_c − û(û·v_c)|
 
 
 class PairQuery:
@@ -238,8 +239,8 @@ def compute_critical_points(
     """The critical points (inputs of eqs. 17-18) from PairQuery's exact distances; `moving`
     the body parts' motion rows (m_moving, 18) when the table has any."""
     geo = table.geometry
-    distance, direction, surface, JTu, JTu_rate, d_rate, obstacle_rate, obstacle_drift = \
-        critical_points(
+    distance, direction, surface, JTu, JTu_rate, d_rate, obstacle_rate, obstacle_drift, \
+        across_speed = critical_points(
             capsule_distance, geo["body"], geo["start"], geo["extent"], geo["link_radius"],
             geo["obstacle"], geo["obstacle_radius"], table.obstacle_motion(moving), geo["from_drake"],
             model is DistanceModel.LINE,
@@ -247,4 +248,4 @@ def compute_critical_points(
     if model is not DistanceModel.LINE:  # the body parts' exact distances are the kernel's
         capsule_distance = np.where(geo["from_drake"], capsule_distance, distance)
     return CriticalPoints(distance, capsule_distance, direction, surface, JTu, JTu_rate, d_rate,
-                          obstacle_rate, obstacle_drift)
+                          obstacle_rate, obstacle_drift, across_speed)

@@ -99,8 +99,8 @@ def critical_points(capsule_distance, body, start, extent, link_radius, obstacle
                     obstacle_radius, motion, from_drake, line_model, origins, screws, rates,
                     twists):
     """Per pair k: (d (p,), û (p,3), nearest link surface point (p,3), J_cᵀû (p,n),
-    d/dt J_cᵀû (p,n), ḋ (p,), û·v_o (p,), the obstacle's drift of ḧ (p,)) in the chosen
-    distance model; `motion` (m, 18) per obstacle, `obstacle_of_pair` indexes it;
+    d/dt J_cᵀû (p,n), ḋ (p,), û·v_o (p,), the obstacle's drift of ḧ (p,), the speed of the
+    link's material point at c across û, |v_c − û(û·v_c)| (p,)) in the chosen distance model; `motion` (m, 18) per obstacle, `obstacle_of_pair` indexes it;
     `capsule_distance[k]` is Drake's where `from_drake[k]` (else unused)."""
     p, n = capsule_distance.size, screws.shape[0]
     distance = np.empty(p)
@@ -111,6 +111,7 @@ def critical_points(capsule_distance, body, start, extent, link_radius, obstacle
     d_rate = np.empty(p)
     obstacle_rate = np.empty(p)
     obstacle_drift = np.empty(p)
+    across = np.empty(p)
     for k in range(p):
         bd, row = body[k], motion[obstacle_of_pair[k]]
         a = origins[bd] + start[k] * screws[bd, :3]
@@ -165,5 +166,7 @@ def critical_points(capsule_distance, body, start, extent, link_radius, obstacle
         d_rate[k] = dot3(u, relative)
         obstacle_rate[k] = dot3(u, o_rate)
         obstacle_drift[k] = -(dot3(u, o_accel + t_rate * f_rate) + dot3(u_rate, o_rate))
+        normal_speed = dot3(u, c_rate)
+        across[k] = math.sqrt(max(dot3(c_rate, c_rate) - normal_speed * normal_speed, 0.0))
     return (distance, direction, surface, JTu, JTu_rate, d_rate, obstacle_rate,
-            obstacle_drift)
+            obstacle_drift, across)

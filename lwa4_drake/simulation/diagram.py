@@ -198,7 +198,14 @@ def safety_settings(scenario: Scenario, plant: MultibodyPlant, table: PairTable 
         speed_target=f.speed_target,
         position_k1=f.position_k1, scaled_path=scenario.trajectory.time_scaling,
         path_weight=f.path_weight, contact_regions=contact_regions(scenario, table),
-        margin_input=scenario.perception.enabled)
+        margin_input=scenario.perception.enabled,
+        pair_radii=pair_radii(table) if table is not None else np.zeros(0))
+
+
+def pair_radii(table: PairTable) -> np.ndarray:
+    """r_link + r_obstacle of each pair (m)."""
+    geometry = table.geometry
+    return geometry["link_radius"] + geometry["obstacle_radius"][geometry["obstacle"]]
 
 
 def distance_weight(scenario: Scenario) -> DistanceWeight:

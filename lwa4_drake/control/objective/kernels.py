@@ -31,8 +31,8 @@ from lwa4_drake.geometry.critical_points_kernels import critical_points
 from lwa4_drake.robot.kinematics_kernels import chain_kinematics
 
 #: The clearance vector holds CLEARANCE_FIELDS + n numbers per pair: d, ḋ, J_cᵀn̂ (n), ḧ's
-#: drift, the robot's own part of it.
-CLEARANCE_FIELDS = 4
+#: drift, the robot's own part of it, the link point's speed across n̂.
+CLEARANCE_FIELDS = 5
 
 EXPONENTIAL, RECIPROCAL, DISTANCE_SUM, DISTANCE_SQUARED = 0, 1, 2, 3
 
@@ -79,15 +79,15 @@ def objective_tick(q, qdot, base_rotation, base_translation, joint_rotations, jo
 
     objective = [g, ġ, d, d_capsule, surface points (3p), û (3p), ḋ (p), û·v_o (p)];
     clearance = [d_capsule, ḋ, J_cᵀn̂ (p·n), d/dt(J_cᵀn̂)·q̇ + the obstacle's drift (p),
-    d/dt(J_cᵀn̂)·q̇ alone (p)] on the exact capsules (empty unless `with_clearance`).
+    d/dt(J_cᵀn̂)·q̇ alone (p), the link point's speed across n̂ (p)] on the exact capsules (empty unless `with_clearance`).
     """
     origins, screws, rates, twists, _, _, _ = chain_kinematics(
         q, qdot, base_rotation, base_translation, joint_rotations, joint_translations,
         tool_point)
     pairs = (capsule_distance, body, start, extent, link_radius, obstacle_of_pair,
              obstacle_radius, motion, from_drake)
-    distance, direction, surface, JTu, JTu_rate, d_rate, obstacle_rate, obstacle_drift = \
-        critical_points(*pairs, line_model, origins, screws, rates, twists)
+    distance, direction, surface, JTu, JTu_rate, d_rate, obstacle_rate, obstacle_drift, \
+        across = critical_points(*pairs, line_model, origins, screws, rates, twists)
     g, g_dot = objective_vector(kind, gain, decay_length, floor, look_ahead, distance, JTu,
                                 JTu_rate, d_rate, obstacle_rate, obstacle_drift)
     n, p = q.size, capsule_distance.size
@@ -105,7 +105,7 @@ def objective_tick(q, qdot, base_rotation, base_translation, joint_rotations, jo
         return objective, np.empty(0)
     exact = distance
     if line_model:  # spheres only: Drake's distance is the capsule model's
-        exact, _, _, JTu, JTu_rate, d_rate, _, obstacle_drift = critical_points(
+        exact, _, _, JTu, JTu_rate, d_rate, _, obstacle_drift, across = critical_points(
             *pairs, False, origins, screws, rates, twists)
     clearance = np.empty(p * (n + CLEARANCE_FIELDS))
     clearance[:p], clearance[p:2 * p] = exact, d_rate
@@ -114,4 +114,5 @@ def objective_tick(q, qdot, base_rotation, base_translation, joint_rotations, jo
         robot_drift = dot(JTu_rate[k], qdot)  # d/dt(J_cᵀn̂)·q̇: the robot's own part of ḧ
         clearance[2 * p + p * n + k] = robot_drift + obstacle_drift[k]
         clearance[3 * p + p * n + k] = robot_drift
+    clearance[4 * p + p * n:] = across
     return objective, clearance

@@ -26,6 +26,17 @@ below 1 so that the 1 ms hold stays within v_max). The row is a first-order barr
 b = v + (J_cᵀn̂)·q̇ >= 0 with the filter's speed gain k_v: ḃ + k_v b >= 0,
 ḃ = (J_cᵀn̂)·q̈ + d/dt(J_cᵀn̂)·q̇ + v̇, v̇ = κ ḋ (outside d_a) or CLEARANCE_SLOPE · ḋ (near
 d_s) (v_max's own rate neglected: m_R changes with the posture only).
+
+On a perceived scene the rows hold on the truth, not on what the camera sees. The tracker
+bounds each tracked point's error by the pair's margin m (perception/tracker.py), so the true
+distance is at least d − m, and the true normal lies within the angle θ, sin θ = m / (d + R),
+of the seen one (R the two radii: d + R is the distance between the axes' closest points,
+and moving the part's point by m turns the line between them by at most that). The robot's
+true speed towards the part, −n̂ᵀv_c over every such n̂, is then at most
+−n̂ᵀv_c + sin θ |v_c⊥|, v_c⊥ the link point's velocity across the seen n̂. So every bound is
+taken at d − m (the activation test, the lead, the clearance's ramp: d_s + m is the pair's
+held clearance already) and lowered by sin θ |v_c⊥| (its rate neglected: a tick's lag). With
+m = 0 the rows are those above, bit for bit.
 """
 
 from __future__ import annotations
@@ -68,12 +79,15 @@ def robot_effective_mass(M, JTu):
 @jit
 def contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift, distance,
                        distance_rate, clearances, grip, min_grip, activation, gain, regions,
-                       touching):
+                       touching, margins, radii, across):
     """One row per pair with a region (finite F), within `activation` + LEAD_DISTANCE_M and
     with a grip (|J_cᵀn̂| > min_grip), on the active joints' Δ; marks `touching` the rows of
-    pairs in contact (d < 0); returns the next free row."""
+    pairs in contact (d < 0); returns the next free row. `margins`, `radii` and `across`
+    (the link point's speed across n̂) make the rows hold on the truth (module docstring)."""
     for k in range(regions.shape[0]):
-        if distance[k] >= activation + LEAD_DISTANCE_M or not np.isfinite(regions[k, 0]) \
+        # the least true distance (margins[k] of the held clearances[k] is the tracker's)
+        nearest = distance[k] - margins[k]
+        if nearest >= activation + LEAD_DISTANCE_M or not np.isfinite(regions[k, 0]) \
                 or grip[k] <= min_grip:
             continue
         bound, bound_rate = 0.0, 0.0
@@ -84,9 +98,12 @@ def contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift, distance
             near = CLEARANCE_SLOPE * (distance[k] - clearances[k])
             if near < bound:
                 bound, bound_rate = near, CLEARANCE_SLOPE * distance_rate[k]
-        if distance[k] > activation:
-            bound += LEAD_SLOPE * (distance[k] - activation)
+        if nearest > activation:
+            bound += LEAD_SLOPE * (nearest - activation)
             bound_rate += LEAD_SLOPE * distance_rate[k]
+        if margins[k] > 0.0:  # every normal the true geometry may have
+            axes = max(distance[k] + radii[k], margins[k])
+            bound -= (margins[k] / axes) * across[k]
         for c in range(active.size):
             C[r, c] = JTu[k, active[c]]
         d[r] = -(dot(JTu[k], acc) + robot_drift[k] + bound_rate

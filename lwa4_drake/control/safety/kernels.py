@@ -163,7 +163,8 @@ def _least_violation(H, C, d, soft, scale):
 @jit
 def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances, gravity_only,
                   active, task_rows, gains, task_may_yield, effort, speed_limits,
-                  use_speed_limits, hard_limits, position_lower, position_upper, path, pfl):
+                  use_speed_limits, hard_limits, position_lower, position_upper, path, pfl,
+                  margins, pair_radii):
     """(τ, q̈, stage, clearance rows, |J Δ| (the task's change, the path's own excluded),
     least h = d − d_s over the pairs, unreachable rows: violated clearance rows that no
     joint can change, limit rows that made the filter act, δs, power-and-force-limiting
@@ -177,6 +178,9 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     clearance. `path` = [s, ṡ, s̈_nom, s_end, p′(s) (3), …] of a scaled path
     (control/path_scaling.py), or empty. `pfl` = (p, 4) rows [F, k, m_H, cap] of each
     pair's body region (contact_speed_rows), or (0, 4) without power and force limiting.
+    `margins` (p): the part of each pair's clearance that is the tracker's error bound (0 for a
+    scene known exactly), and `pair_radii` (p) the sum of the pair's two radii: the contact
+    speed rows hold on any true geometry within that bound (contact_speed_rows).
     See the module docstring.
     """
     n = state.size // 2
@@ -188,7 +192,8 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     capsule_distance, distance_rate = clearance_terms[:p], clearance_terms[p:2 * p]
     JTu = clearance_terms[2 * p:2 * p + p * n].reshape(p, n)
     drift = clearance_terms[2 * p + p * n:3 * p + p * n]
-    robot_drift = clearance_terms[3 * p + p * n:]
+    robot_drift = clearance_terms[3 * p + p * n:4 * p + p * n]
+    across = clearance_terms[4 * p + p * n:]
     activation, k0, k1, yield_weight, speed_gain, inertia_floor = (
         gains[0], gains[1], gains[2], gains[3], gains[4], gains[5])
     # The law compensates gravity only: the plant adds −M⁻¹Cq̇ to the commanded q̈.
@@ -246,7 +251,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
         r = contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift,
                                capsule_distance, distance_rate, clearances, grip,
                                GRIP_TOLERANCE * reference, activation, speed_gain, pfl,
-                               touching)
+                               touching, margins, pair_radii, across)
         pfl_triggers = _violated_by_nominal(C, d, first_contact, r, na, shortfall)
         triggered = triggered or pfl_triggers > 0
     soft_rows = r  # the clearance and contact speed rows: stage 4 softens them

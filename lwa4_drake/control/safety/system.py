@@ -81,6 +81,9 @@ class SafetySettings:
     #: Each pair's d_s grows by the input `clearance_margin` (m) each tick: the tracker's
     #: error bound when the scene is perceived (perception/observer.py).
     margin_input: bool = False
+    #: Each pair's r_link + r_obstacle (m): with a margin, the contact speed rows bound the
+    #: robot's speed towards the part over every direction the true geometry may have.
+    pair_radii: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 class SafetyFilter(LeafSystem):
@@ -113,20 +116,22 @@ class SafetyFilter(LeafSystem):
         if regions.shape[0] not in (0, p):
             raise ValueError(f"contact_regions needs a row for each of the {p} pairs, got "
                              f"{regions.shape[0]}")
-        no_path = np.zeros(0)
+        no_path, no_margin = np.zeros(0), np.zeros(p)
+        radii = np.asarray(s.pair_radii, dtype=float)
+        radii = np.zeros(p) if radii.size == 0 else np.broadcast_to(radii, (p,)).copy()
         extended = s.hard_limits or s.scaled_path or regions.shape[0] > 0
 
         def compute(context):
             path = no_path if self.path_port is None else self.path_port.Eval(context)
-            held = clearances if self.margin_port is None else \
-                clearances + self.margin_port.Eval(context)
+            margin = no_margin if self.margin_port is None else self.margin_port.Eval(context)
+            held = clearances + margin
             tau, _, stage, count, task_change, min_h, unreachable, limit_rows, delta_s, \
                 contact_rows = safety_filter(
                     self.state_port.Eval(context), self.model_port.Eval(context),
                     self.acceleration_port.Eval(context), self.torque_port.Eval(context),
                     self.clearance_port.Eval(context), held, gravity_only, active, rows,
                     gains, s.task_may_yield, s.effort, s.speed_limits, s.joint_speed_limits,
-                    s.hard_limits, lower, upper, path, regions)
+                    s.hard_limits, lower, upper, path, regions, margin, radii)
             log = [stage, count, task_change, min_h, unreachable]
             if extended:
                 log += [limit_rows, delta_s, contact_rows]
