@@ -60,8 +60,8 @@ class ProgressBar:
 
 
 def _run(args) -> int:
-    from lwa4_drake.results.metrics import format_mm
     from lwa4_drake.results.run_folder import run_to_folder
+    from lwa4_drake.results.summary import run_summary
     from lwa4_drake.simulation.scenario import load_scenario
 
     scenario = load_scenario(args.scenario, args.set)
@@ -80,10 +80,7 @@ def _run(args) -> int:
                                     progress=progress, force=args.force)
     finally:
         progress.close()
-    summary = (f"{scenario.name}: {metrics['status']}; max tracking error "
-               f"{format_mm(metrics.get('max_tracking_error_m'), 3)}, min distance "
-               f"{format_mm(metrics.get('min_distance_m'), 3)}; wrote {out}/")
-    print(summary)
+    print(f"{run_summary(scenario.name, metrics)}; wrote {out}/")
     if metrics["status"] == "interrupted":
         print(f"lwa4-sim: {metrics['message']}; wrote what was computed", file=sys.stderr)
         return 130

@@ -194,3 +194,63 @@ def test_the_perception_section_is_checked(overrides, message):
     with pytest.raises(ScenarioError, match=None) as error:
         scenario_from_document({}, "bad", overrides)
     assert message in str(error.value) and "\n" not in str(error.value)
+
+
+def test_the_everyday_part_bounds_cover_every_everyday_motion_and_are_not_loose():
+    """person/motion_bounds.py's table against the envelope it claims: every part's ends, in
+    every everyday motion of every percentile, accelerate at most by its bound, and the bound
+    is within its 5 % headroom and 0.05 m/s² of rounding of the larger side's envelope."""
+    from lwa4_drake.person.motion_bounds import EVERYDAY_ACCELERATION_M_S2, everyday_envelope
+
+    envelope = everyday_envelope()
+    for part, bound in EVERYDAY_ACCELERATION_M_S2.items():
+        mirror = part.replace("left", "right") if "left" in part else part.replace("right",
+                                                                                   "left")
+        sides = max(envelope[part], envelope[mirror])
+        assert envelope[part] <= bound <= 1.05 * sides + 0.05, (part, envelope[part], bound)
+    assert EVERYDAY_ACCELERATION_M_S2["head"] < 0.5 * EVERYDAY_ACCELERATION_M_S2["hand_right"]
+
+
+@pytest.mark.parametrize("rate, latency", [(30.0, 0.05), (90.0, 0.02)])
+def test_each_parts_margin_bounds_its_tracking_error_in_every_everyday_motion(rate, latency):
+    """The α-β tracker on every part's segment ends through each everyday motion (no noise):
+    at every 1 ms tick the prediction's error stays within the lag bound of the part's own
+    acceleration bound at that tick's horizon τ (perception/tracker.py's bound, the table of
+    person/motion_bounds.py), for the 50th and 95th percentile."""
+    from lwa4_drake.person.anthropometry import dimensions
+    from lwa4_drake.person.body import PART_NAMES, SeatedBody
+    from lwa4_drake.person.motion_bounds import EVERYDAY_ACCELERATION_M_S2
+    from lwa4_drake.person.motions import MEAL_KINDS, SCRIPTED, _scripted
+
+    design = TrackerDesign.design(1.0 / rate, 0.003, 3.0)
+    bound = np.repeat([EVERYDAY_ACCELERATION_M_S2[n] for n in PART_NAMES], 2)  # (24,) ends
+    worst = 0.0
+    for percentile in ("p50", "p95"):
+        body = SeatedBody(dimensions(percentile), np.zeros(3), 0.0)
+
+        def ends(motion, t):
+            rows = [body.segments(*(x[0] for x in motion.sample(np.array([ti]))))
+                    for ti in t]
+            return np.array([r[:, :6].reshape(-1, 3) for r in rows])  # (len(t), 24, 3)
+
+        for kind in MEAL_KINDS:
+            motion = _scripted(0.2, SCRIPTED[kind])
+            frames = np.arange(0.0, motion.end_time + 0.5, 1.0 / rate)
+            seen = ends(motion, frames)
+            position, velocity = seen[0].copy(), np.zeros_like(seen[0])
+            tracks = [(position.copy(), velocity.copy())]
+            for k in range(1, frames.size):
+                position, velocity = design.correct(position, velocity, design.period, seen[k])
+                tracks.append((position.copy(), velocity.copy()))
+            ticks = np.arange(latency, frames[-1], 1e-3)
+            truth = ends(motion, ticks)
+            for t, true in zip(ticks, truth, strict=True):
+                k = int(np.floor((t - latency) * rate + 1e-9))
+                tau = t - frames[k]
+                estimate = tracks[k][0] + tracks[k][1] * tau
+                error = np.linalg.norm(estimate - true, axis=1)
+                allowed = bound * design.lag_per_acceleration(tau)
+                assert (error <= allowed + 1e-12).all(), (kind, t, np.max(error - allowed))
+                worst = max(worst, float(np.max(error / np.maximum(allowed, 1e-12),
+                                                where=allowed > 0, initial=0.0)))
+    assert worst > 0.2  # the bound is not loose by 5×

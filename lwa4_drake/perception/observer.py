@@ -65,10 +65,11 @@ class ObservedScene(LeafSystem):
     """Input `true_motion` (m × 18, every obstacle's truth); outputs `estimated_motion`
     (m × 18), `pair_margin` (p), `stale` (1) and `perception_log` (PERCEPTION_LOG_SIZE).
     `static` (m,) marks obstacles known not to move, `pair_obstacle` (p,) each pair's
-    obstacle."""
+    obstacle; `accelerations` (m,) the acceleration each moving obstacle's margin assumes
+    (m/s²; default the sensor's max_acceleration for all)."""
 
     def __init__(self, sensor: SensorSettings, static: np.ndarray, pair_obstacle: np.ndarray,
-                 period: float) -> None:
+                 period: float, accelerations: np.ndarray | None = None) -> None:
         super().__init__()
         m, c = len(static), POINT_COORDINATES
         self.sensor, self.tracker = sensor, TrackerDesign.design(
@@ -127,6 +128,8 @@ class ObservedScene(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, update)
 
         moving = ~np.asarray(static, dtype=bool)
+        bounds = (np.full(m, sensor.max_acceleration) if accelerations is None
+                  else np.asarray(accelerations, dtype=float).reshape(m))[moving]
 
         def estimate(context) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             position, velocity, times, _ = split(context.get_discrete_state_vector().value())
@@ -142,7 +145,7 @@ class ObservedScene(LeafSystem):
                 rows[:, c:2 * c] = velocity.reshape(m, c)
                 held = min(tau, horizon_cap)
                 margin[:] = static_margin(int(times[4]), sensor.noise, sensor.sigmas)
-                margin[moving] = self.tracker.margin(held, sensor.sigmas, sensor.max_acceleration)
+                margin[moving] = self.tracker.margin(held, sensor.sigmas, bounds)
             age = t - times[1] if not np.isnan(times[1]) else np.inf
             stale = float(not age <= sensor.stale_after)
             log = np.array([stale, age, tau, times[2], times[3], margin.max(initial=0.0)])

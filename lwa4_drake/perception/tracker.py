@@ -105,14 +105,19 @@ class TrackerDesign:
         h = np.array([1.0, tau])
         return float(np.sqrt(h @ self.noise_covariance @ h))
 
+    def lag_per_acceleration(self, tau: float) -> float:
+        """The acceleration's part of the error per m/s² of the bound (s²)."""
+        return float(np.abs(self.lag_response @ [1.0, tau]).sum()) + 0.5 * tau * tau
+
     def lag_bound(self, tau: float, max_acceleration: float) -> float:
         """The acceleration's part (m), for any |a| <= max_acceleration."""
-        return max_acceleration * (float(np.abs(self.lag_response @ [1.0, tau]).sum())
-                                   + 0.5 * tau * tau)
+        return max_acceleration * self.lag_per_acceleration(tau)
 
-    def margin(self, tau: float, sigmas: float, max_acceleration: float) -> float:
-        """z σ_n(τ) + the acceleration bound (m), z = `sigmas`."""
-        return sigmas * self.noise_sigma(tau) + self.lag_bound(tau, max_acceleration)
+    def margin(self, tau: float, sigmas: float, max_acceleration: float | np.ndarray
+               ) -> float | np.ndarray:
+        """z σ_n(τ) + the acceleration bound (m), z = `sigmas`; per point for an array of
+        bounds (each part's own: person/motion_bounds.py)."""
+        return sigmas * self.noise_sigma(tau) + max_acceleration * self.lag_per_acceleration(tau)
 
     def correct(self, position: np.ndarray, velocity: np.ndarray, elapsed: float,
                 measured: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

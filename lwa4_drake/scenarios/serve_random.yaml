@@ -53,3 +53,7 @@ person:
   motion_start: 1.0
   spoon_standoff: 0.07
   tool_head_clearance: 0.005
+perception:
+  # with perception.enabled, the margins assume max_acceleration for every part: the
+  # per-part bounds cover the everyday motions, not a random one (person/motion_bounds.py)
+  part_bounds: uniform

@@ -9,8 +9,10 @@ from pydrake.systems.primitives import ConstantVectorSource, Multiplexer
 
 from lwa4_drake.geometry.critical_points import MOTION_SIZE, PairTable
 from lwa4_drake.perception.observer import ObservedScene, SensorSettings
+from lwa4_drake.person.motion_bounds import part_accelerations
 from lwa4_drake.person.motion_source import PersonMotion
 from lwa4_drake.simulation.scenario import Scenario
+from lwa4_drake.simulation.scenario.perception import PartBounds
 
 
 def sensor_settings(scenario: Scenario) -> SensorSettings:
@@ -25,8 +27,14 @@ def add_observer(builder: DiagramBuilder, scenario: Scenario, table: PairTable,
     """The ObservedScene of `table`'s obstacles (the static spheres, known not to move, then
     the body parts), its true_motion input fed with the truth."""
     static = np.array([not ob.moving for ob in table.obstacles])
+    p = scenario.perception
+    accelerations = np.zeros(len(static))  # a static obstacle's margin assumes none
+    accelerations[~static] = part_accelerations(
+        [ob.name for ob in table.obstacles if ob.moving],
+        p.part_bounds == PartBounds.EVERYDAY.value, p.max_acceleration)
     observer = builder.AddNamedSystem("observed_scene", ObservedScene(
-        sensor_settings(scenario), static, table.obstacle_of_pair, scenario.control.period))
+        sensor_settings(scenario), static, table.obstacle_of_pair, scenario.control.period,
+        accelerations))
     spheres = builder.AddNamedSystem("static_obstacles", ConstantVectorSource(
         table.static_motion.ravel()))
     if person is None:

@@ -2,6 +2,7 @@
 (perception/observer.py, issue 21); off by default, and then nothing of it is built."""
 
 from dataclasses import dataclass, field
+from enum import Enum
 
 from lwa4_drake.simulation.scenario.checks import RangeCheck
 
@@ -10,6 +11,13 @@ from lwa4_drake.simulation.scenario.checks import RangeCheck
 MAX_LATENCY_S = 1.0
 MAX_NOISE_M = 0.1
 MAX_ACCELERATION_M_S2 = 50.0
+
+
+class PartBounds(str, Enum):
+    """The accelerations a body part's margin assumes (person/motion_bounds.py)."""
+
+    EVERYDAY = "everyday"  # each part's own, from the everyday motions of a meal
+    UNIFORM = "uniform"  # max_acceleration for every part
 
 
 @dataclass
@@ -22,7 +30,10 @@ class PerceptionSpec:
     (perception/tracker.py). With no frame for stale_after (s) the path makes a protective
     stop at stop_deceleration (m/s² along the path; our choice: 1 m/s² stops the spoon's
     0.15 m/s within 11 mm and 0.15 s, well within the joints' torques) and resumes once
-    frames are fresh again."""
+    frames are fresh again. part_bounds: the accelerations the body parts' margins assume,
+    `everyday` (each part's own bound over the everyday motions of a meal, a head 1.35 m/s²,
+    a hand 3.7: person/motion_bounds.py) or `uniform` (max_acceleration for every part, for
+    motions the table does not cover, such as `random`)."""
 
     enabled: bool = False
     rate: float = 30.0
@@ -35,6 +46,7 @@ class PerceptionSpec:
     stop_deceleration: float = 1.0
     max_acceleration: float = 3.0
     margin_sigmas: float = 3.0
+    part_bounds: str = PartBounds.EVERYDAY.value
 
 
 def check_perception(p: PerceptionSpec, control_period: float, check: RangeCheck) -> None:
@@ -69,3 +81,4 @@ def check_perception(p: PerceptionSpec, control_period: float, check: RangeCheck
         check.fail("perception.max_acceleration",
                    f"must be <= {MAX_ACCELERATION_M_S2} m/s², got {p.max_acceleration}")
     check.non_negative("perception.margin_sigmas", p.margin_sigmas)
+    check.choice("perception.part_bounds", p.part_bounds, PartBounds)
