@@ -254,3 +254,20 @@ def test_each_parts_margin_bounds_its_tracking_error_in_every_everyday_motion(ra
                 worst = max(worst, float(np.max(error / np.maximum(allowed, 1e-12),
                                                 where=allowed > 0, initial=0.0)))
     assert worst > 0.2  # the bound is not loose by 5×
+
+
+def test_with_the_camera_the_arm_keeps_the_approach_rules_on_the_truth():
+    """serve_still seen at the default camera (30 Hz, 50 ms late, 3 mm): judged on the true
+    person, the arm never moves towards a part inside its clearance nor towards one within the
+    activation distance faster than its region allows (the contact speed rows bound the
+    speed at the least true distance, over every normal the true geometry may have; with the
+    rows on the seen geometry alone this scene broke them in 109 samples)."""
+    scenario = load_scenario("serve_still", ["perception.enabled=true", "duration=7.0",
+                                             "trajectory.allowed_delay=0"])
+    series = simulate(scenario)
+    assert series.status == "ok"
+    monitor = compute_metrics(series, scenario, default_joint_limits())["person"][
+        "contact_monitor"]
+    assert monitor["samples_within_activation"] > 1000  # the spoon came near the face
+    assert monitor["robot_approach_violations"] == 0
+    assert monitor["clearance_rule_violations"] == 0 and monitor["contacts"] == 0
