@@ -165,7 +165,8 @@ def test_an_outage_stops_the_arm_before_the_clearance_and_it_resumes(tmp_path):
     outage = stale & (series.t > 1.0)
     assert outage.any() and series.t[outage].min() == pytest.approx(2.0 + 0.2, abs=0.04)
     speed = series.path[:, 1]
-    assert speed[outage].min() == 0.0  # at a standstill within the outage
+    # at a standstill within the outage (to rounding: the filter's path rows may act there)
+    assert abs(speed[outage]).min() <= 1e-12 and speed[outage].min() >= -1e-12
     assert speed[series.t > 2.0 + 0.2].max() > 0.05  # and on its way again after it
     limits = default_joint_limits()
     assert (np.abs(series.qdot) <= limits.velocity * 1.001).all()
@@ -222,8 +223,18 @@ def test_each_parts_margin_bounds_its_tracking_error_in_every_everyday_motion(ra
     from lwa4_drake.person.motion_bounds import EVERYDAY_ACCELERATION_M_S2
     from lwa4_drake.person.motions import MEAL_KINDS, SCRIPTED, _scripted
 
-    design = TrackerDesign.design(1.0 / rate, 0.003, 3.0)
+    from lwa4_drake.perception.observer import MIN_DESIGN_ACCELERATION
+
     bound = np.repeat([EVERYDAY_ACCELERATION_M_S2[n] for n in PART_NAMES], 2)  # (24,) ends
+    # each part's tracker is the Kalman filter of its own bound, as the observer's
+    values, which = np.unique(bound, return_inverse=True)
+    designs = [TrackerDesign.design(1.0 / rate, 0.003, max(a, MIN_DESIGN_ACCELERATION))
+               for a in values]
+    alpha = np.array([designs[i].alpha for i in which])[:, None]
+    beta_rate = np.array([designs[i].beta / designs[i].period for i in which])[:, None]
+
+    def lag(tau: float) -> np.ndarray:  # each end's lag bound per m/s² at the horizon τ
+        return np.array([design.lag_per_acceleration(tau) for design in designs])[which]
     worst = 0.0
     for percentile in ("p50", "p95"):
         body = SeatedBody(dimensions(percentile), np.zeros(3), 0.0)
@@ -240,7 +251,9 @@ def test_each_parts_margin_bounds_its_tracking_error_in_every_everyday_motion(ra
             position, velocity = seen[0].copy(), np.zeros_like(seen[0])
             tracks = [(position.copy(), velocity.copy())]
             for k in range(1, frames.size):
-                position, velocity = design.correct(position, velocity, design.period, seen[k])
+                predicted = position + velocity / rate
+                residual = seen[k] - predicted
+                position, velocity = predicted + alpha * residual, velocity + beta_rate * residual
                 tracks.append((position.copy(), velocity.copy()))
             ticks = np.arange(latency, frames[-1], 1e-3)
             truth = ends(motion, ticks)
@@ -249,7 +262,7 @@ def test_each_parts_margin_bounds_its_tracking_error_in_every_everyday_motion(ra
                 tau = t - frames[k]
                 estimate = tracks[k][0] + tracks[k][1] * tau
                 error = np.linalg.norm(estimate - true, axis=1)
-                allowed = bound * design.lag_per_acceleration(tau)
+                allowed = bound * lag(tau)
                 assert (error <= allowed + 1e-12).all(), (kind, t, np.max(error - allowed))
                 worst = max(worst, float(np.max(error / np.maximum(allowed, 1e-12),
                                                 where=allowed > 0, initial=0.0)))
@@ -271,3 +284,35 @@ def test_with_the_camera_the_arm_keeps_the_approach_rules_on_the_truth():
     assert monitor["samples_within_activation"] > 1000  # the spoon came near the face
     assert monitor["robot_approach_violations"] == 0
     assert monitor["clearance_rule_violations"] == 0 and monitor["contacts"] == 0
+
+
+def test_the_face_camera_gives_the_heads_tracks_and_margins_and_the_body_camera_the_rest():
+    """perception.face: a second ObservedScene at 90 Hz, 20 ms watches the head, and the view
+    takes the head's rows and pairs from it (the tool-face pair's margin is the face camera's
+    own bound), every other obstacle's from the body camera; it is stale when either is."""
+    from lwa4_drake.perception.fused_view import FusedView
+
+    view = FusedView(np.array([False, True]), np.array([0, 1, 1, 0]))
+    context = view.CreateDefaultContext()
+    for camera, value in (("body", 1.0), ("face", 2.0)):
+        view.GetInputPort(f"{camera}_motion").FixValue(context, np.full(2 * MOTION_SIZE, value))
+        view.GetInputPort(f"{camera}_margin").FixValue(context, np.full(4, value))
+        view.GetInputPort(f"{camera}_stale").FixValue(context, [value == 2.0])
+    view.GetInputPort("body_log").FixValue(context, np.arange(6.0))
+    rows = view.GetOutputPort("estimated_motion").Eval(context).reshape(2, MOTION_SIZE)
+    assert (rows[0] == 1.0).all() and (rows[1] == 2.0).all()
+    np.testing.assert_array_equal(view.GetOutputPort("pair_margin").Eval(context), [1, 2, 2, 1])
+    assert view.GetOutputPort("stale").Eval(context)[0] == 1.0
+
+    scenario = load_scenario("serve_still", ["perception.enabled=true",
+                                             "perception.face.enabled=true"])
+    diagram, handles = build_diagram(scenario)
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(0.5)
+    margin = handles.observer.GetOutputPort("pair_margin").Eval(
+        handles.observer.GetMyContextFromRoot(simulator.get_context()))
+    keys = handles.pair_table.keys
+    head_design = TrackerDesign.design(1 / 90, 0.003, 1.35)  # the head's own tracker
+    assert margin[keys.index("link4/head")] == pytest.approx(  # at its frame-held horizon
+        head_design.margin(0.02 + 1 / 90, 3.0, 1.35), rel=1e-12)
+    assert margin[keys.index("link4/head")] < 0.5 * margin[keys.index("link4/neck")]

@@ -15,7 +15,12 @@ its frames and its σ/√k: perception/tracker.py), and `stale`: no frame has ar
 longer than `stale_after` (or none yet), on which the path makes a protective stop
 (control/path_scaling.py). The horizon of the margin
 is held at `stale_after` + latency + 1/rate: past it the arm stands still, and a margin
-that kept growing would push it away from a person it can no longer see.
+that kept growing would push it away from a person it can no longer see. Below, it is held
+at latency + 1/rate, its largest while the frames come: a margin that grew within each frame
+and dropped at each arrival would move every clearance by that sawtooth at the frame rate
+(some 10 mm at 30 Hz), which the barrier, blind to the margin's rate, answers as an obstacle
+that jumps. Each moving obstacle has the tracker of its own acceleration bound (the Kalman
+filter of that bound: a head's smooths more than a hand's), the bound its margin assumes.
 
 The block reads the truth only when a frame is captured: the control sees nothing else
 (tested by moving the truth after the last frame). Its outputs depend on its state and the
@@ -43,6 +48,9 @@ STALE, AGE, HORIZON, CAPTURED, LOST, LARGEST_MARGIN = range(6)
 PERCEPTION_LOG_SIZE = 6
 #: Coordinates tracked per obstacle: its segment's two ends.
 POINT_COORDINATES = 6
+#: The least acceleration (m/s²) a tracker is designed for: a part bounded by 0 (a thigh on
+#: the seat) still gets a filter that follows, its margin the noise's alone.
+MIN_DESIGN_ACCELERATION = 0.1
 
 
 @dataclass(frozen=True)
@@ -59,6 +67,8 @@ class SensorSettings:
     sigmas: float
     seed: int
     outage: tuple[float, float] | None = None
+    #: A second camera's own stream of noise and losses (0: the body camera's, (seed, k)).
+    stream: int = 0
 
 
 class ObservedScene(LeafSystem):
@@ -74,6 +84,18 @@ class ObservedScene(LeafSystem):
         m, c = len(static), POINT_COORDINATES
         self.sensor, self.tracker = sensor, TrackerDesign.design(
             1.0 / sensor.rate, sensor.noise, sensor.max_acceleration)
+        moving = ~np.asarray(static, dtype=bool)
+        bounds = (np.full(m, sensor.max_acceleration) if accelerations is None
+                  else np.asarray(accelerations, dtype=float).reshape(m))
+        # each obstacle's tracker: the Kalman filter of its own bound (a static one's is unused)
+        designs = {a: self.tracker if a == sensor.max_acceleration else TrackerDesign.design(
+            1.0 / sensor.rate, sensor.noise, max(a, MIN_DESIGN_ACCELERATION))
+            for a in np.unique(bounds[moving])}
+        alpha = np.repeat([designs[a].alpha if a in designs else 0.0 for a in bounds], c)
+        beta_rate = np.repeat([designs[a].beta / designs[a].period if a in designs else 0.0
+                               for a in bounds], c)
+        groups = [(designs[a], a, np.flatnonzero(moving & (bounds == a))) for a in designs]
+        frame_horizon = sensor.latency + 1.0 / sensor.rate
         pair_obstacle = np.asarray(pair_obstacle, dtype=np.int64)
         slots = int(np.ceil(sensor.latency * sensor.rate)) + 2  # frames in flight, at most
         horizon_cap = sensor.stale_after + sensor.latency + 1.0 / sensor.rate
@@ -98,7 +120,8 @@ class ObservedScene(LeafSystem):
             t = context.get_time()
             frame = int(times[2])
             if frame / sensor.rate <= t + TIME_TOLERANCE_S:  # capture frame k
-                generator = np.random.default_rng([sensor.seed, frame])
+                generator = np.random.default_rng(
+                    [sensor.seed, frame] + ([sensor.stream] if sensor.stream else []))
                 lost = generator.random() < sensor.dropout or (
                     sensor.outage is not None and sensor.outage[0] <= t <= sensor.outage[1])
                 measured = self.true_motion_port.Eval(context).reshape(m, MOTION_SIZE)[:, :c]
@@ -118,8 +141,10 @@ class ObservedScene(LeafSystem):
                     position[:], velocity[:] = queue[i, 1:], 0.0
                 else:
                     mean = static_correct(position[at_rest], times[4], queue[i, 1:][at_rest])
-                    position[:], velocity[:] = self.tracker.correct(
-                        position, velocity, captured - times[0], queue[i, 1:])
+                    predicted = position + velocity * (captured - times[0])
+                    residual = queue[i, 1:] - predicted
+                    position[:], velocity[:] = (predicted + alpha * residual,
+                                                velocity + beta_rate * residual)
                     position[at_rest], velocity[at_rest] = mean, 0.0
                 times[0], times[1], queue[i, 0] = captured, t, np.nan
             x[:tracks] = np.concatenate([position, velocity])
@@ -127,9 +152,6 @@ class ObservedScene(LeafSystem):
 
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, update)
 
-        moving = ~np.asarray(static, dtype=bool)
-        bounds = (np.full(m, sensor.max_acceleration) if accelerations is None
-                  else np.asarray(accelerations, dtype=float).reshape(m))[moving]
 
         def estimate(context) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             position, velocity, times, _ = split(context.get_discrete_state_vector().value())
@@ -143,9 +165,10 @@ class ObservedScene(LeafSystem):
                 tau = t - times[0]
                 rows[:, :c] = (position + velocity * tau).reshape(m, c)
                 rows[:, c:2 * c] = velocity.reshape(m, c)
-                held = min(tau, horizon_cap)
+                held = min(max(tau, frame_horizon), horizon_cap)
                 margin[:] = static_margin(int(times[4]), sensor.noise, sensor.sigmas)
-                margin[moving] = self.tracker.margin(held, sensor.sigmas, bounds)
+                for design, bound, obstacles in groups:
+                    margin[obstacles] = design.margin(held, sensor.sigmas, bound)
             age = t - times[1] if not np.isnan(times[1]) else np.inf
             stale = float(not age <= sensor.stale_after)
             log = np.array([stale, age, tau, times[2], times[3], margin.max(initial=0.0)])

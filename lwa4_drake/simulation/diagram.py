@@ -38,6 +38,8 @@ gives the logged distances: metrics, figures and the replay judge the truth.
 
     truth ──true_motion──► ObservedScene ──estimated_motion──► NullSpaceObjective
     ObservedScene ──pair_margin──► SafetyFilter;  ──stale──► PathScaling
+(with perception.face, a second ObservedScene watches the head and a FusedView takes the
+head's tracks and margins from it: perception/fused_view.py)
 
 Vector ports only. The controller's (or the filter's) torque is sampled and held every control
 period, as a digital controller would (the paper: 10 ms; our default: 1 ms);
@@ -54,7 +56,7 @@ import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, SceneGraph
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
-from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, OutputPort
 from pydrake.systems.primitives import (
     LogVectorOutput,
     TrajectorySource,
@@ -79,7 +81,6 @@ from lwa4_drake.control.path_scaling import PathScaling, ScaledPath, SpeedCap
 from lwa4_drake.control.safety.contact_speed import REGION_FIELDS
 from lwa4_drake.control.safety.system import SafetyFilter, SafetySettings
 from lwa4_drake.geometry.critical_points import DistanceModel, PairTable
-from lwa4_drake.perception.observer import ObservedScene
 from lwa4_drake.person.body import POSE_NAMES
 from lwa4_drake.person.contact_limits import region_row
 from lwa4_drake.person.motion_source import PersonMotion, seated_body
@@ -119,7 +120,7 @@ class Handles:
     posture_plan: PosturePlan | None = None  # with avoidance.posture_plan
     #: With perception: the objective block on the true scene (logged, drives nothing).
     true_objective: NullSpaceObjective | None = None
-    observer: ObservedScene | None = None
+    observer: LeafSystem | None = None  # the view the control has (ObservedScene, FusedView)
     model: ModelInstanceIndex | None = None  # the arm's, in `plant`
 
 
@@ -228,7 +229,7 @@ class Controls:
     logged: dict[str, OutputPort]  # the controller's logs, in build_diagram's order
     posture_plan: PosturePlan | None
     true_objective: NullSpaceObjective | None = None
-    observer: ObservedScene | None = None
+    observer: LeafSystem | None = None  # the view the control has (ObservedScene, FusedView)
 
 
 def add_controls(builder: DiagramBuilder, scenario: Scenario, scene: Scene, state: OutputPort,

@@ -3,16 +3,25 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, Multiplexer
 
 from lwa4_drake.geometry.critical_points import MOTION_SIZE, PairTable
+from lwa4_drake.perception.fused_view import FusedView
 from lwa4_drake.perception.observer import ObservedScene, SensorSettings
 from lwa4_drake.person.motion_bounds import part_accelerations
 from lwa4_drake.person.motion_source import PersonMotion
 from lwa4_drake.simulation.scenario import Scenario
 from lwa4_drake.simulation.scenario.perception import PartBounds
+
+
+#: The body parts the face camera watches, when there is one (perception.face).
+FACE_PARTS = ("head",)
+#: The face camera's stream of noise and losses (perception/observer.py, SensorSettings).
+FACE_STREAM = 1
 
 
 def sensor_settings(scenario: Scenario) -> SensorSettings:
@@ -22,27 +31,49 @@ def sensor_settings(scenario: Scenario) -> SensorSettings:
                           tuple(p.outage) if p.outage else None)
 
 
+def face_sensor_settings(scenario: Scenario) -> SensorSettings:
+    """The face camera: its own rate, latency and noise, the body camera's other settings."""
+    body, face = sensor_settings(scenario), scenario.perception.face
+    return replace(body, rate=face.rate, latency=face.latency, noise=face.noise,
+                   stream=FACE_STREAM)
+
+
 def add_observer(builder: DiagramBuilder, scenario: Scenario, table: PairTable,
-                 person: PersonMotion | None) -> ObservedScene:
-    """The ObservedScene of `table`'s obstacles (the static spheres, known not to move, then
-    the body parts), its true_motion input fed with the truth."""
+                 person: PersonMotion | None) -> LeafSystem:
+    """The view the control has of `table`'s obstacles (the static spheres, known not to move,
+    then the body parts): the ObservedScene of the body camera, or with perception.face the
+    FusedView of it and the face camera's; each camera's true_motion input fed with the
+    truth."""
     static = np.array([not ob.moving for ob in table.obstacles])
     p = scenario.perception
     accelerations = np.zeros(len(static))  # a static obstacle's margin assumes none
     accelerations[~static] = part_accelerations(
         [ob.name for ob in table.obstacles if ob.moving],
         p.part_bounds == PartBounds.EVERYDAY.value, p.max_acceleration)
-    observer = builder.AddNamedSystem("observed_scene", ObservedScene(
-        sensor_settings(scenario), static, table.obstacle_of_pair, scenario.control.period,
-        accelerations))
-    spheres = builder.AddNamedSystem("static_obstacles", ConstantVectorSource(
-        table.static_motion.ravel()))
-    if person is None:
-        builder.Connect(spheres.get_output_port(), observer.true_motion_port)
-        return observer
-    truth = builder.AddNamedSystem("true_motion", Multiplexer(
-        [table.static_motion.size, MOTION_SIZE * table.num_moving]))
-    builder.Connect(spheres.get_output_port(), truth.get_input_port(0))
-    builder.Connect(person.GetOutputPort("body_motion"), truth.get_input_port(1))
-    builder.Connect(truth.get_output_port(0), observer.true_motion_port)
-    return observer
+    cameras = {"observed_scene": sensor_settings(scenario)}
+    face = np.array([ob.moving and ob.name in FACE_PARTS for ob in table.obstacles])
+    if p.face.enabled and face.any():
+        cameras["observed_face"] = face_sensor_settings(scenario)
+    observers = [builder.AddNamedSystem(name, ObservedScene(
+        sensor, static, table.obstacle_of_pair, scenario.control.period, accelerations))
+        for name, sensor in cameras.items()]
+    truth = builder.AddNamedSystem("static_obstacles", ConstantVectorSource(
+        table.static_motion.ravel())).get_output_port()
+    if person is not None:
+        motion = builder.AddNamedSystem("true_motion", Multiplexer(
+            [table.static_motion.size, MOTION_SIZE * table.num_moving]))
+        builder.Connect(truth, motion.get_input_port(0))
+        builder.Connect(person.GetOutputPort("body_motion"), motion.get_input_port(1))
+        truth = motion.get_output_port(0)
+    for observer in observers:
+        builder.Connect(truth, observer.true_motion_port)
+    if len(observers) == 1:
+        return observers[0]
+    view = builder.AddNamedSystem("fused_view", FusedView(face, table.obstacle_of_pair))
+    for camera, observer in zip(("body", "face"), observers, strict=True):
+        for output, suffix in (("estimated_motion", "motion"), ("pair_margin", "margin"),
+                               ("stale", "stale")):
+            builder.Connect(observer.GetOutputPort(output),
+                            view.GetInputPort(f"{camera}_{suffix}"))
+    builder.Connect(observers[0].GetOutputPort("perception_log"), view.GetInputPort("body_log"))
+    return view

@@ -21,6 +21,23 @@ class PartBounds(str, Enum):
 
 
 @dataclass
+class FaceCameraSpec:
+    """A second, faster camera that watches the face (perception/fused_view.py): the head's
+    tracks and margins are its own, the tool-face pair's among them. Off by default; its
+    other settings (dropout, outage, stale_after, the tracker's design) are the body
+    camera's."""
+
+    #: Watch the head with this camera instead of the body camera.
+    enabled: bool = False
+    #: Its frames a second (Hz; a depth camera of the RealSense class gives 60-90).
+    rate: float = 90.0
+    #: How late (s) its frame arrives after its capture (20-33 ms for such a camera).
+    latency: float = 0.02
+    #: Its Gaussian noise (m) on each coordinate of the head's tracked points.
+    noise: float = 0.003
+
+
+@dataclass
 class PerceptionSpec:
     """Observed, not known: frames every 1/rate s (Hz), latency (s) late, Gaussian noise
     (m, per coordinate of every tracked point), each lost with probability dropout, drawn from
@@ -30,7 +47,8 @@ class PerceptionSpec:
     (perception/tracker.py). With no frame for stale_after (s) the path makes a protective
     stop at stop_deceleration (m/s² along the path; our choice: 1 m/s² stops the spoon's
     0.15 m/s within 11 mm and 0.15 s, well within the joints' torques) and resumes once
-    frames are fresh again. part_bounds: the accelerations the body parts' margins assume,
+    frames are fresh again. face: a second, faster camera on the head (FaceCameraSpec).
+    part_bounds: the accelerations the body parts' margins assume,
     `everyday` (each part's own bound over the everyday motions of a meal, a head 1.35 m/s²,
     a hand 3.7: person/motion_bounds.py) or `uniform` (max_acceleration for every part, for
     motions the table does not cover, such as `random`)."""
@@ -47,20 +65,13 @@ class PerceptionSpec:
     max_acceleration: float = 3.0
     margin_sigmas: float = 3.0
     part_bounds: str = PartBounds.EVERYDAY.value
+    face: FaceCameraSpec = field(default_factory=FaceCameraSpec)
 
 
 def check_perception(p: PerceptionSpec, control_period: float, check: RangeCheck) -> None:
     """The `perception:` section's own keys (the section is checked even when off)."""
-    check.positive("perception.rate", p.rate)
-    if p.rate > 1.0 / control_period:
-        check.fail("perception.rate", f"must be <= the control rate ({1.0 / control_period:g} "
-                                      f"Hz), got {p.rate}")
-    check.non_negative("perception.latency", p.latency)
-    if p.latency > MAX_LATENCY_S:
-        check.fail("perception.latency", f"must be <= {MAX_LATENCY_S} s, got {p.latency}")
-    check.non_negative("perception.noise", p.noise)
-    if p.noise > MAX_NOISE_M:
-        check.fail("perception.noise", f"must be <= {MAX_NOISE_M} m, got {p.noise}")
+    _check_camera("perception", p.rate, p.latency, p.noise, p.stale_after, control_period,
+                  check)
     check.finite("perception.dropout", p.dropout)
     if not 0.0 <= p.dropout < 1.0:
         check.fail("perception.dropout", f"must be within [0, 1), got {p.dropout}")
@@ -71,10 +82,6 @@ def check_perception(p: PerceptionSpec, control_period: float, check: RangeCheck
                                             f"{p.outage}")
     if p.seed < 0:
         check.fail("perception.seed", f"must be >= 0, got {p.seed}")
-    check.positive("perception.stale_after", p.stale_after)
-    if p.stale_after <= 1.0 / p.rate:
-        check.fail("perception.stale_after", f"must be longer than a frame (1/rate = "
-                                             f"{1.0 / p.rate:.4g} s), got {p.stale_after}")
     check.positive("perception.stop_deceleration", p.stop_deceleration)
     check.non_negative("perception.max_acceleration", p.max_acceleration)
     if p.max_acceleration > MAX_ACCELERATION_M_S2:
@@ -82,3 +89,25 @@ def check_perception(p: PerceptionSpec, control_period: float, check: RangeCheck
                    f"must be <= {MAX_ACCELERATION_M_S2} m/s², got {p.max_acceleration}")
     check.non_negative("perception.margin_sigmas", p.margin_sigmas)
     check.choice("perception.part_bounds", p.part_bounds, PartBounds)
+    _check_camera("perception.face", p.face.rate, p.face.latency, p.face.noise, p.stale_after,
+                  control_period, check)
+
+
+def _check_camera(section: str, rate: float, latency: float, noise: float, stale_after: float,
+                  control_period: float, check: RangeCheck) -> None:
+    """A camera's rate (at most the control's), latency and noise, and that stale_after is
+    longer than its frame."""
+    check.positive(f"{section}.rate", rate)
+    if rate > 1.0 / control_period:
+        check.fail(f"{section}.rate", f"must be <= the control rate ({1.0 / control_period:g} "
+                                      f"Hz), got {rate}")
+    check.non_negative(f"{section}.latency", latency)
+    if latency > MAX_LATENCY_S:
+        check.fail(f"{section}.latency", f"must be <= {MAX_LATENCY_S} s, got {latency}")
+    check.non_negative(f"{section}.noise", noise)
+    if noise > MAX_NOISE_M:
+        check.fail(f"{section}.noise", f"must be <= {MAX_NOISE_M} m, got {noise}")
+    check.positive("perception.stale_after", stale_after)
+    if stale_after <= 1.0 / rate:
+        check.fail("perception.stale_after", f"must be longer than a frame (1/rate = "
+                                             f"{1.0 / rate:.4g} s), got {stale_after}")
