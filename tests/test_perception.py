@@ -291,6 +291,7 @@ def test_the_face_camera_gives_the_heads_tracks_and_margins_and_the_body_camera_
     takes the head's rows and pairs from it (the tool-face pair's margin is the face camera's
     own bound), every other obstacle's from the body camera; it is stale when either is."""
     from lwa4_drake.perception.fused_view import FusedView
+    from lwa4_drake.person.motion_bounds import EVERYDAY_ACCELERATION_M_S2
 
     view = FusedView(np.array([False, True]), np.array([0, 1, 1, 0]))
     context = view.CreateDefaultContext()
@@ -312,7 +313,8 @@ def test_the_face_camera_gives_the_heads_tracks_and_margins_and_the_body_camera_
     margin = handles.observer.GetOutputPort("pair_margin").Eval(
         handles.observer.GetMyContextFromRoot(simulator.get_context()))
     keys = handles.pair_table.keys
-    head_design = TrackerDesign.design(1 / 90, 0.003, 1.35)  # the head's own tracker
-    assert margin[keys.index("link4/head")] == pytest.approx(  # at its frame-held horizon
-        head_design.margin(0.02 + 1 / 90, 3.0, 1.35), rel=1e-12)
-    assert margin[keys.index("link4/head")] < 0.5 * margin[keys.index("link4/neck")]
+    bound = EVERYDAY_ACCELERATION_M_S2["face"]
+    face_design = TrackerDesign.design(1 / 90, 0.003, bound)  # the face's own tracker
+    assert margin[keys.index("link4/face")] == pytest.approx(  # at its frame-held horizon
+        face_design.margin(0.02 + 1 / 90, 3.0, bound), rel=1e-12)
+    assert margin[keys.index("link4/face")] < 0.5 * margin[keys.index("link4/neck")]

@@ -17,6 +17,7 @@ from lwa4_drake.person.anthropometry import (
     dimensions,
 )
 from lwa4_drake.person.body import PART_NAMES, POSE_NAMES, SeatedBody
+from lwa4_drake.person.head import HEAD_PARTS
 from lwa4_drake.person.motions import (
     DEFAULT_MAX_SPEED_M_S,
     HAND_AT_FACE,
@@ -84,15 +85,18 @@ def test_sitting_eye_height_keeps_the_vertex_to_eye_distance_standing():
 
 @pytest.mark.parametrize("percentile", list(Percentile))
 def test_head_and_eyes_at_the_table_heights(percentile):
+    """The cranium spans the head's length and breadth, its top at the vertex; the eyes at
+    sitting eye height, 20 mm behind its front (the glabella)."""
     body, d = seat_body(percentile), dimensions(percentile)
     seg, head = seg_at(body), body.parts[PART["head"]]
-    top = seg[PART["head"], 3:6] + np.array([0, 0, head.radius])  # the upper cap's top
+    top = (seg[PART["head"], :3] + seg[PART["head"], 3:6]) / 2 + np.array([0, 0, head.radius])
     assert top[2] == pytest.approx(d.sitting_height)
-    assert 2 * head.radius == pytest.approx(d.head_length)
+    assert 2 * head.radius == pytest.approx(d.head_breadth)
+    assert head.length + 2 * head.radius == pytest.approx(d.head_length)
+    front = seg[PART["head"], 3] + head.radius  # the glabella, straight ahead (x)
     eye = body.eye_point(ZERO)
     assert eye[2] == pytest.approx(d.sitting_eye_height)
-    # the eyes 20 mm behind the head's front (the glabella)
-    assert head.radius - eye[0] == pytest.approx(0.020)
+    assert front - eye[0] == pytest.approx(0.020)
     assert body.head_points(ZERO)[2, 2] == pytest.approx(d.sitting_height)
 
 
@@ -103,12 +107,43 @@ def test_mouth_on_the_face_between_eyes_and_chin(percentile):
     assert d.sitting_chin_height < mouth[2] < d.sitting_eye_height
     assert (d.sitting_eye_height - mouth[2]) == pytest.approx(
         2 / 3 * (d.sitting_eye_height - d.sitting_chin_height))
-    # on the head capsule's surface, straight ahead
-    seg, head = seg_at(body), body.parts[PART["head"]]
-    assert segment_distance(mouth, seg[PART["head"], :3], seg[PART["head"], 3:6]) == (
-        pytest.approx(head.radius))
+    # on the head's surface (the outermost of its parts there), straight ahead
+    seg = seg_at(body)
+    depth = max(body.parts[k].radius - segment_distance(mouth, seg[k, :3], seg[k, 3:6])
+                for k in (PART[name] for name in HEAD_PARTS))
+    assert depth == pytest.approx(0.0, abs=1e-9)
     assert mouth[1] == pytest.approx(0.0) and mouth[0] > 0
     assert body.facing(ZERO) == pytest.approx([1, 0, 0])
+
+
+def test_the_head_stands_where_a_face_is():
+    """The head's parts against a generic adult face (tests/data/face_landmarks_68.csv, placed
+    with its lips' centre at the 50th percentile's): every landmark inside the model, the
+    surface around the mouth (lips, the nose's base, chin and lower jaw) at most 5 mm off the
+    face, and the old single capsule's faults gone (the nose outside it, 12-14 mm of it before
+    the chin and the mouth's corners)."""
+    from pathlib import Path
+
+    from lwa4_drake.person.head import head_parts, surface_depth
+
+    d = dimensions("p50")
+    body = seat_body("p50")
+    face = np.loadtxt(Path(__file__).parent / "data" / "face_landmarks_68.csv", delimiter=",",
+                      skiprows=5)
+    lips = (face[62] + face[66]) / 2  # the inner lips' middles: the lips' centre
+    # the face's (across, down, back) into the head's frame (forward, across, up)
+    points = np.column_stack([d.head_length / 2 - (face[:, 2] - lips[2]), face[:, 0],
+                              -(face[:, 1] - lips[1])])
+    parts = head_parts(d.head_length, d.head_breadth, d.sitting_height - body.mouth_height)
+    depth = surface_depth(points, parts)
+    around_mouth = [*range(5, 12), *range(31, 36), *range(48, 68)]
+    assert depth.min() >= 0.0  # no point of the face outside the model
+    assert depth[around_mouth].max() <= 0.005
+    assert depth.max() <= 0.012
+    old = {"head": (np.zeros(3), np.array([0.0, 0.0, d.sitting_height - d.head_length / 2
+                                           - body.mouth_height]), d.head_length / 2)}
+    old_depth = surface_depth(points, old)
+    assert old_depth[30] < -0.015 and old_depth[[8, 48, 54]].min() > 0.011
 
 
 @pytest.mark.parametrize("percentile", list(Percentile))

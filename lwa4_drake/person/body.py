@@ -20,15 +20,15 @@ Placement rules (d = BodyDimensions, all at pose 0, heights above the seat):
   0.4 × head breadth (a modelling rule: the table has no neck girth);
 * head joint: on the trunk's axis at mouth height; head yaw about the trunk's
   z there, then head pitch about the turned y;
-* head: a vertical capsule, radius head_length/2 (front at the glabella, back
-  at the occiput), from the head joint up to sitting_height − radius (its top
-  at the vertex). The eyes are at sitting eye height, 20 mm behind the front
-  (Pheasant: the eyes lie about 20 mm behind the glabella);
-* mouth: on the head's front surface at mouth height, mouth height = eye
-  height − ⅔ (eye height − chin height) (a modelling rule after the classical
-  thirds of the face: subnasale halfway from eyes to chin, the lips' line a
-  third of the way from subnasale to chin); it is the point of the head
-  capsule straight ahead of the head joint;
+* head: a cranium ("head"), a face, a nose and a jaw (person/head.py): the
+  cranium's top at the vertex, its front at the glabella, head_length/2 ahead of
+  the head joint; the face's parts fitted to a generic face about the lips'
+  centre, at that depth and mouth height. The eyes are at sitting eye height,
+  20 mm behind the glabella (Pheasant: the eyes lie about 20 mm behind it);
+* mouth: mouth height = eye height − ⅔ (eye height − chin height) (a modelling
+  rule after the classical thirds of the face: subnasale halfway from eyes to
+  chin, the lips' line a third of the way from subnasale to chin); the mouth
+  point is the head's surface straight ahead of the lips' centre;
 * upper arm: from the shoulder joint down, length shoulder_elbow_length −
   forearm_radius (the elbow joint one forearm radius above the underside of
   the elbow, the table's end of that length); forearm from the elbow joint,
@@ -62,6 +62,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lwa4_drake.person.anthropometry import BodyDimensions
+from lwa4_drake.person.head import HEAD_PARTS, head_parts, mouth_on_surface
 from lwa4_drake.person.kernels import (
     fixed_point_states,
     part_frames,
@@ -69,7 +70,7 @@ from lwa4_drake.person.kernels import (
     segment_states,
 )
 
-PART_NAMES = ("head", "neck", "torso", "shoulders", "upper_arm_left", "upper_arm_right",
+PART_NAMES = (*HEAD_PARTS, "neck", "torso", "shoulders", "upper_arm_left", "upper_arm_right",
               "forearm_left", "forearm_right", "hand_left", "hand_right", "thigh_left",
               "thigh_right")
 
@@ -126,13 +127,14 @@ class SeatedBody:
         d = dims
         hip_z = d.thigh_thickness / 2
         shoulder_z = d.sitting_shoulder_height
-        self.head_radius = d.head_length / 2
         self.eye_height = d.sitting_eye_height
         self.mouth_height = d.sitting_eye_height - MOUTH_FRACTION_EYES_TO_CHIN * (
             d.sitting_eye_height - d.sitting_chin_height)
-        head_top = d.sitting_height - self.head_radius
-        if head_top <= self.mouth_height:
-            raise ValueError("the head is too short for its length (sitting height vs head length)")
+        if d.sitting_height - d.head_breadth / 2 <= self.mouth_height:
+            raise ValueError("the head is too short for its breadth (sitting height vs head "
+                             "breadth)")
+        head = head_parts(d.head_length, d.head_breadth, d.sitting_height - self.mouth_height)
+        mouth_forward = mouth_on_surface(d.head_length, head)
         r_ua, r_fa, r_h = d.upper_arm_radius, d.forearm_radius, d.hand_radius
         upper_arm = d.shoulder_elbow_length - r_fa
         forearm = d.elbow_fingertip_length - r_fa - d.hand_length
@@ -160,8 +162,9 @@ class SeatedBody:
 
         # parts: name -> (body, start, end, radius), points in the body's frame
         neck_base = (0, 0, shoulder_z - hip_z)
-        geometry = {
-            "head": (3, (0, 0, 0), (0, 0, head_top - self.mouth_height), self.head_radius),
+        geometry = {name: (_BODY["head"], tuple(start), tuple(end), radius)
+                    for name, (start, end, radius) in head.items()}
+        geometry |= {
             "neck": (1, neck_base, (0, 0, self.mouth_height - hip_z),
                      NECK_RADIUS_PER_HEAD_BREADTH * d.head_breadth),
             "torso": (1, (0, 0, torso_radius - hip_z), (0, 0, shoulder_z - torso_radius - hip_z),
@@ -188,12 +191,13 @@ class SeatedBody:
         self._part_center = (self._part_start + self._part_end) / 2
         self._part_rotation = np.array([_frame_with_z(e) if np.linalg.norm(e) > 0 else np.eye(3)
                                         for e in axes])
-        # points of the head: mouth, eye (midway between the eyes), vertex
+        # points of the head: mouth, eye (midway between the eyes), vertex, the head joint
         self._head_points = np.array([
-            [self.head_radius, 0.0, 0.0],
-            [self.head_radius - EYES_BEHIND_GLABELLA, 0.0, self.eye_height - self.mouth_height],
-            [0.0, 0.0, d.sitting_height - self.mouth_height]])
-        self._head_bodies = np.full(3, _BODY["head"], dtype=np.int64)
+            [mouth_forward, 0.0, 0.0],
+            [d.head_length / 2 - EYES_BEHIND_GLABELLA, 0.0, self.eye_height - self.mouth_height],
+            [0.0, 0.0, d.sitting_height - self.mouth_height],
+            [0.0, 0.0, 0.0]])
+        self._head_bodies = np.full(len(self._head_points), _BODY["head"], dtype=np.int64)
         self._zero = np.zeros(len(POSE_NAMES))
 
     def _args(self) -> tuple:
@@ -218,7 +222,8 @@ class SeatedBody:
 
     def head_points(self, pose: np.ndarray, pose_rate: np.ndarray | None = None,
                     pose_acceleration: np.ndarray | None = None) -> np.ndarray:
-        """(3, 9) rows [position, velocity, acceleration] of the mouth, the eyes, the vertex."""
+        """(4, 9) rows [position, velocity, acceleration] of the mouth, the eyes, the vertex
+        and the head joint."""
         rate = self._zero if pose_rate is None else np.asarray(pose_rate, dtype=float)
         acceleration = (self._zero if pose_acceleration is None
                         else np.asarray(pose_acceleration, dtype=float))
@@ -226,7 +231,7 @@ class SeatedBody:
                                   *self._args(), self._head_bodies, self._head_points)
 
     def mouth_point(self, pose: np.ndarray) -> np.ndarray:
-        """The mouth in the world: the head's front surface at mouth height (see the module)."""
+        """The mouth in the world: the head's surface ahead of the lips (see the module)."""
         return self.head_points(pose)[0, :3]
 
     def mouth_state(self, pose: np.ndarray, pose_rate: np.ndarray,
@@ -239,11 +244,11 @@ class SeatedBody:
         return self.head_points(pose)[1, :3]
 
     def facing(self, pose: np.ndarray) -> np.ndarray:
-        """The head's forward direction (unit) in the world."""
-        rotations, _ = self.frames(pose)
-        head = PART_NAMES.index("head")
-        # the head's geometry frame keeps the head body's x (its z is the body's z)
-        return rotations[head][:, 0].copy()
+        """The head's forward direction (unit) in the world: from the head joint to the mouth,
+        the head body's x."""
+        points = self.head_points(pose)
+        forward = points[0, :3] - points[3, :3]
+        return forward / np.linalg.norm(forward)
 
     def endpoint_speeds(self, poses: np.ndarray, rates: np.ndarray) -> np.ndarray:
         """For each row of poses (k, n) and rates (k, n), the largest speed of any part's end."""

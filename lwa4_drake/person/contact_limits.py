@@ -62,10 +62,11 @@ REGIONS = {r.name: r for r in (
     _region("lower legs", 130.0, 60.0, 75.0),
 )}
 
-#: The seated person's body parts (person/body.py) by region. The head's one capsule
-#: carries skull, forehead and face: it takes the strictest of them, the face.
+#: The seated person's body parts (person/body.py) by region: the cranium carries the skull
+#: and the forehead, the face, nose and jaw the face (person/head.py).
 PART_REGIONS = {
-    "head": "face", "neck": "neck", "torso": "chest", "shoulders": "back and shoulders",
+    "head": "skull and forehead", "face": "face", "nose": "face", "jaw": "face",
+    "neck": "neck", "torso": "chest", "shoulders": "back and shoulders",
     "upper_arm_left": "upper arm", "upper_arm_right": "upper arm",
     "forearm_left": "lower arm", "forearm_right": "lower arm",
     "hand_left": "hands and fingers", "hand_right": "hands and fingers",

@@ -31,10 +31,12 @@ EVERYDAY_HEADROOM = 1.05
 
 #: The largest acceleration (m/s²) of any point of each part in the everyday motions (module
 #: docstring), left and right alike: the envelope × EVERYDAY_HEADROOM, rounded up to 0.05.
-#: Envelope (m/s²): head 1.253, neck 1.040, torso 0.632, shoulders 0.852, upper arm 1.987,
-#: forearm 2.761, hand 3.522 (the right side's: the wipe and the raised hand), thighs 0.
+#: Envelope (m/s²): cranium 1.302, face 1.308, nose 1.188, jaw 1.051, neck 1.040, torso
+#: 0.632, shoulders 0.852, upper arm 1.987, forearm 2.761, hand 3.522 (the right side's: the
+#: wipe and the raised hand), thighs 0.
 EVERYDAY_ACCELERATION_M_S2 = {
-    "head": 1.35, "neck": 1.1, "torso": 0.7, "shoulders": 0.9,
+    "head": 1.4, "face": 1.4, "nose": 1.25, "jaw": 1.15, "neck": 1.1, "torso": 0.7,
+    "shoulders": 0.9,
     "upper_arm_left": 2.1, "upper_arm_right": 2.1, "forearm_left": 2.9, "forearm_right": 2.9,
     "hand_left": 3.7, "hand_right": 3.7, "thigh_left": 0.0, "thigh_right": 0.0,
 }

@@ -52,3 +52,7 @@ person:
   motion: still
   spoon_standoff: 0.07
   tool_head_clearance: 0.005
+perception:
+  # with perception.enabled, a face camera watches the head (90 Hz, 20 ms late), as a
+  # feeding arm's does: its margins are its own (perception/fused_view.py)
+  face: {enabled: true}

@@ -55,5 +55,7 @@ person:
   tool_head_clearance: 0.005
 perception:
   # with perception.enabled, the margins assume max_acceleration for every part: the
-  # per-part bounds cover the everyday motions, not a random one (person/motion_bounds.py)
+  # per-part bounds cover the everyday motions, not a random one (person/motion_bounds.py);
+  # a face camera watches the head (90 Hz, 20 ms late: perception/fused_view.py)
   part_bounds: uniform
+  face: {enabled: true}

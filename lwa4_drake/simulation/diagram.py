@@ -83,6 +83,7 @@ from lwa4_drake.control.safety.system import SafetyFilter, SafetySettings
 from lwa4_drake.geometry.critical_points import DistanceModel, PairTable
 from lwa4_drake.person.body import POSE_NAMES
 from lwa4_drake.person.contact_limits import region_row
+from lwa4_drake.person.head import HEAD_PARTS
 from lwa4_drake.person.motion_source import PersonMotion, seated_body
 from lwa4_drake.robot.kinematics import ChainKinematics
 from lwa4_drake.robot.limits import joint_limits
@@ -158,9 +159,10 @@ def controller_settings(scenario: Scenario) -> ControllerSettings:
 
 def pair_clearances(scenario: Scenario, table: PairTable) -> np.ndarray:
     """d_s of each pair: safety.clearance, but person.tool_head_clearance for the tool's
-    capsule (the robot file's tool_link) against the head, which the spoon must come near."""
+    capsule (the robot file's tool_link) against the head's parts (the cranium, the face, the
+    nose and the jaw: person/head.py), which the spoon must come near."""
     tool_link = scenario.arm.tool_link
-    tool_head = [table.links[i].name == tool_link and table.obstacles[j].name == "head"
+    tool_head = [table.links[i].name == tool_link and table.obstacles[j].name in HEAD_PARTS
                  and table.obstacles[j].moving
                  for i, j in zip(table.link_of_pair, table.obstacle_of_pair, strict=True)]
     return np.where(tool_head, scenario.person.tool_head_clearance, scenario.safety.clearance)

@@ -12,14 +12,15 @@ from pydrake.systems.primitives import ConstantVectorSource, Multiplexer
 from lwa4_drake.geometry.critical_points import MOTION_SIZE, PairTable
 from lwa4_drake.perception.fused_view import FusedView
 from lwa4_drake.perception.observer import ObservedScene, SensorSettings
+from lwa4_drake.person.head import HEAD_PARTS
 from lwa4_drake.person.motion_bounds import part_accelerations
 from lwa4_drake.person.motion_source import PersonMotion
 from lwa4_drake.simulation.scenario import Scenario
 from lwa4_drake.simulation.scenario.perception import PartBounds
 
 
-#: The body parts the face camera watches, when there is one (perception.face).
-FACE_PARTS = ("head",)
+#: The body parts the face camera watches, when there is one (perception.face): the head's.
+FACE_PARTS = HEAD_PARTS
 #: The face camera's stream of noise and losses (perception/observer.py, SensorSettings).
 FACE_STREAM = 1
 

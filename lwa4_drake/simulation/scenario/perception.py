@@ -49,7 +49,7 @@ class PerceptionSpec:
     0.15 m/s within 11 mm and 0.15 s, well within the joints' torques) and resumes once
     frames are fresh again. face: a second, faster camera on the head (FaceCameraSpec).
     part_bounds: the accelerations the body parts' margins assume,
-    `everyday` (each part's own bound over the everyday motions of a meal, a head 1.35 m/s²,
+    `everyday` (each part's own bound over the everyday motions of a meal, a head 1.4 m/s²,
     a hand 3.7: person/motion_bounds.py) or `uniform` (max_acceleration for every part, for
     motions the table does not cover, such as `random`)."""
 
