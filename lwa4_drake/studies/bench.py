@@ -39,6 +39,7 @@ from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, ZeroOr
 from pydrake.trajectories import PiecewisePolynomial
 
 from lwa4_drake.control.law.system import model_vector
+from lwa4_drake.control.objective.kernels import CLEARANCE_FIELDS
 from lwa4_drake.control.safety.system import SafetyFilter
 from lwa4_drake.control.trajectory import desired_motion
 from lwa4_drake.geometry.critical_points import PairQuery
@@ -227,7 +228,8 @@ def safety_filter_cost(states: np.ndarray, active_rows=(1, 4, 8, 16), samples: i
             block.path_port.FixValue(context, [0.3, 0.24, 0.0, 0.6, -1.0, 0.0, 0.0, 0.3])
         rows = rng.normal(size=(k, n)) * (np.arange(n) < rng.integers(3, n + 1, (k, 1)))
         block.clearance_port.FixValue(context, np.concatenate((
-            np.full(k, 0.008), np.full(k, -0.05), rows.ravel(), np.zeros(2 * k))))
+            np.full(k, 0.008), np.full(k, -0.05), rows.ravel(),
+            np.zeros((CLEARANCE_FIELDS - 2) * k))))
         block.torque_port.FixValue(context, np.zeros(n))
         block.acceleration_port.FixValue(context, np.zeros(n))
         times = []
