@@ -13,7 +13,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from lwa4_drake.common.errors import ScenarioError
 from lwa4_drake.geometry.critical_points import MOTION_SIZE
 from lwa4_drake.perception.observer import STALE, ObservedScene, SensorSettings
-from lwa4_drake.perception.tracker import TrackerDesign
+from lwa4_drake.perception.tracker import TrackerDesign, alpha_beta_correct
 from lwa4_drake.results.figures import perception_figure
 from lwa4_drake.results.metrics import compute_metrics
 from lwa4_drake.robot.lwa4 import default_joint_limits
@@ -251,9 +251,8 @@ def test_each_parts_margin_bounds_its_tracking_error_in_every_everyday_motion(ra
             position, velocity = seen[0].copy(), np.zeros_like(seen[0])
             tracks = [(position.copy(), velocity.copy())]
             for k in range(1, frames.size):
-                predicted = position + velocity / rate
-                residual = seen[k] - predicted
-                position, velocity = predicted + alpha * residual, velocity + beta_rate * residual
+                position, velocity = alpha_beta_correct(position, velocity, 1.0 / rate, seen[k],
+                                                        alpha, beta_rate)
                 tracks.append((position.copy(), velocity.copy()))
             ticks = np.arange(latency, frames[-1], 1e-3)
             truth = ends(motion, ticks)

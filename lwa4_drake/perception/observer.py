@@ -36,7 +36,12 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from lwa4_drake.common.caching import declare_result_cache
 from lwa4_drake.geometry.critical_points import MOTION_SIZE
-from lwa4_drake.perception.tracker import TrackerDesign, static_correct, static_margin
+from lwa4_drake.perception.tracker import (
+    TrackerDesign,
+    alpha_beta_correct,
+    static_correct,
+    static_margin,
+)
 
 #: A tick's time within this of a capture or an arrival counts as at it (s).
 TIME_TOLERANCE_S = 1e-9
@@ -141,10 +146,8 @@ class ObservedScene(LeafSystem):
                     position[:], velocity[:] = queue[i, 1:], 0.0
                 else:
                     mean = static_correct(position[at_rest], times[4], queue[i, 1:][at_rest])
-                    predicted = position + velocity * (captured - times[0])
-                    residual = queue[i, 1:] - predicted
-                    position[:], velocity[:] = (predicted + alpha * residual,
-                                                velocity + beta_rate * residual)
+                    position[:], velocity[:] = alpha_beta_correct(
+                        position, velocity, captured - times[0], queue[i, 1:], alpha, beta_rate)
                     position[at_rest], velocity[at_rest] = mean, 0.0
                 times[0], times[1], queue[i, 0] = captured, t, np.nan
             x[:tracks] = np.concatenate([position, velocity])

@@ -122,9 +122,17 @@ class TrackerDesign:
     def correct(self, position: np.ndarray, velocity: np.ndarray, elapsed: float,
                 measured: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The track predicted over `elapsed` (s) to a frame and corrected by it."""
-        predicted = position + velocity * elapsed
-        residual = measured - predicted
-        return predicted + self.alpha * residual, velocity + (self.beta / self.period) * residual
+        return alpha_beta_correct(position, velocity, elapsed, measured, self.alpha,
+                                  self.beta / self.period)
+
+
+def alpha_beta_correct(position: np.ndarray, velocity: np.ndarray, elapsed: float,
+                       measured: np.ndarray, alpha: float | np.ndarray,
+                       beta_rate: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """x⁻ = F(elapsed) x, then x = x⁻ + [α, β/T] (z − p⁻): the gains per coordinate or shared."""
+    predicted = position + velocity * elapsed
+    residual = measured - predicted
+    return predicted + alpha * residual, velocity + beta_rate * residual
 
 
 def static_correct(position: np.ndarray, frames: int, measured: np.ndarray) -> np.ndarray:
