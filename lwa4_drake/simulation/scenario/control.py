@@ -1,5 +1,5 @@
 """The scenario's controller: the law (11)-(13), the null-space objective (16)-(18), the
-safety filter (SPEC §7), or Drake's differential IK peer in their place (SPEC §8)."""
+safety filter (control barrier functions), or Drake's differential IK peer in their place."""
 
 from dataclasses import dataclass, field
 from enum import Enum
@@ -17,15 +17,21 @@ MIN_CONTROL_PERIOD_S = 1e-5
 
 @dataclass
 class GainSpec:
-    """Scalar diagonal gains K_p, K_v of (11) and K_N of (13); ki adds integral action on
-    the task error (1/s³; 0: none, the paper's law), its share of the commanded acceleration
-    clamped at integral_limit (m/s², anti-windup): what a real arm's controller has against
-    a payload or friction its model lacks (model_error:)."""
+    """The law's gains: scalar diagonal gains of (11) and (13), and integral action.
 
+    Integral action is what a real arm's controller has against a payload or friction its
+    model lacks (model_error:); 0 is the paper's law.
+    """
+
+    #: K_p of (11) (1/s²).
     kp: float = 200.0
+    #: K_v of (11) (1/s).
     kv: float = 200.0
+    #: K_N of (13) (1/s): how fast the self-motion tracks the objective's g.
     kn: float = 170.0
+    #: K_i (1/s³): integral action on the task error, ẍ_d + K_i ∫e; 0: none.
     ki: float = 0.0
+    #: The clamp (m/s²) on the integral's share of the commanded acceleration (anti-windup).
     integral_limit: float = 10.0
 
 
@@ -33,20 +39,27 @@ class GainSpec:
 class AvoidanceSpec:
     """The null-space objective g (Sections 4.3, 5).
 
-    escape_velocity is v_m of (18); decay_length is λ (m). gain is k of (16) for
-    the gradient objectives; left empty, it is matched to the exponential method:
-    both start with the same escape speed on the initially nearest pair,
+    For the gradient objectives an empty gain is matched to the exponential method: both
+    start with the same escape speed on the initially nearest pair,
     k = v_m exp(−d0/λ) / φ_unit(d0) (φ_unit the objective's weight for k = 1).
-    links lists the robot file's links that take part, numbered from the base (1..; the
-    LWA4's paper links 1..4).
     """
 
+    #: exponential (17)-(18), the paper's; reciprocal, distance_sum or distance_squared, the
+    #: earlier gradient objectives (16).
     objective: str = Objective.EXPONENTIAL.value
+    #: v_m of (18) (rad/s): the escape speed at contact; 0 turns avoidance off.
     escape_velocity: float = 20.0
+    #: λ (m) of exp(−d/λ): how fast the escape velocity falls off with distance.
     decay_length: float = 1.0
+    #: k of (16) for the gradient objectives; empty: matched to v_m at the start.
     gain: float | None = None
+    #: The distance (m) the gradient objectives use at or inside contact, where 1/d would
+    #: have no floor.
     distance_floor: float = 1e-3
+    #: capsule, the exact link capsules, or line, the paper's line model (its drawback 2).
     distance_model: str = DistanceModel.CAPSULE.value
+    #: The robot file's links that take part, numbered from the base (1..; the LWA4's paper
+    #: links 1..4).
     links: list[int] = field(default_factory=lambda: [1, 2, 3, 4])
     #: τ (s): a moving obstacle (a body part) is met at the distance it will have after τ
     #: seconds of its own approach (control/objective/kernels.py); 0 is the static law (18).
@@ -61,21 +74,32 @@ class AvoidanceSpec:
 
 @dataclass
 class ControlSpec:
-    """Controller options (Section 4, SPEC §2-§3).
+    """The task-space law (Section 4) and its options.
 
-    Unset, the law is the corrected one with full N (strict, full): the paper's
-    law with gravity-only N lets the self-motion reach the task by millimetres,
-    so a comparison of objectives would measure that coupling. The shipped
-    paper scenarios name the paper's settings explicitly.
+    Unset, the law is the corrected one with full N (strict, full): the paper's law with
+    gravity-only N lets the self-motion reach the task by millimetres, so a comparison of
+    objectives would measure that coupling. The shipped paper scenarios name the paper's
+    settings explicitly.
     """
 
+    #: The law's gains.
     gains: GainSpec = field(default_factory=GainSpec)
+    #: full (Coriolis and gravity, C q̇ + g) or gravity (g only, the paper's): the N of the
+    #: law.
     nonlinear_terms: str = NonlinearTerms.FULL.value
+    #: paper, the null-space law (13) as printed, or strict, which adds J⁺J̇Pg so that the
+    #: self-motion leaves the task alone (J θ̈_N = 0).
     null_space: str = NullSpaceLaw.STRICT.value
+    #: The joints the law moves, numbered from the base; the others are held.
     active_joints: list[int] = field(default_factory=lambda: list(range(1, NUM_JOINTS + 1)))
+    #: The tip's position axes the task controls (fewer than the active joints).
     task_axes: list[str] = field(default_factory=lambda: ["x", "y", "z"])
+    #: The control period (s): the torque is computed and held for it (the paper: 0.01).
     period: float = 0.001
+    #: σ_0: the damped pseudo-inverse takes over when J's smallest singular value falls
+    #: below it (control/law/damping.py).
     damping_threshold: float = 0.02
+    #: μ_max: the damping at a singular value of 0.
     max_damping: float = 0.02
     #: The time constant (s) of a disturbance observer whose estimate the torque cancels
     #: (control/law/disturbance_observer.py; 0: none, the model is trusted).
@@ -83,10 +107,12 @@ class ControlSpec:
     #: The time constant (s) of the observer's Coulomb level per joint, whose sign turns with
     #: the joint's velocity at once (0: none; needs the observer).
     coulomb_observer: float = 0.0
-    #: The time constant (s) of the observer's estimate of a load mass at load_point (m, in
-    #: the tool frame: a spoon's bowl), which the controller's and the filter's model then
-    #: hold (control/law/tool_load.py; 0: none; needs the observer).
+    #: The time constant (s) of the observer's estimate of a load mass at load_point, which
+    #: the controller's and the filter's model then hold (control/law/tool_load.py; 0: none;
+    #: needs the observer).
     load_observer: float = 0.0
+    #: Where the load observer places the estimated mass (m, in the tool frame: a spoon's
+    #: bowl).
     load_point: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.05])
 
 
@@ -99,24 +125,29 @@ class ControllerKind(str, Enum):
 
 @dataclass
 class DiffIkSpec:
-    """Drake's DifferentialInverseKinematicsSystem peer (controller: drake_diffik; SPEC §8).
+    """Drake's DifferentialInverseKinematicsSystem as a peer (controller: drake_diffik).
 
-    One QP a control period: min cartesian_weight·|J v − V_d|² (position axes only)
-    + centering_gain·|v − K(q0 − q)|² (JointCenteringCost in the task's null space),
+    One QP a control period: min cartesian_weight·‖J v − V_d‖² (position axes only)
+    + centering_gain·‖v − K(q0 − q)‖² (JointCenteringCost in the task's null space),
     subject to ϕ + ∂ϕ/∂q·v·Δt ≥ safety_distance for every link–obstacle pair nearer
     than influence_distance (CollisionConstraint) and, with joint_velocity_limits,
-    |v| ≤ the URDF's joint speeds (JointVelocityLimitConstraint). V_d =
-    k_vx·(X_desired − X)/Δt. The command is integrated to positions and tracked by
-    Drake's InverseDynamicsController (control.gains kp, kv) on the same plant.
-    Weight 1e4: Drake's suggested ~100 lets the centering cost pull the tip 0.28 m
-    off the path (SPEC §8). safety_distance is the clearance the campaign judges.
+    the URDF's joint speeds (JointVelocityLimitConstraint). The command is integrated to
+    positions and tracked by Drake's InverseDynamicsController (control.gains kp, kv) on the
+    same plant.
     """
 
+    #: The LeastSquaresCost's weight on the tip's velocity error: Drake's suggested ~100 lets
+    #: the centering cost pull the tip 0.28 m off the path.
     cartesian_weight: float = 1e4
+    #: The JointCenteringCost's gain towards q0, in the task's null space.
     centering_gain: float = 1.0
+    #: ϕ_s (m) of the CollisionConstraint: the clearance the campaign judges it by.
     safety_distance: float = 0.01
+    #: Pairs nearer than this (m) enter the QP.
     influence_distance: float = 0.05
+    #: The URDF's joint speeds as a JointVelocityLimitConstraint.
     joint_velocity_limits: bool = True
+    #: V_d = k_vx (X_d − X) / Δt.
     k_vx: float = 1.0
 
 
@@ -124,64 +155,72 @@ class DiffIkSpec:
 class SafetySpec:
     """The safety filter (control/safety/system.py), off by default: the paper has none.
 
-    Exponential CBF on h = d − clearance per (link, obstacle) pair within
-    activation_distance (m): ḧ + k1 ḣ + k0 h >= 0, with k0 (1/s²) and k1 (1/s);
-    k1 empty means 2√k0 (critically damped: h returns to the boundary without
-    oscillating). The defaults k0 = 2500, k1 = 100 (SPEC §7: stiff gains keep
-    the clearance to 0.02 mm with the task untouched where self-motion
-    suffices; soft ones brake early and drive the self-motion to the
-    singularity). task_may_yield lets the task give way, with yield_weight on
-    |J Δq̈|², when the null space alone cannot keep the clearance.
-    joint_speed_limits adds the URDF's speed limits as first-order barriers
-    with gain speed_gain (1/s); without them, speed_bound (rad/s) bounds the
-    joint speeds of the filter's own motion in the same form (so that a pinch
-    the self-motion could only escape by spinning a light wrist joint makes the
-    task yield instead). The joint torque limits (the URDF efforts) always take
-    part. The filter changes q̈ as little as possible in the metric
-    M + inertia_floor·I (kg·m²): without the floor the LWA4's wrist roll
-    (9e-5 kg·m²) is the cheapest joint to move and is spun up.
-
-    joint_limits makes the arm's real limits hard rows that outrank the clearance
-    (issue 19; control/safety/limits.py): the URDF's joint speeds (never dropped;
-    joint_speed_limits is then implied) and its position range as a second-order
-    barrier with position_k0 (1/s²) and position_k1 (1/s), both triggering the filter; the
-    speed rows aim at speed_target times the URDF's speeds (the null-space target too).
-    With trajectory.time_scaling the filter also chooses the path acceleration, at
-    path_weight on its change (s⁻⁴ against the kinetic metric); SPEC §10 gives soft
-    clearance gains (k0 = 25, k1 = 10) for that case, since braking along the path must
-    start ṡ²/2a before the boundary.
-
-    pfl adds power and force limiting (ISO/TS 15066 Annex A, issue 20;
-    control/safety/contact_speed.py): within the activation distance of a body part the
-    robot's own speed towards it stays below its region's permissible speed (Table A.2,
-    person/contact_limits.py), twice the quasi-static force's where a transient contact is
-    permitted (pfl_transient), and 0 inside the clearance. The face, skull and forehead
-    permit no contact: the robot approaches them at pfl_face_speed (m/s) at most (0.06 m/s
-    is the speed at which assistive feeding brings a spoon to the mouth, SPEC §11).
+    An exponential control barrier function on h = d − clearance per (link, obstacle) pair
+    within activation_distance: ḧ + k1 ḣ + k0 h ≥ 0. The filter changes q̈ as little as
+    possible in the metric M + inertia_floor·I; the joint torque limits (the URDF's efforts)
+    always take part. With joint_limits the arm's real limits are hard rows that outrank the
+    clearance (control/safety/limits.py), and with trajectory.time_scaling the filter also
+    chooses the path acceleration. With pfl, power and force limiting (ISO/TS 15066
+    Annex A, control/safety/contact_speed.py) bounds the robot's speed towards each body
+    region by its permissible speed (Table A.2, person/contact_limits.py).
     """
 
+    #: Put the filter between the controller and the hold.
     enabled: bool = False
+    #: d_s (m): the clearance every (link, obstacle) pair keeps.
     clearance: float = 0.01
+    #: Pairs farther apart than this (m) add no row.
     activation_distance: float = 0.15
+    #: k₀ (1/s²) of the barrier. Stiff gains (2500) keep the clearance to 0.02 mm with the
+    #: task untouched where self-motion suffices; soft ones (25 with the path scaling) brake
+    #: early, as braking along the path must start ṡ²/2a before the boundary.
     k0: float = 2500.0
+    #: k₁ (1/s) of the barrier; empty: 2√k0 (critically damped: h returns to the boundary
+    #: without oscillating).
     k1: float | None = None
+    #: Let the task give way when the null space alone cannot keep the clearance.
     task_may_yield: bool = True
+    #: The weight on ‖J Δq̈‖² when the task yields.
     yield_weight: float = 1e3
+    #: The URDF's joint speed limits as first-order barriers.
     joint_speed_limits: bool = False
+    #: k_v (1/s) of the speed barriers.
     speed_gain: float = 20.0
+    #: Without joint_speed_limits, the speed (rad/s) the filter's own motion may reach: a
+    #: pinch the self-motion could only escape by spinning a light wrist joint makes the task
+    #: yield instead.
     speed_bound: float = 10.0
+    #: Added to M in the filter's metric (kg·m²): without it the LWA4's wrist roll
+    #: (9e-5 kg·m²) is the cheapest joint to move and is spun up.
     inertia_floor: float = 0.01
+    #: The URDF's joint speeds (implies joint_speed_limits) and position range as hard rows
+    #: that outrank the clearance and are never dropped; saturates g at the speed target.
     joint_limits: bool = False
+    #: k₀ (1/s²) of the joint position barrier.
     position_k0: float = 16.0
+    #: k₁ (1/s) of the joint position barrier, at most speed_gain, so that braking for a
+    #: position limit never asks more than the speed rows allow.
     position_k1: float = 8.0
+    #: The fraction of the URDF's speeds the speed rows (and g's saturation) aim at.
     speed_target: float = SPEED_TARGET
+    #: The weight of the path acceleration's change (s⁻⁴ against the kinetic metric): at 10
+    #: the path stalled at a position limit the null space could have resolved, at 1e5 the
+    #: null space was spent until the task yielded.
     path_weight: float = 1e3
     #: Z_r (m), the robot's share of ISO/TS 15066's separation: the filter holds every pair's
     #: clearance + robot_margin, against the acceleration the arm does not realize as its
-    #: model says (README, "Model error": an error ε along a row leaves h ≥ −ε/k0).
+    #: model says (an error ε along a row leaves h ≥ −ε/k0; the perception and model error
+    #: guide). The runs are judged on the clearance.
     robot_margin: float = 0.0
+    #: Power and force limiting: within the activation distance of a body part, the robot's
+    #: own speed towards it stays below its region's permissible speed, and 0 inside the
+    #: clearance (needs person.enabled).
     pfl: bool = False
+    #: Where a region permits transient contact, allow twice the quasi-static force's speed.
     pfl_transient: bool = True
+    #: The face, skull and forehead permit no contact: the robot approaches them at this
+    #: speed (m/s) at most (0.06 m/s: the speed at which assistive feeding brings a spoon to
+    #: the mouth).
     pfl_face_speed: float = 0.06
 
 

@@ -1,6 +1,5 @@
 """The scenario's model error: what the plant simulates and the controller does not know
-(simulation/model_error.py, issue 21). Every default is "no error", and then nothing of it
-is built."""
+(simulation/model_error.py). Every default is "no error", and then nothing of it is built."""
 
 from dataclasses import dataclass, field
 
@@ -15,21 +14,32 @@ MAX_DELAY_PERIODS = 100
 
 @dataclass
 class ModelErrorSpec:
-    """A payload of payload_mass (kg) at payload_com (m, in the tool frame: a spoon's food
-    5 cm out); every link's mass and inertia times mass_scale; with friction, viscous
-    (N·m·s/rad) and Coulomb (N·m) friction at every joint (our choices: 0.5 and 1 N·m are
-    some 1-5 % of the LWA4's efforts, the order of a harmonic drive's friction); Gaussian torque noise of torque_noise (N·m, per joint and control period);
-    joint encoders of encoder_resolution (rad; 0: exact); the torque applied control_delay
-    whole control periods late."""
+    """The plant as it is: each error goes into the plant or a signal, never into the
+    controller's model.
 
+    The friction levels are our choices: 0.5 N·m·s/rad and 1 N·m are some 1-5 % of the
+    LWA4's efforts, the order of a harmonic drive's friction.
+    """
+
+    #: A point mass (kg) at the tool, which the controller does not know.
     payload_mass: float = 0.0
+    #: Where the payload sits (m, in the tool frame: a spoon's food 5 cm out).
     payload_com: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.05])
+    #: Every link's mass and inertia times this.
     mass_scale: float = 1.0
+    #: Viscous and Coulomb friction at every joint, sampled each period and capped so that it
+    #: stops a joint but never reverses it.
     friction: bool = False
+    #: With friction, the viscous coefficient (N·m·s/rad).
     viscous_friction: float = 0.5
+    #: With friction, the Coulomb level (N·m).
     coulomb_friction: float = 1.0
+    #: Gaussian torque noise (N·m, per joint), held over each control period.
     torque_noise: float = 0.0
+    #: The control reads q rounded to this (rad; 0: exact); the logs keep the truth.
     encoder_resolution: float = 0.0
+    #: d whole control periods: the command of t_k is held over [t_k+d, t_k+d+1), zero
+    #: before (over LCM the station applies it the same way).
     control_delay: int = 0
 
     @property
@@ -47,9 +57,9 @@ def check_model_error(e: ModelErrorSpec, check: RangeCheck) -> None:
                                                f"{e.payload_mass}")
     check.vector("model_error.payload_com", e.payload_com, 3)
     check.finite("model_error.mass_scale", e.mass_scale)
-    low, high = MASS_SCALE_RANGE
-    if not low <= e.mass_scale <= high:
-        check.fail("model_error.mass_scale", f"must be within {low}..{high}, got {e.mass_scale}")
+    if not MASS_SCALE_RANGE[0] <= e.mass_scale <= MASS_SCALE_RANGE[1]:
+        check.fail("model_error.mass_scale", f"must be within {MASS_SCALE_RANGE[0]}.."
+                                             f"{MASS_SCALE_RANGE[1]}, got {e.mass_scale}")
     check.non_negative("model_error.viscous_friction", e.viscous_friction)
     check.non_negative("model_error.coulomb_friction", e.coulomb_friction)
     check.non_negative("model_error.torque_noise", e.torque_noise)

@@ -1,5 +1,5 @@
 """The scenario's perception: the obstacles and the person as a camera and a tracker see them
-(perception/observer.py, issue 21); off by default, and then nothing of it is built."""
+(perception/observer.py); off by default, and then nothing of it is built."""
 
 from dataclasses import dataclass, field
 
@@ -14,26 +14,36 @@ MAX_ACCELERATION_M_S2 = 50.0
 
 @dataclass
 class PerceptionSpec:
-    """Observed, not known: frames every 1/rate s (Hz), latency (s) late, Gaussian noise
-    (m, per coordinate of every tracked point), each lost with probability dropout, drawn from
-    seed, and every frame captured within outage [start, end] (s; empty: none). The tracker is designed for accelerations up to max_acceleration (m/s², our choice:
-    a feeding motion's strokes reach 1-3 m/s²; person/motions.py); the filter's clearances
-    grow by margin_sigmas σ of the tracker's noise plus its acceleration bound
-    (perception/tracker.py). With no frame for stale_after (s) the path makes a protective
-    stop at stop_deceleration (m/s² along the path; our choice: 1 m/s² stops the spoon's
-    0.15 m/s within 11 mm and 0.15 s, well within the joints' torques) and resumes once
-    frames are fresh again."""
+    """The scene observed, not known: frames of the obstacles and the body parts, tracked.
 
+    The filter's clearances grow by the tracker's error bound (perception/tracker.py); a
+    stale view makes the path stop.
+    """
+
+    #: Observe the scene through a camera and a tracker, not know it.
     enabled: bool = False
+    #: Frames a second (Hz).
     rate: float = 30.0
+    #: How late (s) a frame arrives after its capture.
     latency: float = 0.05
+    #: Gaussian noise (m) on each coordinate of every tracked point.
     noise: float = 0.003
+    #: The probability that a frame is lost.
     dropout: float = 0.0
+    #: [start, end] (s): every frame captured within it is lost (empty: none).
     outage: list[float] = field(default_factory=list)
+    #: The seed of the noise and the losses (frame k draws from (seed, k)).
     seed: int = 0
+    #: With no frame for this long (s), or none yet, the path makes a protective stop; it
+    #: resumes once frames are fresh again.
     stale_after: float = 0.2
+    #: The protective stop's deceleration along the path (m/s²; our choice: 1 m/s² stops
+    #: the spoon's 0.15 m/s within 11 mm and 0.15 s, well within the joints' torques).
     stop_deceleration: float = 1.0
+    #: The accelerations (m/s²) the tracker is designed for, a_max (our choice: a feeding
+    #: motion's strokes reach 1-3 m/s²; person/motions.py).
     max_acceleration: float = 3.0
+    #: z: the clearances grow by z σ of the tracker's noise plus its acceleration bound.
     margin_sigmas: float = 3.0
 
 

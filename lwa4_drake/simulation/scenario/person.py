@@ -24,15 +24,19 @@ MIN_PERSON_SPEED_M_S = 0.05
 class MonitorSpec:
     """The ISO/TS 15066 speed-and-separation monitor's parameters (person/separation_monitor.py).
 
-    reaction_time T_r (s); human_speed (m/s) replaces every body part's directed speed
-    when set (ISO 13855's 1.6 m/s; empty: the prescribed motion's own); intrusion
-    distance C, human position uncertainty Z_d and robot position uncertainty Z_r (m).
+    They are documented assumptions of the judgement after the run, not of the control.
     """
 
+    #: T_r (s), the reaction time.
     reaction_time: float = 0.1
+    #: When set (m/s), replaces every body part's directed speed (ISO 13855's 1.6 m/s; empty:
+    #: the prescribed motion's own).
     human_speed: float | None = None
+    #: C (m), the intrusion distance.
     intrusion_distance: float = 0.0
+    #: Z_d (m), the human's position uncertainty.
     human_uncertainty: float = 0.02
+    #: Z_r (m), the robot's position uncertainty.
     robot_uncertainty: float = 0.001
 
 
@@ -41,30 +45,37 @@ class PersonSpec:
     """A seated person in the arm's workspace (person/, person/motion_source.py); off by
     default.
 
-    seat_position (m) and seat_yaw_deg place the seat frame (person/body.py) relative to
-    the arm's base; percentile (p5, p50, p95) chooses the body's dimensions
-    (person/anthropometry.py); parts lists the body parts the arm avoids (all by
-    default); motion is one of person/motions.py's, starting at motion_start (s), random
-    drawn from seed with part speeds up to max_speed (m/s). The spoon (the tool) stops
-    spoon_standoff (m) in front of the mouth (trajectory.target: mouth), and the tool's
-    capsule (link 4) keeps tool_head_clearance (m) from the head instead of
-    safety.clearance: it must come near the mouth, the other links must not. A bite counts
-    as delivered when the spoon reaches the mouth's standoff within bite_time_budget (s) of
-    the path's start (results/serving_metrics.py).
+    The tool's capsule (link 4) keeps tool_head_clearance from the head instead of
+    safety.clearance: it must come near the mouth, the other links must not.
     """
 
+    #: Seat a person in the scene.
     enabled: bool = False
+    #: The seat frame's origin (m) relative to the arm's base (person/body.py).
     seat_position: list[float] = field(default_factory=lambda: [0.62, 0.0, -0.3])
+    #: The seat frame's yaw (deg); 180 faces the arm.
     seat_yaw_deg: float = 180.0
+    #: The body's dimensions: p5, p50 or p95 (person/anthropometry.py).
     percentile: str = Percentile.P50.value
+    #: The body parts the arm avoids (all by default).
     parts: list[str] = field(default_factory=lambda: list(PART_NAMES))
+    #: One of person/motions.py's motions.
     motion: str = MotionKind.STILL.value
+    #: When the motion starts (s).
     motion_start: float = 0.0
+    #: The seed of a random motion (or a meal).
     seed: int = 0
+    #: The bound (m/s) on every body part's speed.
     max_speed: float = DEFAULT_MAX_SPEED_M_S
+    #: How far (m) in front of the mouth the spoon (the tool) stops (trajectory.target:
+    #: mouth).
     spoon_standoff: float = 0.07
+    #: The clearance (m) the tool's capsule keeps from the head.
     tool_head_clearance: float = 0.005
+    #: A bite counts as delivered when the spoon reaches the mouth's standoff within this
+    #: long (s) of the path's start (results/serving_metrics.py).
     bite_time_budget: float = 15.0
+    #: The separation monitor's parameters.
     monitor: MonitorSpec = field(default_factory=MonitorSpec)
 
 

@@ -39,27 +39,52 @@ MAX_LOG_SAMPLES = 1_000_000
 
 @dataclass
 class Scenario:
+    """The top level of a scenario file.
+
+    The sections below it are mappings of their own; every key has a default, and a key the
+    schema does not know is an error.
+    """
+
+    #: The run's name: its folder under runs/ unless --out says otherwise (a safe name: 1-64
+    #: letters, digits, '.', '_', '-' or '+', not starting with '.').
     name: str = "custom"
+    #: Free text, kept in the resolved scenario.yaml.
     description: str = ""
+    #: The simulated time (s); with trajectory.time_scaling the run lasts
+    #: trajectory.allowed_delay longer.
     duration: float = 5.0
-    #: The arm: a shipped robot's name or the path of a NAME.robot.yaml (from the working
-    #: directory; robot/arm.py).
+    #: The arm: a shipped robot's name (lwa4, kinova_gen3) or the path of a NAME.robot.yaml
+    #: beside its URDF, from the working directory (robot/arm.py).
     robot: str = "lwa4"
-    #: The initial posture (deg); left empty, the robot file's.
+    #: The initial posture (deg), one angle a joint; left empty, the robot file's.
     q0_deg: list[float] | None = None
+    #: The sphere obstacles of the scene, each a mapping of the keys obstacles[].
     obstacles: list[ObstacleSpec] = field(default_factory=list)
+    #: The tip's path.
     trajectory: TrajectorySpec = field(default_factory=TrajectorySpec)
+    #: The task-space law and its gains.
     control: ControlSpec = field(default_factory=ControlSpec)
+    #: The null-space objective.
     avoidance: AvoidanceSpec = field(default_factory=AvoidanceSpec)
+    #: The safety filter.
     safety: SafetySpec = field(default_factory=SafetySpec)
+    #: The period (s) at which the series are logged, at least control.period (over LCM, a
+    #: multiple of it).
     log_period: float = 0.001
     #: A run whose joint speed exceeds this (rad/s) is stopped as diverged.
     divergence_speed: float = 100.0
+    #: task_space, the law (11)-(13) with its objective and filter, or drake_diffik, Drake's
+    #: differential IK as a peer (the keys diffik.).
     controller: str = ControllerKind.TASK_SPACE.value
+    #: Drake's differential IK recipe, used with controller: drake_diffik.
     diffik: DiffIkSpec = field(default_factory=DiffIkSpec)
+    #: The seated person.
     person: PersonSpec = field(default_factory=PersonSpec)
+    #: The scene as a camera sees it.
     perception: PerceptionSpec = field(default_factory=PerceptionSpec)
+    #: What the plant has and the controller does not know.
     model_error: ModelErrorSpec = field(default_factory=ModelErrorSpec)
+    #: The hardware path's timeouts.
     station: StationSpec = field(default_factory=StationSpec)
 
     @property

@@ -1,6 +1,6 @@
 """The scenario's station: the timeouts of the hardware path, where the controller runs as a
-process of its own and talks LCM to a simulated station (hardware/, README "The hardware
-path")."""
+process of its own and talks LCM to a simulated station (hardware/; the hardware path
+guide)."""
 
 from dataclasses import dataclass
 
@@ -12,16 +12,18 @@ MAX_WAIT_S = 600.0
 
 @dataclass
 class StationSpec:
-    """command_timeout (s): with no valid command for longer, the station makes a protective
-    stop (hardware/actuation.py); status_timeout (s): with no status for longer, the
-    controller stops commanding (real time); lockstep_timeout (s of wall time): how long
-    either side waits for the other's answer in lockstep before it gives up (a lost
-    controller: the station's protective stop); start_timeout (s of wall time): how long
-    each waits for the other's first message (the controller's start, JIT included)."""
+    """The hardware path's watchdogs: how long each process waits for the other."""
 
+    #: With no valid command for longer than this (s), the station makes a protective stop
+    #: (hardware/actuation.py).
     command_timeout: float = 0.01
+    #: With no status for longer than this (s), the controller stops commanding (real time).
     status_timeout: float = 0.05
+    #: How long (s of wall time) either side waits for the other's answer in lockstep before
+    #: it gives up (a lost controller: the station's protective stop).
     lockstep_timeout: float = 10.0
+    #: How long (s of wall time) each waits for the other's first message (the controller's
+    #: start, its compilation included).
     start_timeout: float = 60.0
 
 

@@ -9,10 +9,16 @@ from lwa4_drake.simulation.scenario.checks import RangeCheck
 
 @dataclass
 class ObstacleSpec:
-    """A sphere obstacle; radius 0 is the paper's point obstacle."""
+    """An obstacle: a sphere, fixed in the world.
 
+    Radius 0 is the paper's point obstacle.
+    """
+
+    #: Its name in the reports, figures and replay (a safe name, unique in the scene).
     name: str = "ob"
+    #: Its centre (m) in the world frame.
     position: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    #: Its radius (m); 0 is a point.
     radius: float = 0.0
 
 
@@ -25,30 +31,36 @@ class TrajectoryTarget(str, Enum):
 
 @dataclass
 class TrajectorySpec:
-    """Straight tip path from the initial tip position, trapezoidal speed (Fig. 11).
+    """The tip's path: a straight line from the initial tip position, trapezoidal speed (Fig. 11).
 
     A zero displacement holds the tip where it starts (Section 6.1).
     """
 
+    #: The line (m, world frame) from the initial tip position to its end.
     displacement: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    #: The trapezoid's top speed along the line (m/s).
     peak_speed: float = 0.24
+    #: The trapezoid's acceleration and deceleration (m/s²).
     acceleration: float = 0.5
+    #: When the tip starts to move (s); it holds its start until then.
     start_time: float = 0.0
-    #: "displacement", or "mouth": the line ends in front of the person's mouth (their
-    #: neutral pose), person.spoon_standoff along the face's forward direction.
+    #: displacement, or mouth: the line ends in front of the person's mouth (his neutral
+    #: pose), person.spoon_standoff along the face's forward direction.
     target: str = TrajectoryTarget.DISPLACEMENT.value
-    #: Wait this long (s) at the end, then come back along the same line (None: stay).
+    #: Wait this long (s) at the end, then come back along the same line (empty: stay).
     return_after: float | None = None
-    #: The path speed becomes the safety filter's to slow, stop or reverse (issue 19,
-    #: control/path_scaling.py): needs safety.enabled.
+    #: The path speed becomes the safety filter's to slow, stop or reverse
+    #: (control/path_scaling.py; the joint limits and the path scaling): needs
+    #: safety.enabled.
     time_scaling: bool = False
     #: With time_scaling, the run lasts this much longer (s) than `duration`, so that a
     #: slowed task can still finish.
     allowed_delay: float = 0.0
-    #: With time_scaling, the last approach_distance (m) of the way out at a speed falling
-    #: linearly from peak_speed to approach_speed (m/s): a spoon slowing as it nears the
-    #: mouth (assistive feeding: 0.15 m/s, then 0.06 m/s near the mouth, SPEC §11).
+    #: With time_scaling, the speed (m/s) at the mouth: the last approach_distance of the
+    #: way out at a speed falling linearly from peak_speed to it, a spoon slowing as it nears
+    #: the mouth (assistive feeding: 0.15 m/s, then 0.06 m/s; empty: no slow approach).
     approach_speed: float | None = None
+    #: The stretch (m) before the line's end over which the slow approach slows the path.
     approach_distance: float = 0.1
 
 
