@@ -24,7 +24,7 @@ from lwa4_drake.robot.lwa4 import NUM_JOINTS, default_joint_limits
 from lwa4_drake.simulation.scenario import YAML_TAG_KEY, Scenario, shipped_scenarios
 from lwa4_drake.studies.experiments import yaml_number
 
-#: Valid ranges drawn (documented in README, Troubleshooting).
+#: Valid ranges drawn (documented in docs/guide/troubleshooting.md).
 DURATION_S = (0.05, 0.2)
 CONTROL_PERIODS_S = (0.001, 0.002, 0.005, 0.01)
 OBSTACLE_BOX_M = ((-0.7, 0.7), (-0.7, 0.7), (-0.2, 1.3))

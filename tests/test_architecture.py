@@ -1,4 +1,4 @@
-"""The house by concept (README, "Where things are"): imports run down the layers, never in
+"""The house by concept (docs/guide/architecture.md): imports run down the layers, never in
 a circle, and the package's top level holds only its face and the command line."""
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """The documentation site, built and opened in headless Chromium: the home page and a guide
-page show their picture and the navigation (docs/; README, "Documentation")."""
+page show their picture and the navigation (docs/; README, "Quick start", command 3)."""
 
 from __future__ import annotations
 

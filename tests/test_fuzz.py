@@ -33,7 +33,7 @@ from tests.strategies import (
 
 VALID_EXAMPLES = 200
 INVALID_EXAMPLES = 300
-#: The statuses a valid scenario may end with (README, Troubleshooting).
+#: The statuses a valid scenario may end with (docs/guide/troubleshooting.md).
 DOCUMENTED = {"ok", "collided", "diverged"}
 LIMITS = default_joint_limits()
 slow = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])

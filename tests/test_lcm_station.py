@@ -257,7 +257,7 @@ def test_real_time_run_reports_its_timing(tmp_path, delay):
     """At 200 Hz on the wall clock: the usual folder, timing.json, the percentiles in
     metrics.json and the histogram; with a one-period delay the last tick's answer is never
     due, so one tick fewer is judged. Deadlines are reported, not asserted: CI machines are
-    shared (README, "The hardware path", has the numbers measured here)."""
+    shared (docs/guide/hardware.md has the numbers measured here)."""
     scenario = load_scenario("benchmark", ["duration=0.5", "control.period=0.005",
                                            "log_period=0.005", "station.command_timeout=0.05",
                                            f"model_error.control_delay={delay}"])
