@@ -172,8 +172,9 @@ class SafetySpec:
     #: Pairs farther apart than this (m) add no row.
     activation_distance: float = 0.15
     #: k₀ (1/s²) of the barrier. Stiff gains (2500) keep the clearance to 0.02 mm with the
-    #: task untouched where self-motion suffices; soft ones (25 with the path scaling) brake
-    #: early, as braking along the path must start ṡ²/2a before the boundary.
+    #: task untouched where self-motion suffices; soft ones brake early and can drive the
+    #: self-motion towards the singularity, but with the path scaling (25) they are what
+    #: braking along the path needs, since it must start ṡ²/2a before the boundary.
     k0: float = 2500.0
     #: k₁ (1/s) of the barrier; empty: 2√k0 (critically damped: h returns to the boundary
     #: without oscillating).
@@ -194,7 +195,8 @@ class SafetySpec:
     #: (9e-5 kg·m²) is the cheapest joint to move and is spun up.
     inertia_floor: float = 0.01
     #: The URDF's joint speeds (implies joint_speed_limits) and position range as hard rows
-    #: that outrank the clearance and are never dropped; saturates g at the speed target.
+    #: that outrank the clearance and are never dropped; a violated limit row makes the filter
+    #: act on its own, and g is saturated at the speed target.
     joint_limits: bool = False
     #: k₀ (1/s²) of the joint position barrier.
     position_k0: float = 16.0
