@@ -27,7 +27,8 @@ def quick_start() -> dict[str, str]:
 
 def user_documents() -> list[Path]:
     docs = [p for p in (ROOT / "docs").rglob("*.md") if "_build" not in p.parts]
-    return [README, *docs, *(ROOT / "lwa4_drake" / "simulation" / "scenario").glob("*.py")]
+    return [README, *docs, *(ROOT / "notebooks").glob("*.ipynb"),
+            *(ROOT / "lwa4_drake" / "simulation" / "scenario").glob("*.py")]
 
 
 def test_the_readme_is_short():
