@@ -66,6 +66,7 @@ def test_the_checks_name_only_keys_of_the_schema():
     ("control.gains.kp", "> 0"),                       # a key built in a loop over names
     ("station.start_timeout", "must be <= 600 s"),     # a module constant filled in
     ("obstacles[].radius", "≥ 0"),                     # a list's member
+    ("perception.face.noise", "must be <= 0.1 m"),     # a helper given its section
     ("safety.speed_target", "must be in (0, 1]"),
     ("avoidance.objective", "one of exponential, reciprocal, distance_sum, distance_squared"),
     ("trajectory.time_scaling", "the safety filter scales the path: it needs safety.enabled: true"),
@@ -73,7 +74,7 @@ def test_the_checks_name_only_keys_of_the_schema():
 def test_the_bounds_are_read_from_the_range_checks(key, bound):
     bounds = documented()[key].bounds
     assert bound in [b.text for b in bounds], bounds
-    assert all(re.fullmatch(r"\w+\.py: check_\w+", b.where) for b in bounds), bounds
+    assert all(re.fullmatch(r"\w+\.py: _?check_\w+", b.where) for b in bounds), bounds
 
 
 @dataclasses.dataclass

@@ -5,8 +5,9 @@ meaning, read from the code (the documentation's scenario reference renders it).
   convention, which autodoc reads too); a key with none has an empty meaning, which a test
   refuses.
 - Its bounds are read from the range checks: every `check.<method>(KEY, ...)` call in the
-  `check_*` functions of this folder's modules (checks.RangeCheck), each bound with the
-  function it comes from.
+  check functions of this folder's modules (checks.RangeCheck), each bound with the function
+  it comes from. A key may be an f-string over a loop's strings or over a parameter the
+  module's calls pass a string (a helper checking the section it is given).
 """
 
 from __future__ import annotations
@@ -144,9 +145,9 @@ def schema_sections(cls: type = Scenario, key: str = "") -> list[Section]:
     return [section, *nested]
 
 
-def key_patterns(node: ast.expr, loops: dict[str, list[str]]) -> list[str]:
+def key_patterns(node: ast.expr, names: dict[str, list[str]]) -> list[str]:
     """The dotted keys a check's first argument names: a string, or an f-string whose
-    placeholders are loop variables over constants (others are a list's index: KEY[])."""
+    placeholders are names bound to strings (others are a list's index: KEY[])."""
     if isinstance(node, ast.Constant) and isinstance(node.value, str):
         return [node.value]
     if not isinstance(node, ast.JoinedStr):
@@ -156,7 +157,7 @@ def key_patterns(node: ast.expr, loops: dict[str, list[str]]) -> list[str]:
         if isinstance(part, ast.Constant):
             keys = [k + str(part.value) for k in keys]
         elif isinstance(part, ast.FormattedValue) and isinstance(part.value, ast.Name):
-            keys = [k + v for k in keys for v in loops.get(part.value.id, [""])]
+            keys = [k + v for k in keys for v in names.get(part.value.id, [""])]
     return keys
 
 
@@ -223,30 +224,45 @@ def loop_constants(loop: ast.For) -> dict[str, list[str]]:
     return {}
 
 
+def call_site_strings(tree: ast.Module) -> dict[str, dict[str, list[str]]]:
+    """function -> parameter -> the strings the module's calls pass it (a helper that checks
+    the keys of the section it is given)."""
+    parameters = {n.name: [a.arg for a in n.args.args] for n in tree.body
+                  if isinstance(n, ast.FunctionDef)}
+    found: dict[str, dict[str, list[str]]] = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) \
+                and node.func.id in parameters:
+            for parameter, arg in zip(parameters[node.func.id], node.args):
+                if isinstance(arg, ast.Constant) and isinstance(arg.value, str):
+                    found.setdefault(node.func.id, {}).setdefault(parameter, []).append(arg.value)
+    return found
+
+
 def module_bounds(name: str) -> list[tuple[str, Bound]]:
     """(key, bound) for every check call in one module's functions."""
     module = importlib.import_module(f"lwa4_drake.simulation.scenario.{name}")
     tree = ast.parse(Path(module.__file__).read_text(encoding="utf-8"))  # type: ignore[arg-type]
     found = []
 
-    def visit(node: ast.AST, function: str, loops: dict[str, list[str]]) -> None:
-        if isinstance(node, ast.FunctionDef):
-            function = node.name
+    def visit(node: ast.AST, function: str, names: dict[str, list[str]]) -> None:
+        """names: the loop variables and parameters bound to strings where `node` is."""
         if isinstance(node, ast.For):
-            loops = {**loops, **loop_constants(node)}
+            names = {**names, **loop_constants(node)}
         if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) \
                 and isinstance(node.func.value, ast.Name) and node.func.value.id == "check" \
                 and node.func.attr in CHECK_METHODS:
             text = call_bound(node, module)
             if text:
-                for key in key_patterns(node.args[0], loops):
+                for key in key_patterns(node.args[0], names):
                     found.append((key.replace("[]", MEMBER), Bound(text, f"{name}.py: {function}")))
         for child in ast.iter_child_nodes(node):
-            visit(child, function, loops)
+            visit(child, function, names)
 
+    callers = call_site_strings(tree)
     for top in tree.body:
         if isinstance(top, ast.FunctionDef):
-            visit(top, top.name, {})
+            visit(top, top.name, callers.get(top.name, {}))
     return found
 
 
