@@ -71,7 +71,7 @@ class PerceptionSpec:
     #: z: the clearances grow by z σ of the tracker's noise plus its acceleration bound.
     margin_sigmas: float = 3.0
     #: The accelerations the body parts' margins assume: everyday, each part's own bound over
-    #: the everyday motions of a meal (a head 1.35 m/s², a hand 3.7: person/motion_bounds.py),
+    #: the everyday motions of a meal (a head 1.4 m/s², a hand 3.7: person/motion_bounds.py),
     #: or uniform, max_acceleration for every part, for motions the table does not cover,
     #: such as random.
     part_bounds: str = PartBounds.EVERYDAY.value
