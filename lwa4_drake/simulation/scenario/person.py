@@ -70,7 +70,7 @@ class PersonSpec:
     #: How far (m) in front of the mouth the spoon (the tool) stops (trajectory.target:
     #: mouth).
     spoon_standoff: float = 0.07
-    #: The clearance (m) the tool's capsule keeps from the head.
+    #: The clearance (m) the tool's capsule keeps from every part of the head.
     tool_head_clearance: float = 0.005
     #: A bite counts as delivered when the spoon reaches the mouth's standoff within this
     #: long (s) of the path's start (results/serving_metrics.py).
