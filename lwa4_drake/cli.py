@@ -64,7 +64,7 @@ def _run(args) -> int:
     from lwa4_drake.results.run_folder import run_to_folder
     from lwa4_drake.simulation.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario, args.set)
+    scenario = load_scenario(args.scenario, args.set, args.preset)
     out = Path(args.out or f"runs/{scenario.name}")
     progress = ProgressBar(scenario.name)
     try:
@@ -120,7 +120,7 @@ def _control(args) -> int:
 def _validate(args) -> int:
     from lwa4_drake.simulation.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario, args.set)
+    scenario = load_scenario(args.scenario, args.set, args.preset)
     print(f"{args.scenario}: ok (scenario {scenario.name!r}, {len(scenario.obstacles)} obstacles, "
           f"{scenario.duration:g} s)")
     return 0
@@ -237,6 +237,8 @@ class OneLineParser(argparse.ArgumentParser):
 
 
 FORCE_HELP = "write into --out even if it holds files that lwa4-sim did not write"
+PRESET_HELP = ("a named group of settings (simulation/scenario/presets.py), after the file's "
+               "presets and under its keys and --set; repeatable")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -257,6 +259,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", help="a shipped scenario name or a YAML file")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                      help="override a scenario key (dotted, YAML value); repeatable")
+    run.add_argument("--preset", action="append", default=[], metavar="NAME", help=PRESET_HELP)
     run.add_argument("--out", help="output folder (default runs/NAME)")
     run.add_argument("--no-replay", action="store_true", help="do not write replay.html")
     run.add_argument("--force", action="store_true", help=FORCE_HELP)
@@ -284,6 +287,8 @@ def build_parser() -> argparse.ArgumentParser:
     validate = commands.add_parser("validate", help="check a scenario file without running it")
     validate.add_argument("scenario")
     validate.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    validate.add_argument("--preset", action="append", default=[], metavar="NAME",
+                          help=PRESET_HELP)
     validate.set_defaults(handler=_validate)
 
     sweep = commands.add_parser("sweep", help="Fig. 16 (escape) or Fig. 17 (speed) sweep")

@@ -50,11 +50,11 @@ from lwa4_drake.simulation.diagram import (
     safety_settings,
 )
 from lwa4_drake.simulation.scenario import Scenario, load_scenario
+from lwa4_drake.simulation.scenario.presets import preset_overrides
 from lwa4_drake.simulation.scene import add_scene
 from lwa4_drake.simulation.simulate import simulate
 from lwa4_drake.simulation.stepping import simulator_config
 from lwa4_drake.simulation.timeseries import TimeSeries
-from lwa4_drake.studies.campaign.methods import LIMITS
 from lwa4_drake.studies.experiments import SWEEPS, run_sweep
 
 OBSTACLE_COUNTS = (1, 2, 4, 8, 16, 32)
@@ -199,10 +199,10 @@ def compile_time() -> dict:
     return {"cold_s": cold, "warm_s": warm, "compile_s": cold - warm}
 
 
-#: The filter with the arm's limits as hard rows and the path variable (issue 19), as the
-#: limits presets run it (their soft clearance gains, campaign/methods.py), and the same at
-#: the benchmark's own stiff gains: a stress case in which most ticks end in stage 4.
-LIMITS_FILTER = LIMITS
+#: The filter with the arm's limits as hard rows and the path variable, as the preset
+#: `limits` runs it (its soft clearance gains), and the same at the benchmark's own stiff
+#: gains: a stress case in which most ticks end in stage 4.
+LIMITS_FILTER = preset_overrides("limits")
 LIMITS_FILTER_STIFF = ("safety.joint_limits=true", "trajectory.time_scaling=true")
 
 

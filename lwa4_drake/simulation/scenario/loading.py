@@ -3,7 +3,8 @@
 Loading goes through `pydrake.common.yaml.yaml_load_typed`; before it, the
 untyped document is checked key by key so that an unknown key or a wrong type
 is reported with its dotted path, and after it the values are range-checked
-(schema.check_scenario). Every problem raises `ScenarioError` with a one-line
+(schema.check_scenario). The presets the document names (presets.py) are loaded first,
+as the defaults the document is loaded onto. Every problem raises `ScenarioError` with a one-line
 message naming the file, the key and what is wrong.
 """
 
@@ -22,6 +23,7 @@ from pydrake.common.yaml import yaml_dump, yaml_dump_typed, yaml_load, yaml_load
 
 from lwa4_drake.common.errors import ScenarioError, one_line, shown
 from lwa4_drake.common.yaml_input import load_yaml_file
+from lwa4_drake.simulation.scenario.presets import check_presets, preset_document
 from lwa4_drake.simulation.scenario.schema import Scenario, check_scenario
 
 YAML_TAG_KEY = "_tag"
@@ -51,15 +53,19 @@ def resolve(name_or_path: str) -> Path:
     return path
 
 
-def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
-    """Load, apply `key=value` overrides (dotted keys, YAML values), check, return."""
+def load_scenario(name_or_path: str, overrides: list[str] = (),
+                  presets: list[str] = ()) -> Scenario:
+    """Load, apply `key=value` overrides (dotted keys, YAML values), check, return;
+    `presets` are named after the file's own (`--preset`)."""
     path = resolve(name_or_path)
-    return scenario_from_document(load_yaml_file(path) or {}, str(path), overrides)
+    return scenario_from_document(load_yaml_file(path) or {}, str(path), overrides, presets)
 
 
-def scenario_from_document(document, source: str, overrides: list[str] = ()) -> Scenario:
+def scenario_from_document(document, source: str, overrides: list[str] = (),
+                           presets: list[str] = ()) -> Scenario:
     """The checked Scenario of an untyped YAML document with `key=value` overrides applied
-    (to a copy: the caller's document is left as it was)."""
+    (to a copy: the caller's document is left as it was), loaded onto its presets' settings
+    and then `presets`'."""
     if not isinstance(document, dict):
         raise ScenarioError(f"{source}: the document must be a mapping of scenario keys")
     document = copy.deepcopy(document)
@@ -73,8 +79,14 @@ def scenario_from_document(document, source: str, overrides: list[str] = ()) -> 
             raise ScenarioError(f"--set {key}: malformed value: {one_line(error)}") from None
         _assign(document, key.split("."), value, f"--set {key}")
     _check_keys(document, Scenario, source, "")
+    check_presets(document.get("presets", []), f"{source}: presets")
+    check_presets(presets, "--preset")
+    if presets:
+        document["presets"] = [*document.get("presets", []), *presets]
     try:
-        scenario = yaml_load_typed(schema=Scenario, data=yaml_dump(document))
+        defaults = yaml_load_typed(schema=Scenario,
+                                   data=yaml_dump(preset_document(document.get("presets", []))))
+        scenario = yaml_load_typed(schema=Scenario, data=yaml_dump(document), defaults=defaults)
     except Exception as error:  # noqa: BLE001
         raise ScenarioError(f"{source}: {one_line(error)}") from None
     check_scenario(scenario, source)

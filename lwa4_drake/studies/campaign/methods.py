@@ -8,19 +8,20 @@ gain k is matched to v_m = 20 on the initially nearest pair (AvoidanceSpec).
 `drake_diffik` is Drake's differential IK with the URDF's joint speed limits
 (DiffIkSpec defaults); `drake_diffik_unlimited` is the same QP without them.
 
-SAFETY_VARIANTS adds "+safety" (the safety filter on) to each avoidance preset;
-LIMITS_VARIANTS "+safety+limits": the filter with the joint limits as hard rows and the
-path speed scaled (issue 19); "plan+safety+limits" follows a posture plan in place of the
-escape velocity where one reaches the path's end.
+SAFETY_VARIANTS adds "+safety" (the scenario preset `safety`: the safety filter on) to each
+avoidance preset; LIMITS_VARIANTS "+safety+limits" (the presets `safety` and `limits`: the
+filter with the joint limits as hard rows and the path speed scaled; simulation/scenario/
+presets.py); "plan+safety+limits" follows a posture plan in place of the escape velocity
+where one reaches the path's end.
 A preset whose overrides the current Scenario rejects (a section this version
 of the schema does not have) is left out of the default method list with a note.
 
 PERSON_METHODS are the presets of the "person" and "adversarial" families
 (campaign/person_scenes.py): `serve` is the shipped serving scene (its escape velocity,
 v_m = 1, λ = 0.1 m, τ = 0.3 s; the filter with the joint limits, the scaled path, the slow
-approach and power and force limiting, issue 20); `serve_no_pfl` the same without power and
-force limiting; `serve_unlimited` issue 14's filter (stiff gains, no joint limits, the
-schedule held); `serve_none` no avoidance and no filter. The sphere presets' v_m = 20
+approach and power and force limiting); `serve_no_pfl` the same without power and force
+limiting; `serve_unlimited` the first serving scene's filter (stiff gains, no joint limits,
+the schedule held); `serve_none` no avoidance and no filter. The sphere presets' v_m = 20
 belongs to the paper's λ = 1 m; DiffIK cannot see a moving person.
 """
 
@@ -28,6 +29,7 @@ from __future__ import annotations
 
 from lwa4_drake.common.errors import ScenarioError
 from lwa4_drake.simulation.scenario import load_scenario, scenario_from_document
+from lwa4_drake.simulation.scenario.presets import preset_overrides
 from lwa4_drake.studies.campaign.faults import level_overrides, split_method
 
 CORRECTED_LAW = ("control.null_space=strict", "control.nonlinear_terms=full")
@@ -49,31 +51,35 @@ BASE_METHODS: dict[str, tuple[str, ...]] = {
     "drake_diffik_unlimited": ("controller=drake_diffik", "diffik.joint_velocity_limits=false"),
 }
 
+
+
+def with_presets(base: str, *presets: str) -> tuple[str, ...]:
+    """Method `base`'s overrides, then the scenario presets `presets`' ("BASE+P1+P2")."""
+    return (*BASE_METHODS[base], *preset_overrides(*presets))
+
+
 #: Avoidance presets that also run with the safety filter, as "<name>+safety".
 SAFETY_BASES = ("exp_vm5", "exp_vm20", "exp_lambda0.02", "reciprocal", "distance_sum")
 SAFETY_VARIANTS: dict[str, tuple[str, ...]] = {
-    f"{name}+safety": (*BASE_METHODS[name], "safety.enabled=true") for name in SAFETY_BASES
+    f"{name}+safety": with_presets(name, "safety") for name in SAFETY_BASES
 }
 
-#: The arm's real limits as hard filter rows, and the path speed the filter's to scale (issue
-#: 19): soft clearance gains, since braking along the path must start early (SPEC §10), and
-#: ALLOWED_DELAY_S more run time for a slowed task to finish.
-ALLOWED_DELAY_S = 10.0
-LIMITS = ("safety.enabled=true", "safety.joint_limits=true", "trajectory.time_scaling=true",
-          f"trajectory.allowed_delay={ALLOWED_DELAY_S}", "safety.k0=25", "safety.k1=10")
+#: The arm's real limits as hard filter rows, and the path speed the filter's to scale: soft
+#: clearance gains, since braking along the path must start early (SPEC §10), and more run
+#: time for a slowed task to finish (the scenario preset `limits`).
 LIMITS_BASES = ("exp_vm20", "distance_sum", "none")
 LIMITS_VARIANTS: dict[str, tuple[str, ...]] = {
-    f"{name}+safety+limits": (*BASE_METHODS[name], *LIMITS) for name in LIMITS_BASES
+    f"{name}+safety+limits": with_presets(name, "safety", "limits") for name in LIMITS_BASES
 }
 #: The same with a posture plan made before the run as the null space's objective, in place
 #: of the escape velocity where the plan reaches the path's end, and exp_vm20's where it does
 #: not: the limits presets' deadlocks between two spheres are local minima of the escape
 #: velocity (simulation/posture_plan.py).
-LIMITS_VARIANTS["plan+safety+limits"] = (*BASE_METHODS["exp_vm20"], *LIMITS,
+LIMITS_VARIANTS["plan+safety+limits"] = (*with_presets("exp_vm20", "safety", "limits"),
                                          "avoidance.posture_plan=true")
 #: The same at v_m = 5, for an arm whose joints v_m = 20 drives past their speeds (the
 #: Gen3: 2.3 times its limits in gen3_benchmark); by name only, not in the default list.
-SLOW_ESCAPE_VARIANTS = {"exp_vm5+safety+limits": (*BASE_METHODS["exp_vm5"], *LIMITS)}
+SLOW_ESCAPE_VARIANTS = {"exp_vm5+safety+limits": with_presets("exp_vm5", "safety", "limits")}
 
 _SERVE = (*CORRECTED_LAW, *_EXPONENTIAL)
 #: Everything that is a row of the filter, off (the serving scenes ship them on) ...
