@@ -26,6 +26,8 @@ OLD_IDENTIFIED = (*OLD_COULOMB, "control.load_observer=0.2", "safety.robot_margi
 OLD_SENSING = ("perception.enabled=true",)
 OLD_WORST_SENSING = (*OLD_SENSING, "perception.latency=0.15", "perception.noise=0.01")
 OLD_ARM = ("model_error.payload_mass=0.3", "model_error.friction=true")
+SERVING_SCENES = ("serve_lean", "serve_raise_hand", "serve_random", "serve_still",
+                  "serve_turn_head", "gen3_serve_lean", "gen3_serve_still")
 
 
 def _value(scenario, key: str):
@@ -112,6 +114,14 @@ def test_campaign_methods_built_from_presets_are_their_old_overrides():
                                                   *OLD_IDENTIFIED)
     assert FAULT_LEVELS["worst+identified"] == (*OLD_WORST_SENSING, *OLD_ARM, *OLD_OBSERVER,
                                                 *OLD_IDENTIFIED)
+
+
+@pytest.mark.parametrize("name", SERVING_SCENES)
+def test_the_serving_scenes_name_limits_and_load_as_they_spelt_it_out(name):
+    scenario = load_scenario(name)
+    assert scenario.presets == ["limits"]
+    for key, value in PRESETS["limits"].settings.items():
+        assert _value(scenario, key) == value, key
 
 
 def test_an_unknown_preset_is_a_one_line_error(tmp_path, capsys):

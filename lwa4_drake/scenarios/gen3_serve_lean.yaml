@@ -14,6 +14,7 @@ description: >
   path and power and force limiting, as in serve_still. He leans towards the spoon as it
   comes (lean_to_spoon from 3.0 s), as in serve_lean.
 robot: kinova_gen3
+presets: [limits]
 duration: 12.0
 q0_deg: [-57.3, 73.2, 158.4, -101.9, -90.0, 104.2, 90.0]
 trajectory:
@@ -24,8 +25,6 @@ trajectory:
   return_after: 3.0
   approach_speed: 0.06
   approach_distance: 0.1
-  time_scaling: true
-  allowed_delay: 10.0
 control:
   gains: {kp: 200.0, kv: 200.0, kn: 170.0}
   nonlinear_terms: full
@@ -38,12 +37,8 @@ avoidance:
   distance_model: capsule
   look_ahead_time: 0.3
 safety:
-  enabled: true
   clearance: 0.03
   activation_distance: 0.15
-  k0: 25.0
-  k1: 10.0
-  joint_limits: true
   pfl: true
 person:
   enabled: true

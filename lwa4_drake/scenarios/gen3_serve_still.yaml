@@ -13,6 +13,7 @@ description: >
   back; the filter with the Gen3's joint limits (joints 1, 3, 5, 7 continuous), the scaled
   path and power and force limiting, as in serve_still. He sits still.
 robot: kinova_gen3
+presets: [limits]
 duration: 12.0
 q0_deg: [-57.3, 73.2, 158.4, -101.9, -90.0, 104.2, 90.0]
 trajectory:
@@ -23,8 +24,6 @@ trajectory:
   return_after: 3.0
   approach_speed: 0.06
   approach_distance: 0.1
-  time_scaling: true
-  allowed_delay: 10.0
 control:
   gains: {kp: 200.0, kv: 200.0, kn: 170.0}
   nonlinear_terms: full
@@ -37,12 +36,8 @@ avoidance:
   distance_model: capsule
   look_ahead_time: 0.3
 safety:
-  enabled: true
   clearance: 0.03
   activation_distance: 0.15
-  k0: 25.0
-  k1: 10.0
-  joint_limits: true
   pfl: true
 person:
   enabled: true

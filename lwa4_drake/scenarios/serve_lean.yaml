@@ -16,6 +16,7 @@ description: >
   person's and unavoidable, person/contact_monitor.py.)
   The escape velocity (18) with a 0.1 m decay acts on every (link, body part) pair;
   the safety filter holds 30 mm from every part, 5 mm for the tool against the head.
+presets: [limits]
 duration: 12.0
 q0_deg: [-75.7, 110.0, 104.2, -81.8, 7.7, -56.2, -96.5]
 trajectory:
@@ -26,8 +27,6 @@ trajectory:
   return_after: 3.0
   approach_speed: 0.06
   approach_distance: 0.1
-  time_scaling: true
-  allowed_delay: 10.0
 control:
   gains: {kp: 200.0, kv: 200.0, kn: 170.0}
   nonlinear_terms: full
@@ -41,12 +40,8 @@ avoidance:
   links: [1, 2, 3, 4]
   look_ahead_time: 0.3
 safety:
-  enabled: true
   clearance: 0.03
   activation_distance: 0.15
-  k0: 25.0
-  k1: 10.0
-  joint_limits: true
   pfl: true
 person:
   enabled: true
