@@ -24,10 +24,15 @@ from lwa4_drake.results.perception_metrics import distance_errors  # noqa: E402
 from lwa4_drake.simulation.timeseries import TimeSeries  # noqa: E402
 
 LINK_TWO = "link2/"
+#: A time plot with more lines than this has its legend beside the axes, in columns of at
+#: most LEGEND_ROWS entries (a person's 48 pairs), the figure widened by LEGEND_COLUMN_IN each.
+MAX_LINES_IN_AXES_LEGEND = 12
+LEGEND_ROWS = 18
+LEGEND_COLUMN_IN = 1.5
 
 
 def _save(fig, path: Path) -> Path:
-    fig.tight_layout()
+    fig.set_layout_engine("constrained")
     write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=110))
     plt.close(fig)
     return path
@@ -36,11 +41,15 @@ def _save(fig, path: Path) -> Path:
 def _time_plot(series: TimeSeries, path: Path, columns: np.ndarray, labels: list[str],
                ylabel: str, title: str, legend_columns: int = 1) -> Path:
     """One line per column of `columns` against time."""
-    fig, ax = plt.subplots(figsize=(7, 3.6))
+    beside = len(labels) > MAX_LINES_IN_AXES_LEGEND
+    beside_columns = -(-len(labels) // LEGEND_ROWS) if beside else 0
+    fig, ax = plt.subplots(figsize=(7 + LEGEND_COLUMN_IN * beside_columns, 3.6))
     for column, label in zip(columns.T, labels, strict=True):
         ax.plot(series.t, column, label=label, lw=2 if label.startswith(LINK_TWO) else 1)
     ax.set(xlabel="t (s)", ylabel=ylabel, title=title)
-    if labels:
+    if beside:
+        fig.legend(loc="outside right upper", ncol=beside_columns, fontsize=7)
+    elif labels:
         ax.legend(ncol=legend_columns, fontsize=8)
     ax.grid(alpha=0.3)
     return _save(fig, path)
