@@ -15,8 +15,9 @@ stage holds every clearance row. Where the path's speed was scaled, a cube at
 the reference point x_d shows how: yellow while slowed below the schedule's speed,
 orange while stopped, red while backing off. With a person, a shell over each body part
 shows its state: amber within the filter's activation distance (where its ISO/TS 15066
-power and force limits hold), red in contact. `Meshcat.StaticHtml()` then inlines
-everything into one file.
+power and force limits hold), red in contact, and the tool is a spoon: a handle from the tool
+frame to the bowl at control.load_point, illustration geometry on the tool's body that the
+visualizer moves with the arm. `Meshcat.StaticHtml()` then inlines everything into one file.
 """
 
 from __future__ import annotations
@@ -33,6 +34,10 @@ from pydrake.geometry import (
     Box,
     Capsule,
     Cylinder,
+    Ellipsoid,
+    GeometryId,
+    GeometryInstance,
+    IllustrationProperties,
     Meshcat,
     MeshcatVisualizer,
     MeshcatVisualizerParams,
@@ -49,7 +54,7 @@ from lwa4_drake.person.motion_source import seated_body
 from lwa4_drake.person.separation_monitor import pair_part
 from lwa4_drake.results.path_metrics import nominal_speed
 from lwa4_drake.simulation.scenario import Scenario
-from lwa4_drake.simulation.scene import add_scene
+from lwa4_drake.simulation.scene import Scene, add_scene
 from lwa4_drake.simulation.timeseries import TimeSeries
 
 FRAMES_PER_SECOND = 30
@@ -78,6 +83,11 @@ FILTER_MARKER_RADIUS_M = 0.03
 PART_STATE_COLOURS = {"near": Rgba(1.0, 0.75, 0.1, 0.45), "contact": Rgba(0.9, 0.1, 0.1, 0.7)}
 #: The shell's radius beyond the part's (m).
 PART_SHELL_MARGIN_M = 0.003
+#: The spoon a person is served with: the handle's radius, the bowl's semi-axes across the
+#: handle, through the bowl and along the handle (m), and its colour.
+SPOON_HANDLE_RADIUS_M = 0.004
+SPOON_BOWL_SEMI_AXES_M = (0.014, 0.005, 0.02)
+SPOON_RGBA = Rgba(0.75, 0.75, 0.78, 1.0)
 #: Every Meshcat path a replay draws under: the visualizer's and ours.
 REPLAY_ROOTS = ("/drake", "/paths", "/critical", "/safety_filter", "/person_state")
 
@@ -96,10 +106,36 @@ def _segment_pose(start: np.ndarray, end: np.ndarray) -> tuple[RigidTransform, f
     return RigidTransform(R, (start + end) / 2), length
 
 
+def register_spoon(scene: Scene, scenario: Scenario) -> list[GeometryId]:
+    """Illustration geometry of the spoon on the tool's body, for a scenario with a person
+    (the serving scenes): the handle from the tool frame's origin to the bowl at
+    control.load_point (the tool frame), and the bowl there; [] without a person."""
+    if not scenario.person.enabled:
+        return []
+    plant = scene.plant
+    tool = plant.GetFrameByName(scenario.arm.tool_frame, scene.model)
+    X_BT = tool.GetFixedPoseInBodyFrame()
+    X_TH, length = _segment_pose(np.zeros(3), np.asarray(scenario.control.load_point))
+    X_TB = RigidTransform(X_TH.rotation(), scenario.control.load_point)
+    parts = (("spoon_handle", X_TH, Cylinder(SPOON_HANDLE_RADIUS_M, length)),
+             ("spoon_bowl", X_TB, Ellipsoid(*SPOON_BOWL_SEMI_AXES_M)))
+    frame = plant.GetBodyFrameIdOrThrow(tool.body().index())
+    properties = IllustrationProperties()
+    properties.AddProperty("phong", "diffuse", SPOON_RGBA)
+    ids = []
+    for name, X_TG, shape in parts:
+        geometry = scene.scene_graph.RegisterGeometry(
+            plant.get_source_id(), frame, GeometryInstance(X_BT @ X_TG, shape, name))
+        scene.scene_graph.AssignRole(plant.get_source_id(), geometry, properties)
+        ids.append(geometry)
+    return ids
+
+
 def record_replay(series: TimeSeries, scenario: Scenario, meshcat: Meshcat) -> None:
     """Draw the scene and record the run's motion into `meshcat`."""
     builder = DiagramBuilder()
     scene = add_scene(builder, scenario)
+    register_spoon(scene, scenario)
     visualizer = MeshcatVisualizer.AddToBuilder(
         builder, scene.scene_graph, meshcat,
         MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1 / FRAMES_PER_SECOND),
