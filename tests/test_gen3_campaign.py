@@ -1,4 +1,4 @@
-"""The campaign for another arm (issue 22, audit rows 29-32): the reachable shell comes from
+"""The campaign for another arm: the reachable shell comes from
 the plant (the LWA4's is the one its scenes were always drawn in, to the bit), a Gen3 scene
 names its robot, runs in the Gen3's shell and places its spheres beside the Gen3's links,
 its person scenes start from its own serving scene, and the report names the arm."""

@@ -1,4 +1,4 @@
-"""The Kinova Gen3 7-DoF's description (issue 22, phase 1): urdf/kinova_gen3.urdf against
+"""The Kinova Gen3 7-DoF's description: urdf/kinova_gen3.urdf against
 Kinova's published numbers (SPEC §13) and against physics, and the robot files of both arms
 (robot/description.py) against their URDFs and, for the LWA4, against robot/lwa4.py."""
 
@@ -137,7 +137,7 @@ def test_drakes_tip_jacobian_is_the_derivative_of_the_tool_point(gen3, rng):
 
 def test_the_compiled_chain_takes_the_gen3_as_it_is(gen3, rng):
     """The package's own kinematics (robot/kinematics.py) read from this plant: Drake's tip and
-    J to 1e-10 (issue 22's acceptance for J, here for the chain's reader)."""
+    J to 1e-10 (the acceptance for J of the Gen3's description, here for the chain's reader)."""
     plant, model, _ = gen3
     tool, world = plant.GetFrameByName("gen3_tool", model), plant.world_frame()
     chain = ChainKinematics(plant, tool)

@@ -1,4 +1,4 @@
-"""The Kinova Gen3 through the package's own kinematics (issue 22): a scenario's `robot:`
+"""The Kinova Gen3 through the package's own kinematics: a scenario's `robot:`
 builds its scene, and the compiled chain (J, J̇q̇) and critical points (on capsules that
 run across their bodies' origins) match Drake's to 1e-10 at random configurations; an
 unknown robot or a malformed robot file is one ScenarioError line; the shipped

@@ -1,4 +1,4 @@
-"""The hardware path (issue 23): the station and the controller as two processes on LCM,
+"""The hardware path: the station and the controller as two processes on LCM,
 each run inside a network namespace of its own (hardware/netns.py), so no LCM traffic
 reaches the machine's network; where none can be made, the tests skip and say why."""
 

@@ -1,4 +1,4 @@
-"""The arm's limits as filter rows and the scaled path (issue 19): each row held to its
+"""The arm's limits as filter rows and the scaled path: each row held to its
 definition by finite differences, the scaled reference to p(s(t)), and the closed loop:
 a path that stops, backs off and resumes for a person, within the URDF's limits."""
 

@@ -1,4 +1,4 @@
-"""Model error (issue 21): a payload the controller does not know sags the tip as its
+"""Model error: a payload the controller does not know sags the tip as its
 gravity says, integral action removes the sag, friction stops a joint without reversing it,
 and with no error the diagram holds none of the blocks."""
 

@@ -1,4 +1,4 @@
-"""The scene as perceived (issue 21): the tracker against a point of known motion and its
+"""The scene as perceived: the tracker against a point of known motion and its
 analytic error bound, that the control never reads the truth, the protective stop of a stale
 view, and the perception section's checks."""
 

@@ -1,7 +1,7 @@
 """The seated person in whole runs: the filter's clearance to every body part under the
-shipped serving scenes, the bite served within the arm's limits and ISO/TS 15066's speeds
-(issue 20), the spoon at the mouth, the look-ahead of a moving body part, and the person's
-scenario checks (issue 14)."""
+shipped serving scenes, the bite served within the arm's limits and ISO/TS 15066's speeds,
+the spoon at the mouth, the look-ahead of a moving body part, and the person's
+scenario checks."""
 
 from __future__ import annotations
 
@@ -45,7 +45,7 @@ def test_the_filter_keeps_every_link_off_every_body_part(filtered_run):
 
 
 def test_the_bite_is_served_within_the_arms_limits_and_the_standards_speeds(filtered_run):
-    """Issue 20's acceptance: within the URDF's limits, never towards a part inside d_s nor
+    """Serving within the limits: within the URDF's limits, never towards a part inside d_s nor
     faster than its region's permissible speed, and the bite delivered (raise_hand: once
     the hand has left the face, after the spoon waited)."""
     scenario, series, metrics = filtered_run

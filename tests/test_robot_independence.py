@@ -1,4 +1,4 @@
-"""Issue 22: nothing in the package depends on the LWA4's numbers or names except the LWA4's
+"""Another arm: nothing in the package depends on the LWA4's numbers or names except the LWA4's
 own files and the paper's reproduction. The numbers are read from the LWA4's URDF and its
 DH table (not restated here), and searched for in every other module."""
 

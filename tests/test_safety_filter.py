@@ -1,5 +1,5 @@
 """The safety filter: its QP against Drake's solvers, ḣ and ḧ against finite differences,
-and the clearance it keeps where the paper's method alone collides (issue: safety filter)."""
+and the clearance it keeps where the paper's method alone collides."""
 
 from __future__ import annotations
 

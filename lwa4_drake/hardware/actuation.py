@@ -20,7 +20,8 @@ from pydrake.systems.framework import LeafSystem
 from lwa4_drake.common.caching import declare_scratch_plant_context
 from lwa4_drake.robot.limits import joint_limits
 
-#: T_d (s): the stop's time constant; ten of them fit in the 0.5 s the issue allows.
+#: T_d (s): the stop's time constant; ten of them fit in 0.5 s, so the arm is still
+#: within half a second of the stop.
 STOP_TIME_CONSTANT_S = 0.05
 
 

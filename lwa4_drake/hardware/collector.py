@@ -1,4 +1,4 @@
-"""Python's cyclic garbage collector kept out of the real-time loop (issue 23). A full
+"""Python's cyclic garbage collector kept out of the real-time loop. A full
 collection scans every object the process holds (in the station: the plant, its diagram and
 the growing logs) and stops the loop while it runs: measured with `gc.callbacks`, 60-250 ms
 per full collection in the station and in the controller, the 45-49 ms status gap the

@@ -1,4 +1,4 @@
-"""The scene as a camera and a body tracker see it (issue 21): frames at a rate, late, noisy,
+"""The scene as a camera and a body tracker see it: frames at a rate, late, noisy,
 sometimes lost; tracks predicted to the present; the margin their error needs.
 
 tracker.py (the α-β filter of the constant-velocity Kalman filter's steady state, and the

@@ -1,5 +1,4 @@
-"""The scene as a camera and a body tracker see it: a block between the truth and the control
-(issue 21).
+"""The scene as a camera and a body tracker see it: a block between the truth and the control.
 
 Every `1/rate` s a frame captures every tracked point — the two ends of each obstacle's
 segment (a sphere's are its centre), in the truth's motion rows — with Gaussian noise of

@@ -1,4 +1,4 @@
-"""The tracker of an observed point, and the bound of its error (issue 21).
+"""The tracker of an observed point, and the bound of its error.
 
 Each coordinate of each tracked point is an α-β filter: a constant-velocity Kalman filter at
 its steady state (Kalata's α-β; Bar-Shalom, Li & Kirubarajan, *Estimation with Applications

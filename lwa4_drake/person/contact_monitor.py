@@ -1,4 +1,4 @@
-"""Power and force limiting judged on a logged run (ISO/TS 15066 Annex A; issue 20): the
+"""Power and force limiting judged on a logged run (ISO/TS 15066 Annex A): the
 robot's approach to each body region, and every contact, with its cause. Post-processing
 only, like person/separation_monitor.py.
 

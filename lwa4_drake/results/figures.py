@@ -149,7 +149,7 @@ def path_progress(series: TimeSeries, path: Path) -> Path:
 
 
 def perception_figure(series: TimeSeries, path: Path, activation: float) -> Path:
-    """A perceived run (issue 21): above, the pair that came nearest its d_s on the truth, its
+    """A perceived run: above, the pair that came nearest its d_s on the truth, its
     true and its seen distance against d_s and d_s + margin (what the filter held the seen one
     to); below, over the pairs within the activation distance, the most the truth was nearer
     than seen, against that pair's margin. Stale views are shaded."""

@@ -1,4 +1,4 @@
-"""Whether a run stayed within the arm's real limits (issue 19): the URDF's joint speeds,
+"""Whether a run stayed within the arm's real limits: the URDF's joint speeds,
 position ranges and efforts, with the tolerances a safety claim is judged by. A joint
 without a position range (continuous: the Gen3's 1, 3, 5, 7) has no position margin."""
 

@@ -1,4 +1,4 @@
-"""How the task went along its path (issue 19): distance from the path curve whatever the
+"""How the task went along its path: distance from the path curve whatever the
 timing, whether and when the tip arrived, the delay against the nominal schedule, and what
 path-speed scaling did (control/path_scaling.py)."""
 

@@ -1,4 +1,4 @@
-"""A perceived run judged on the truth (issue 21): how late and how lossy the view was, the
+"""A perceived run judged on the truth: how late and how lossy the view was, the
 protective stops of a stale view, and the margin the filter added against the error it
 really had (perception/observer.py)."""
 

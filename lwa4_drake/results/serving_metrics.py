@@ -1,4 +1,4 @@
-"""Whether the meal was served (issue 20): the bite delivered to the mouth where it is, and
+"""Whether the meal was served: the bite delivered to the mouth where it is, and
 what the schedule gave up for it (waits, back-offs), not the path error.
 
 A bite is delivered at the first sample, within person.bite_time_budget of the path's start,

@@ -1,6 +1,6 @@
 name: gen3_benchmark
 description: >
-  The benchmark on the Kinova Gen3 7-DoF (issue 22): from Kinova's Home posture (the
+  The benchmark on the Kinova Gen3 7-DoF: from Kinova's Home posture (the
   robot file's q0, the tool 0.457 m in front of the base at 0.434 m) the tip tracks a
   straight line 0.5 m in +y with the benchmark's trapezoid (0.24 m/s, 0.3 m/s^2), past a
   sphere of 50 mm beside the forearm (47.8 mm from its capsule at the start), which the

@@ -1,6 +1,6 @@
 name: gen3_serve_still
 description: >
-  serve_still on the Kinova Gen3 7-DoF (issue 22), mounted on the table as the LWA4 is:
+  serve_still on the Kinova Gen3 7-DoF, mounted on the table as the LWA4 is:
   the same seated 50th-percentile man, seat 0.62 m in front of the base and 0.3 m below
   it (a table top about 0.3 m above a wheelchair's seat), his mouth 0.52 m in front of
   the base and 0.38 m above it, the spoon's target 0.47 m from the Gen3's shoulder (its

@@ -1,6 +1,6 @@
 name: serve_random
 description: >
-  Meal serving (issues 14, 20): a seated 50th-percentile man (person/anthropometry.py)
+  Meal serving: a seated 50th-percentile man (person/anthropometry.py)
   faces the arm across its workspace, seat 0.62 m in front of the base and 0.3 m
   below it. The spoon (the tool) starts at the bowl beside his right hand, goes to
   7 cm in front of his mouth at 0.15 m/s, slowing to 0.06 m/s over the last 0.1 m

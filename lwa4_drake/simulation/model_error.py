@@ -1,4 +1,4 @@
-"""Model error (issue 21): what the plant simulates and the controller does not know. Each
+"""Model error: what the plant simulates and the controller does not know. Each
 error goes into the plant or into a signal, never into the controller's model: the
 controller and the filter compute M, N on a scratch context of their own, at the URDF's
 defaults (common/caching.py).

@@ -1,5 +1,5 @@
 """The perceived scene's wiring: the truth the camera looks at, and the ObservedScene block
-(perception/observer.py) that the control sees it through (issue 21)."""
+(perception/observer.py) that the control sees it through."""
 
 from __future__ import annotations
 

@@ -2,7 +2,7 @@
 
 The null-space objectives are local: between two spheres a link can sit at d_s from both,
 their escape velocities balanced, while the tip's path pulls it on (the "stopped short"
-deadlocks of the limits campaign, issue 19). Postures that pass exist (the static IK check
+deadlocks of the limits campaign). Postures that pass exist (the static IK check
 finds them), but on the far side of the pinch. The plan finds a continuous chain of them:
 
     q*(s_0 = 0) = q0,   q*(s_k) = argmin ‖q − q*(s_{k−1})‖²  with the tip at p(s_k), the

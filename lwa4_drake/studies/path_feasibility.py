@@ -1,4 +1,4 @@
-"""Whether a task's path is geometrically blocked: a static IK check along it (issue 19).
+"""Whether a task's path is geometrically blocked: a static IK check along it.
 
 At points along the path p(s), a posture is searched for with the tip at the point, every
 joint inside its position range and every (link, sphere obstacle) pair at least d_s apart

@@ -1,5 +1,5 @@
-"""A disturbance observer: the generalized force the model lacks, from the motion it causes
-(issue 21). What a real arm's controller has against a payload, friction or a mass it does
+"""A disturbance observer: the generalized force the model lacks, from the motion it causes.
+What a real arm's controller has against a payload, friction or a mass it does
 not know (Ohnishi's disturbance observer; the same estimate drives the collision detection
 of De Luca's momentum observer).
 

@@ -10,7 +10,7 @@ J θ̈_N = 0 and, with an exact model, ë + K_v ė + K_p e = 0 (eq. 28).
 
 N is "full" (C(q,q̇)q̇ + gravity) or "gravity" (the paper's Section 6.2 choice).
 With K_i > 0, ẍ_d gains K_i ∫e dt (discrete state, clamped): integral action against a
-payload or friction the model lacks (issue 21); ë + K_v ė + K_p e + K_i ∫e = 0. With a
+payload or friction the model lacks; ë + K_v ė + K_p e + K_i ∫e = 0. With a
 disturbance input τ̂ (control/law/disturbance_observer.py), τ loses τ̂: N becomes N − τ̂; with
 a load input m̂, M and N hold a point mass m̂ at the tool (control/law/tool_load.py).
 Active joints and task rows select a sub-problem: the paper's Section 6.1 holds
@@ -78,7 +78,7 @@ class ControllerSettings:
     divergence_speed: float = 100.0
     #: If set (rad/s, per joint), the null-space velocity target g is saturated there (and
     #: its rate zeroed where it is): the escape velocity (18) may ask for any speed, the
-    #: drives cannot give it (issue 19).
+    #: drives cannot give it.
     null_space_speed_limits: tuple[float, ...] | None = None
     #: Integral action on the task error (1/s³; 0: none) and the clamp (m/s²) of its share.
     ki: float = 0.0

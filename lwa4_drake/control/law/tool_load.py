@@ -1,4 +1,4 @@
-"""The load the arm holds at its tool, as its controller models it (issue 21): a point mass m̂
+"""The load the arm holds at its tool, as its controller models it: a point mass m̂
 at a known point of the tool (a spoon's bowl: the utensil's geometry is known, the food's
 mass is not). The disturbance observer estimates m̂ (control/law/disturbance_observer.py)
 and the controller, the observer and the safety filter then compute M, C(q, q̇)q̇ and g with

@@ -1,5 +1,5 @@
 """Power and force limiting as barrier rows of the safety filter (compiled; ISO/TS 15066:2016
-Annex A, SPEC §11; issue 20).
+Annex A, SPEC §11).
 
 Per (link, body part) pair within the activation distance, the robot's own speed towards the
 part, −n̂ᵀJ_c q̇ = −(J_cᵀn̂)·q̇ (n̂ from the part towards the link), is bounded by the part's

@@ -1,5 +1,5 @@
 """The arm's joint limits and the path's, as barrier rows C x >= d of the safety filter
-(compiled; issue 19, SPEC §10).
+(compiled; SPEC §10).
 
 x = [Δ (the active joints' change of q̈); δs (the change of the path acceleration, if the
 path is scaled)]. acc = q̈_nom + δ is the acceleration the plant has at Δ = 0. Each

@@ -1,1 +1,1 @@
-"""Campaigns: random scenes, every method on each, run on Dask (issue 13)."""
+"""Campaigns: random scenes, every method on each, run on Dask."""

@@ -1,7 +1,7 @@
 """campaign.md and its figures, from the rows of results.csv only (redrawable).
 
 Per method: success (no penetration, status ok, max task error < 1 mm), success
-within the arm's limits (issue 19: clearance >= d_s − 1 mm, no joint beyond its URDF
+within the arm's limits (clearance >= d_s − 1 mm, no joint beyond its URDF
 speed by 1 % or its range by 0.01 rad, no torque beyond its effort, the tip within 1 mm
 of the path curve and arrived; table.success_within_limits), collision, frozen and
 failed (error, failed or diverged) rates, median and worst min capsule distance and
@@ -199,7 +199,7 @@ def served_safely(row: dict) -> bool:
 
 
 def meal_section(rows: Sequence[dict]) -> list[str]:
-    """With a person (issue 20), per method: the meals served safely, the bites delivered,
+    """With a person, per method: the meals served safely, the bites delivered,
     the median delay of those, runs within the limits, runs with approach violations,
     contacts by cause; then each method's contacts with region, cause, relative speed and
     estimated force against the limit (person/contact_monitor.py)."""
@@ -322,7 +322,7 @@ def _path_sections(rows: Sequence[dict], summary: dict[str, dict[str, float]], a
 
 
 def fault_section(rows: Sequence[dict]) -> list[str]:
-    """With fault levels ("PRESET@LEVEL", campaign/faults.py; issue 21), per preset and level,
+    """With fault levels ("PRESET@LEVEL", campaign/faults.py), per preset and level,
     all judged on the truth: runs closer than d_s − CLEARANCE_TOLERANCE_M, runs in contact,
     success within limits, the median delay (of the runs that arrived) and task error; with a person, the share of the
     samples within the activation distance where the arm moved towards a part inside d_s."""

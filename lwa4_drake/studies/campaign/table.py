@@ -29,13 +29,13 @@ CAUSE_COLUMNS = {ROBOT_CAUSED: "robot_caused", AVOIDABLE: "avoidable",
                  UNAVOIDABLE: "unavoidable"}
 #: Success: no penetration and the task error below this (m).
 TASK_ERROR_SUCCESS_M = 1e-3
-#: Success within limits (issue 19): clearance >= d_s − this (m), within the URDF's limits
+#: Success within limits: clearance >= d_s − this (m), within the URDF's limits
 #: (results/limit_metrics.py), the tip within TASK_ERROR_SUCCESS_M of the path curve, and
 #: arrived before the run ends.
 CLEARANCE_TOLERANCE_M = 1e-3
 #: Statuses of a run that did not finish its duration, or raised.
 FAILED_STATUSES = ("error", "failed", "diverged")
-#: With a person (issue 20): the bite (results/serving_metrics.py) and the contacts by cause
+#: With a person: the bite (results/serving_metrics.py) and the contacts by cause
 #: (person/contact_monitor.py), each contact as "time pair (region, cause): v_rel, force /
 #: limit" in `contacts`.
 MEAL_COLUMNS = ("bite_delivered", "delivery_delay_s", "waits", "robot_approach_violations",
@@ -139,7 +139,7 @@ def path_blocked(scenario: Scenario, metrics: dict) -> bool | None:
 
 def success_within_limits(metrics: dict) -> bool:
     """The run kept its clearance to 1 mm, stayed within the URDF's limits, stayed within
-    1 mm of the path and arrived (issue 19)."""
+    1 mm of the path and arrived."""
     margin, path_error = metrics.get("min_clearance_margin_m"), metrics.get("max_path_error_m")
     return bool(metrics["status"] == "ok" and metrics.get("within_limits")
                 and margin is not None and margin >= -CLEARANCE_TOLERANCE_M
