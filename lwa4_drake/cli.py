@@ -126,6 +126,13 @@ def _validate(args) -> int:
     return 0
 
 
+def _presets(args) -> int:
+    from lwa4_drake.simulation.scenario.presets import presets_markdown
+
+    print(presets_markdown(), end="")
+    return 0
+
+
 def _print_row(row: dict, done: int, total: int) -> None:
     detail = row.get("error") or ""
     print(f"[{done}/{total}] {row['folder']}: {row['status']} {detail}".rstrip(), file=sys.stderr)
@@ -290,6 +297,9 @@ def build_parser() -> argparse.ArgumentParser:
     validate.add_argument("--preset", action="append", default=[], metavar="NAME",
                           help=PRESET_HELP)
     validate.set_defaults(handler=_validate)
+
+    presets = commands.add_parser("presets", help="every named preset and exactly what it sets")
+    presets.set_defaults(handler=_presets)
 
     sweep = commands.add_parser("sweep", help="Fig. 16 (escape) or Fig. 17 (speed) sweep")
     sweep.add_argument("name", choices=["escape", "speed"])

@@ -141,8 +141,10 @@ def test_an_unknown_preset_is_a_one_line_error(tmp_path, capsys):
     assert "presets: expected a list" in capsys.readouterr().err
 
 
-def test_the_markdown_shows_every_setting_of_every_preset():
-    text = presets_markdown()
+def test_the_markdown_shows_every_setting_of_every_preset(capsys):
+    assert main(["presets"]) == 0
+    text = capsys.readouterr().out
+    assert text == presets_markdown()
     for name, preset in PRESETS.items():
         assert f"### `{name}`" in text
         for key in preset.settings:
