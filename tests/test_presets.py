@@ -10,7 +10,12 @@ import pytest
 from pydrake.common.yaml import yaml_dump, yaml_load
 
 from lwa4_drake.cli import main
-from lwa4_drake.simulation.scenario import load_scenario, resolve, scenario_from_document
+from lwa4_drake.simulation.scenario import (
+    load_scenario,
+    resolve,
+    scenario_from_document,
+    scenario_yaml,
+)
 from lwa4_drake.simulation.scenario.presets import PRESETS, preset_settings, presets_markdown
 from lwa4_drake.simulation.simulate import simulate
 from lwa4_drake.studies.campaign.faults import FAULT_LEVELS
@@ -69,6 +74,15 @@ def test_precedence_preset_then_file_then_set_and_later_presets_win():
     assert document == {"presets": ["limits"], "safety": {"k0": 30.0}}  # left as it was
     # --set names the presets too, in place of the file's
     assert scenario_from_document(document, "m", ["presets=[]"]).safety.joint_limits is False
+
+
+def test_the_resolved_yaml_reads_back_as_the_same_scenario_even_where_a_preset_key_was_emptied():
+    scenario = load_scenario("serve_still", ["safety.k1=null"])
+    assert scenario.safety.k1 is None and scenario.presets == ["limits"]
+    text = scenario_yaml(scenario)
+    assert text.startswith("# presets applied: limits\n")
+    assert scenario_from_document(yaml_load(data=text, private=True), "back") == \
+        _without_presets(scenario)
 
 
 def test_presets_that_set_one_key_take_the_later_value():

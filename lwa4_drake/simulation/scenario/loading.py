@@ -94,8 +94,11 @@ def scenario_from_document(document, source: str, overrides: list[str] = (),
 
 
 def scenario_yaml(scenario: Scenario) -> str:
-    """The resolved scenario as YAML (every key, defaults included)."""
-    return yaml_dump_typed(scenario)
+    """The resolved scenario as YAML (every key, defaults included). Its presets' settings
+    are spelt out, so it names none (a comment says which it had): named again, they would
+    fill an optional key the scenario left empty."""
+    text = yaml_dump_typed(dataclasses.replace(scenario, presets=[]))
+    return f"# presets applied: {', '.join(scenario.presets)}\n{text}" if scenario.presets else text
 
 
 def _assign(document: dict, keys: list[str], value, where: str) -> None:
