@@ -41,7 +41,8 @@ MAX_LOG_SAMPLES = 1_000_000
 class Scenario:
     name: str = "custom"
     description: str = ""
-    #: Named groups of settings (presets.py), applied in order under the file's own keys.
+    #: Named groups of settings (presets.py), applied in order by loading, under the
+    #: file's own keys.
     presets: list[str] = field(default_factory=list)
     duration: float = 5.0
     #: The arm: a shipped robot's name or the path of a NAME.robot.yaml (from the working
