@@ -6,7 +6,7 @@ import warnings
 
 import pytest
 
-from lwa4_drake.results.figures import MAX_LINES_IN_AXES_LEGEND, distances, run_figures
+from lwa4_drake.results.figures import LEGEND_ROWS, distances, run_figures
 from lwa4_drake.results.run_folder import load_series, run_to_folder
 from lwa4_drake.simulation.scenario import load_scenario
 from lwa4_drake.simulation.simulate import simulate
@@ -18,7 +18,7 @@ def served():
 
 
 def test_the_distances_of_a_served_person_draw_without_a_warning(served, tmp_path):
-    assert len(served.pair_keys) > MAX_LINES_IN_AXES_LEGEND  # the legend goes beside
+    assert len(served.pair_keys) > LEGEND_ROWS  # the legend takes columns
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert distances(served, tmp_path / "distances.png").stat().st_size > 0
