@@ -64,7 +64,7 @@ def _run(args) -> int:
     from lwa4_drake.results.summary import run_summary
     from lwa4_drake.simulation.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario, args.set)
+    scenario = load_scenario(args.scenario, args.set, args.preset)
     out = Path(args.out or f"runs/{scenario.name}")
     progress = ProgressBar(scenario.name)
     try:
@@ -117,9 +117,16 @@ def _control(args) -> int:
 def _validate(args) -> int:
     from lwa4_drake.simulation.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario, args.set)
+    scenario = load_scenario(args.scenario, args.set, args.preset)
     print(f"{args.scenario}: ok (scenario {scenario.name!r}, {len(scenario.obstacles)} obstacles, "
           f"{scenario.duration:g} s)")
+    return 0
+
+
+def _presets(args) -> int:
+    from lwa4_drake.simulation.scenario.presets import presets_markdown
+
+    print(presets_markdown(), end="")
     return 0
 
 
@@ -234,6 +241,8 @@ class OneLineParser(argparse.ArgumentParser):
 
 
 FORCE_HELP = "write into --out even if it holds files that lwa4-sim did not write"
+PRESET_HELP = ("a named group of settings (simulation/scenario/presets.py), after the file's "
+               "presets and under its keys and --set; repeatable")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -254,6 +263,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", help="a shipped scenario name or a YAML file")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                      help="override a scenario key (dotted, YAML value); repeatable")
+    run.add_argument("--preset", action="append", default=[], metavar="NAME", help=PRESET_HELP)
     run.add_argument("--out", help="output folder (default runs/NAME)")
     run.add_argument("--no-replay", action="store_true", help="do not write replay.html")
     run.add_argument("--force", action="store_true", help=FORCE_HELP)
@@ -281,7 +291,12 @@ def build_parser() -> argparse.ArgumentParser:
     validate = commands.add_parser("validate", help="check a scenario file without running it")
     validate.add_argument("scenario")
     validate.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    validate.add_argument("--preset", action="append", default=[], metavar="NAME",
+                          help=PRESET_HELP)
     validate.set_defaults(handler=_validate)
+
+    presets = commands.add_parser("presets", help="every named preset and exactly what it sets")
+    presets.set_defaults(handler=_presets)
 
     sweep = commands.add_parser("sweep", help="Fig. 16 (escape) or Fig. 17 (speed) sweep")
     sweep.add_argument("name", choices=["escape", "speed"])

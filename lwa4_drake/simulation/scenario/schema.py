@@ -50,6 +50,9 @@ class Scenario:
     name: str = "custom"
     #: Free text, kept in the resolved scenario.yaml.
     description: str = ""
+    #: Named groups of settings (presets.py; `lwa4-sim presets` prints them), applied in
+    #: order by loading, under the file's own keys.
+    presets: list[str] = field(default_factory=list)
     #: The simulated time (s); with trajectory.time_scaling the run lasts
     #: trajectory.allowed_delay longer.
     duration: float = 5.0
