@@ -1,6 +1,6 @@
 """lwa4_drake: null-space obstacle avoidance for a redundant arm serving a person, in Drake.
 
-The public face. Notebooks, the README and users import from here, so that a module's
+The public face. Notebooks, the documentation and users import from here, so that a module's
 move inside the package breaks none of them:
 
     from lwa4_drake import load_scenario, build_diagram, simulate, run_to_folder

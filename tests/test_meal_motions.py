@@ -102,7 +102,8 @@ def test_the_p50_peaks_at_the_serve_seat():
     body = serve_body()
     peaks = {kind: make_motion(kind, 0.0, 0, DEFAULT_MAX_SPEED_M_S, body).peak_speed(body)
              for kind in EVERYDAY}
-    assert peaks[MotionKind.NOD] == pytest.approx(0.088, abs=0.005)
+    # the nod's fastest point is the nose's tip (person/head.py), 0.2 m from the pitch axis
+    assert peaks[MotionKind.NOD] == pytest.approx(0.116, abs=0.005)
     assert peaks[MotionKind.REACH_CUP] == pytest.approx(0.92, abs=0.01)
     assert peaks[MotionKind.WIPE_MOUTH] == pytest.approx(0.89, abs=0.01)
     assert peaks[MotionKind.SHIFT_SEAT] == pytest.approx(0.33, abs=0.01)

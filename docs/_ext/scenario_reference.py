@@ -3,7 +3,8 @@
 reference/scenario.md holds the prose; this extension appends one table a section of the
 schema, read by lwa4_drake.simulation.scenario.reference from the dataclasses (types,
 defaults, the `#:` meanings) and from the range checks (bounds). reference/api.md gets an
-autoclass for every LeafSystem of the package. Nothing is copied by hand.
+autoclass for every LeafSystem of the package, guide/presets.md every preset's settings
+(presets.py's PRESETS). Nothing is copied by hand.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import ast
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from lwa4_drake.simulation.scenario.presets import presets_markdown
 from lwa4_drake.simulation.scenario.reference import KeyDoc, Section, scenario_reference
 
 if TYPE_CHECKING:  # the tables are made without Sphinx too (tests/test_docs_reference.py)
@@ -19,6 +21,7 @@ if TYPE_CHECKING:  # the tables are made without Sphinx too (tests/test_docs_ref
 
 PAGE = "reference/scenario"
 API_PAGE = "reference/api"
+PRESETS_PAGE = "guide/presets"
 PACKAGE = Path(__file__).resolve().parents[2] / "lwa4_drake"
 COLUMNS = ("key", "type", "default", "bounds and requirements", "meaning")
 
@@ -66,7 +69,8 @@ def blocks_markdown() -> str:
     return "```{eval-rst}\n" + directives + "```\n"
 
 
-GENERATED = {PAGE: reference_markdown, API_PAGE: blocks_markdown}
+GENERATED = {PAGE: reference_markdown, API_PAGE: blocks_markdown,
+             PRESETS_PAGE: presets_markdown}
 
 
 def append_generated(app: Sphinx, docname: str, source: list[str]) -> None:

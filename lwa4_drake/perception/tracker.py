@@ -30,7 +30,7 @@ acceleration within τ, ≤ ½ a_max τ². Its two parts:
   g₁ = [½T², T].
 
 The margin is z σ_n(τ) + that bound: the clearance the safety filter adds (ISO/TS 15066's
-Z_d and the reaction part of S_h; README "The person as a camera sees him"). A dropped
+Z_d and the reaction part of S_h; docs/guide/perception.md). A dropped
 frame lengthens τ, which the margin follows; the gains stay those of T.
 
 A point known not to move (a fixture of the scene's map) is not given this tracker: its

@@ -1,5 +1,5 @@
-"""The arm a scenario names: its robot file, its plant alone, its link capsules (README,
-"Another arm").
+"""The arm a scenario names: its robot file, its plant alone, its link capsules
+(docs/guide/another_arm.md).
 
 `robot:` is a shipped robot's name (`lwa4`, `kinova_gen3`: urdf/NAME.robot.yaml) or the
 path of a NAME.robot.yaml beside its URDF (robot/description.py gives the format). A

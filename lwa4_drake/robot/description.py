@@ -1,4 +1,4 @@
-"""A robot's small description file: what its URDF cannot say (README, "Another arm").
+"""A robot's small description file: what its URDF cannot say (docs/guide/another_arm.md).
 
 The URDF gives the chain, the joint limits and the inertia. The robot file beside it,
 NAME.robot.yaml, gives the rest: the tool point (the spoon), the links that take part

@@ -29,14 +29,14 @@ turns with the joint.
 What d still misses is what changes within T: viscous friction lags by b (T + h) q̈, which
 adds b (T + h) to each joint's inertia (at b = 0.5 N·m·s/rad and T = 5 ms, nearly the LWA4
 wrist's own 3.6e-3 kg·m²), and a viscous level fitted beside d learns little, since d follows
-any smooth b q̇ first. The safety filter's robot margin covers that rest (README, "Model
-error").
+any smooth b q̇ first. The safety filter's robot margin covers that rest
+(docs/guide/perception.md, "Model error").
 
 A payload is more than a torque: with a time constant T_m the observer also estimates the
 mass m̂ of a point load at the tool (control/law/tool_load.py), and computes M, C, g with it,
 as the controller and the filter do. Each period the share of d along the load's gravity
 force per kilogram G = J_pᵀ g⃗ moves into m̂: Δm = (h/T_m) Gᵀd / GᵀG (m̂ kept in
-[0, max_load]), d ← d − Δm G. Measured (README, "Model error").
+[0, max_load]), d ← d − Δm G. Measured in docs/guide/perception.md, "Model error".
 """
 
 from __future__ import annotations

@@ -23,7 +23,7 @@ WORST_SENSING = (*SENSING, "perception.latency=0.15", "perception.noise=0.01")
 INTEGRAL = ("control.gains.ki=2000",)
 OBSERVER = as_overrides(DISTURBANCE_OBSERVER)
 COULOMB = as_overrides(COULOMB_OBSERVER)
-#: The observer, its Coulomb level, the load, Z_r and the speed target (README, "Model error").
+#: The observer, its Coulomb level, the load, Z_r and the speed target (docs/guide/perception.md, "Model error").
 IDENTIFIED = preset_overrides("real_arm")
 
 FAULT_LEVELS: dict[str, tuple[str, ...]] = {
