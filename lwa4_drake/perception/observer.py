@@ -154,7 +154,6 @@ class ObservedScene(LeafSystem):
 
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, update)
 
-
         def estimate(context) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             position, velocity, times, _ = split(context.get_discrete_state_vector().value())
             t = context.get_time()
