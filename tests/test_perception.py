@@ -317,3 +317,15 @@ def test_the_face_camera_gives_the_heads_tracks_and_margins_and_the_body_camera_
     assert margin[keys.index("link4/face")] == pytest.approx(  # at its frame-held horizon
         face_design.margin(0.02 + 1 / 90, 3.0, bound), rel=1e-12)
     assert margin[keys.index("link4/face")] < 0.5 * margin[keys.index("link4/neck")]
+
+
+def test_fresh_draws_of_the_random_motion_stay_within_its_part_bounds():
+    """person/motion_bounds.py's random table came from 200 draws (seeds 1000-1199): 30 other
+    draws, every percentile, at the adversarial family's fastest 1.6 m/s, stay within it, and
+    the hands' bound is past what one bound of 3 m/s² for every part assumed."""
+    from lwa4_drake.person.motion_bounds import RANDOM_ACCELERATION_M_S2, random_envelope
+
+    envelope = random_envelope(range(30))
+    for part, bound in RANDOM_ACCELERATION_M_S2.items():
+        assert envelope[part] <= bound, (part, envelope[part], bound)
+    assert max(envelope["hand_left"], envelope["hand_right"]) > 3.0

@@ -13,9 +13,14 @@ its segment, and every point of the segment is a fixed convex combination of the
 so its acceleration is the same combination of theirs and never larger than the larger end's.
 The table holds for any person.max_speed: a slower bound stretches the strokes in time, which
 only lowers their accelerations (person/motions.py), and a faster one keeps their own
-durations. It does not cover the adversarial `random` motion, whose strokes are drawn
-(perception.part_bounds: uniform keeps perception.max_acceleration for every part there).
-tests/test_perception.py recomputes the envelope and holds the table to it.
+durations. tests/test_perception.py recomputes the envelope and holds the table to it.
+
+The adversarial `random` motion (person/motions.py: three to six poses drawn in the joints'
+ranges, strokes of 0.8-2 s stretched to the speed bound) has no envelope that a finite set
+of draws proves. Its table is the envelope of 200 draws (seeds 1000-1199, every percentile,
+at ISO 13855's 1.6 m/s, the family's fastest: a slower bound stretches the strokes) with
+RANDOM_HEADROOM; a test holds fresh draws within it. The hands reach some 7.7 m/s² there,
+twice the everyday motions' 3.5 and past the 3 m/s² one bound for every part assumed.
 """
 
 from __future__ import annotations
@@ -24,7 +29,14 @@ import numpy as np
 
 from lwa4_drake.person.anthropometry import Percentile, dimensions
 from lwa4_drake.person.body import PART_NAMES, SeatedBody
-from lwa4_drake.person.motions import MEAL_KINDS, SCRIPTED, _scripted
+from lwa4_drake.person.motions import (
+    ISO_13855_APPROACH_SPEED_M_S,
+    MEAL_KINDS,
+    SCRIPTED,
+    MotionKind,
+    _scripted,
+    make_motion,
+)
 
 #: The table's headroom over the envelope (our choice: the envelope is sampled every 1 ms).
 EVERYDAY_HEADROOM = 1.05
@@ -42,15 +54,43 @@ EVERYDAY_ACCELERATION_M_S2 = {
 }
 
 
+#: The random motion's table's headroom over its 200 draws' envelope (our choice).
+RANDOM_HEADROOM = 1.2
+
+#: The largest acceleration (m/s²) of any point of each part in 200 draws of the random motion
+#: (module docstring) × RANDOM_HEADROOM, rounded up to 0.1, left and right alike. Envelope
+#: (m/s²): cranium 2.890, face 2.885, nose 2.564, jaw 2.383, neck 2.164, torso 1.314,
+#: shoulders 1.771, upper arm 4.886, forearm 5.588, hand 7.721, thighs 0.
+RANDOM_ACCELERATION_M_S2 = {
+    "head": 3.5, "face": 3.5, "nose": 3.1, "jaw": 2.9, "neck": 2.6, "torso": 1.6,
+    "shoulders": 2.2, "upper_arm_left": 5.9, "upper_arm_right": 5.9, "forearm_left": 6.8,
+    "forearm_right": 6.8, "hand_left": 9.3, "hand_right": 9.3, "thigh_left": 0.0,
+    "thigh_right": 0.0,
+}
+
+
 def everyday_envelope(step: float = 1e-3) -> dict[str, float]:
     """The largest acceleration (m/s²) of either end of each part's segment over the everyday
     motions at their own durations, every `step` s, for every percentile (seconds to compute:
     the test's, not the run's)."""
+    return _envelope(lambda body: [_scripted(0.0, SCRIPTED[kind]) for kind in MEAL_KINDS],
+                     step)
+
+
+def random_envelope(seeds: range, max_speed: float = ISO_13855_APPROACH_SPEED_M_S,
+                    step: float = 2e-3) -> dict[str, float]:
+    """The same over the random motions of `seeds` at `max_speed` (m/s)."""
+    return _envelope(lambda body: [make_motion(MotionKind.RANDOM, 0.0, seed, max_speed, body)
+                                   for seed in seeds], step)
+
+
+def _envelope(motions, step: float) -> dict[str, float]:
+    """Per part, the largest acceleration of either end of its segment over motions(body), for
+    every percentile's body, sampled every `step` s."""
     peak = np.zeros(len(PART_NAMES))
     for percentile in Percentile:
         body = SeatedBody(dimensions(percentile), np.zeros(3), 0.0)
-        for kind in MEAL_KINDS:
-            motion = _scripted(0.0, SCRIPTED[kind])
+        for motion in motions(body):
             poses, rates, accelerations = motion.sample(motion.sample_times(step))
             for pose, rate, acceleration in zip(poses, rates, accelerations, strict=True):
                 rows = body.segments(pose, rate, acceleration)
@@ -60,8 +100,13 @@ def everyday_envelope(step: float = 1e-3) -> dict[str, float]:
     return dict(zip(PART_NAMES, (float(a) for a in peak), strict=True))
 
 
-def part_accelerations(names: list[str], everyday: bool, uniform: float) -> np.ndarray:
-    """Each named part's acceleration bound (m/s²): the everyday table, or `uniform` for all."""
-    if not everyday:
+#: The tables by perception.part_bounds.
+TABLES = {"everyday": EVERYDAY_ACCELERATION_M_S2, "random": RANDOM_ACCELERATION_M_S2}
+
+
+def part_accelerations(names: list[str], bounds: str, uniform: float) -> np.ndarray:
+    """Each named part's acceleration bound (m/s²): the table `bounds` ("everyday", "random"),
+    or `uniform` for every part ("uniform")."""
+    if bounds not in TABLES:
         return np.full(len(names), float(uniform))
-    return np.array([EVERYDAY_ACCELERATION_M_S2[name] for name in names])
+    return np.array([TABLES[bounds][name] for name in names])

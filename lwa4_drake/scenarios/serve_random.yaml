@@ -49,8 +49,8 @@ person:
   spoon_standoff: 0.07
   tool_head_clearance: 0.005
 perception:
-  # with perception.enabled, the margins assume max_acceleration for every part: the
-  # per-part bounds cover the everyday motions, not a random one (person/motion_bounds.py);
-  # a face camera watches the head (90 Hz, 20 ms late: perception/fused_view.py)
-  part_bounds: uniform
+  # with perception.enabled, the margins assume each part's bound in the random motion,
+  # not in the everyday ones (person/motion_bounds.py); a face camera watches the head
+  # (90 Hz, 20 ms late: perception/fused_view.py)
+  part_bounds: random
   face: {enabled: true}

@@ -16,7 +16,6 @@ from lwa4_drake.person.head import HEAD_PARTS
 from lwa4_drake.person.motion_bounds import part_accelerations
 from lwa4_drake.person.motion_source import PersonMotion
 from lwa4_drake.simulation.scenario import Scenario
-from lwa4_drake.simulation.scenario.perception import PartBounds
 
 
 #: The body parts the face camera watches, when there is one (perception.face): the head's.
@@ -50,7 +49,7 @@ def add_observer(builder: DiagramBuilder, scenario: Scenario, table: PairTable,
     accelerations = np.zeros(len(static))  # a static obstacle's margin assumes none
     accelerations[~static] = part_accelerations(
         [ob.name for ob in table.obstacles if ob.moving],
-        p.part_bounds == PartBounds.EVERYDAY.value, p.max_acceleration)
+        p.part_bounds, p.max_acceleration)
     cameras = {"observed_scene": sensor_settings(scenario)}
     face = np.array([ob.moving and ob.name in FACE_PARTS for ob in table.obstacles])
     if p.face.enabled and face.any():

@@ -17,6 +17,7 @@ class PartBounds(str, Enum):
     """The accelerations a body part's margin assumes (person/motion_bounds.py)."""
 
     EVERYDAY = "everyday"  # each part's own, from the everyday motions of a meal
+    RANDOM = "random"  # each part's own, from draws of the adversarial random motion
     UNIFORM = "uniform"  # max_acceleration for every part
 
 
@@ -71,9 +72,9 @@ class PerceptionSpec:
     #: z: the clearances grow by z σ of the tracker's noise plus its acceleration bound.
     margin_sigmas: float = 3.0
     #: The accelerations the body parts' margins assume: everyday, each part's own bound over
-    #: the everyday motions of a meal (a head 1.4 m/s², a hand 3.7: person/motion_bounds.py),
-    #: or uniform, max_acceleration for every part, for motions the table does not cover,
-    #: such as random.
+    #: the everyday motions of a meal (a head 1.4 m/s², a hand 3.7: person/motion_bounds.py);
+    #: random, each part's own over draws of the adversarial random motion (a head 3.5, a
+    #: hand 9.3); or uniform, max_acceleration for every part.
     part_bounds: str = PartBounds.EVERYDAY.value
     #: A second, faster camera on the head.
     face: FaceCameraSpec = field(default_factory=FaceCameraSpec)

@@ -12,8 +12,8 @@ limits, the scaled path and power and force limiting), in order:
    scene's generator, starting at U(MOTION_START_S) s: for "person" a `meal` (one to three
    everyday motions of a meal at their published speeds, under the default 1 m/s bound),
    for "adversarial" a `random` one with part speeds up to U(MAX_SPEED_M_S) m/s (at most
-   ISO 13855's 1.6 m/s; its camera's margins then assume perception.max_acceleration
-   for every part, not the everyday motions' per-part bounds).
+   ISO 13855's 1.6 m/s; its camera's margins then assume each part's bound in the
+   random motion, not in the everyday ones).
 2. The scene file keeps that scene's controller and filter; a method changes them.
 3. A draw is rejected when, at q0, a link is within START_CLEARANCE_M of a body
    part, or when the shipped serving run with the person still does not deliver the bite:
@@ -75,9 +75,9 @@ def person_scene_document(seed: int, index: int, name: str, motion: str = "meal"
         speed = round(float(rng.uniform(*MAX_SPEED_M_S)), 3)  # drawn for both families, so
         if motion == "random":  # that they share every other draw
             person["max_speed"] = speed
-            # a camera's margins assume each part's everyday accelerations, which a random
-            # motion's drawn strokes may exceed (person/motion_bounds.py)
-            document.setdefault("perception", {})["part_bounds"] = "uniform"
+            # a camera's margins assume each part's accelerations in the random motion, not
+            # in the everyday ones (person/motion_bounds.py)
+            document.setdefault("perception", {})["part_bounds"] = "random"
         if _feasible(document):
             return document
     raise RuntimeError("no person placement that leaves the arm's task feasible")
