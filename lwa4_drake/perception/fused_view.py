@@ -21,7 +21,7 @@ from lwa4_drake.perception.observer import PERCEPTION_LOG_SIZE
 
 class FusedView(LeafSystem):
     """Inputs `body_*` and `face_*` (each camera's estimated_motion, pair_margin, stale) and
-    `perception_log` (the body camera's, passed on); outputs `estimated_motion`,
+    `body_log` (the body camera's perception_log, passed on); outputs `estimated_motion`,
     `pair_margin`, `stale` and `perception_log`. `face_obstacles` (m,) marks the obstacles the
     face camera watches, `pair_obstacle` (p,) each pair's obstacle."""
 
