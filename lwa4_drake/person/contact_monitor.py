@@ -22,6 +22,11 @@ v_h = n̂·v_o, and the closing speed v_rel = −ḋ = v_r + v_h.
   as motion towards it; from that sample to the contact's end, that pair's samples are
   counted as `pass_through_samples` and not judged. The contact itself is listed
   (`passed_through`) and judged at its start like any other.
+* The bite: a contact that begins while the person takes a bite (`bite`, person/
+  bite_transfer.py), between the tool's link and a part of his head, with the robot not
+  approaching, is the person's on purpose: "person-caused, intended". Its limit is the
+  region's quasi-static force (the face's 65 N), transient or not: the lips stay on the
+  spoon.
 """
 
 from __future__ import annotations
@@ -57,7 +62,21 @@ MAX_LISTED_CONTACTS = 50
 ROBOT_CAUSED = "robot-caused"
 AVOIDABLE = "person-caused, avoidable"
 UNAVOIDABLE = "person-caused, unavoidable"
-CAUSES = (ROBOT_CAUSED, AVOIDABLE, UNAVOIDABLE)
+INTENDED = "person-caused, intended"
+CAUSES = (ROBOT_CAUSED, AVOIDABLE, UNAVOIDABLE, INTENDED)
+
+
+@dataclass(frozen=True)
+class BiteContacts:
+    """Where a contact is the bite's (module docstring): the samples (T,) of the bite, the
+    tool's link and the head's parts."""
+
+    samples: np.ndarray
+    tool_link: str
+    head_parts: frozenset[str]
+
+    def intended(self, i: int, link: str, part: str) -> bool:
+        return bool(self.samples[i]) and link == self.tool_link and part in self.head_parts
 
 
 @dataclass(frozen=True)
@@ -152,10 +171,10 @@ def approach_speeds(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance_
 def monitor_contacts(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance_rate: np.ndarray,
                      obstacle_rate: np.ndarray, points: np.ndarray, directions: np.ndarray,
                      keys: Sequence[str], clearances: np.ndarray, part_radii: np.ndarray,
-                     rules: ContactRules, robot: Robot) -> dict:
+                     rules: ContactRules, robot: Robot, bite: BiteContacts | None = None) -> dict:
     """The run's approach violations and contacts (module docstring) over `robot`'s body-part
     pairs: arrays (T, p) (points, directions (T, p, 3)), keys "LINK/PART", d_s and the parts'
-    radii (p,)."""
+    radii (p,); `bite`: when and where a contact is the bite's."""
     arm = ArmAtSample(robot)
     links = [pair_link(key) for key in keys]
     parts = [pair_part(key) for key in keys]
@@ -183,7 +202,8 @@ def monitor_contacts(t: np.ndarray, q: np.ndarray, capsule: np.ndarray, distance
     for k, part in enumerate(parts):
         for i, end in true_runs(capsule[:, k] < 0.0):
             contact = _contact(arm, t, q, i, k, links[k], part, keys[k], distance_rate,
-                               obstacle_rate, robot_speed, points, directions, rules)
+                               obstacle_rate, robot_speed, points, directions, rules,
+                               bite is not None and bite.intended(i, links[k], part))
             contact["duration_s"] = float(t[end - 1] - t[i])
             contact["depth_m"] = float(-capsule[i:end, k].min())
             contact["passed_through"] = bool(passed[i:end, k].any())
@@ -215,8 +235,9 @@ def _passed_through(capsule: np.ndarray, part_radii: np.ndarray) -> np.ndarray:
 
 
 def _contact(arm: ArmAtSample, t, q, i, k, link, part, key, distance_rate, obstacle_rate,
-             robot_speed, points, directions, rules: ContactRules) -> dict:
-    """One contact at its first sample i on pair k (module docstring)."""
+             robot_speed, points, directions, rules: ContactRules, bitten: bool) -> dict:
+    """One contact at its first sample i on pair k (module docstring); `bitten`: the bite's
+    place and time."""
     J = arm.point_jacobian(q[i], link, points[i, k])
     mass = arm.effective_mass(q[i], J, directions[i, k])
     retreat = arm.retreat_speed(J.T @ directions[i, k])
@@ -225,12 +246,14 @@ def _contact(arm: ArmAtSample, t, q, i, k, link, part, key, distance_rate, obsta
     relative = max(float(-distance_rate[i, k]), 0.0)
     if robot_speed[i, k] > APPROACH_TOLERANCE_M_S:
         cause = ROBOT_CAUSED
+    elif bitten:
+        cause = INTENDED
     elif retreat < RETREAT_FLOOR_M_S or closing > retreat:
         cause = UNAVOIDABLE
     else:
         cause = AVOIDABLE
     region = region_of(part)
-    limit = rules.force_limit(part)
+    limit = region.max_force_n if cause == INTENDED else rules.force_limit(part)
     force = contact_force(region, mass, relative)
     return {"time_s": float(t[i]), "pair": key, "region": region.name, "cause": cause,
             "relative_speed_m_s": relative, "robot_speed_m_s": float(robot_speed[i, k]),

@@ -10,6 +10,11 @@ would add the person's joints to the arm's state and integrate them as
 dynamics, and the plant would then want their contacts; here the plant does
 not see the person at all (robot/lwa4.py) and SceneGraph's distance queries do.
 
+With a bite to take (person.take_bite, person/bite_transfer.py), the block reads the plant's
+body poses on "body_poses" (the tool point: `set_tool`) every CHECK_PERIOD_S; its discrete
+state [since when the spoon has arrived, when the lean began] (NaN: not yet) adds the lean
+to the motion once the spoon has held its standoff for the dwell. Unconnected, no bite.
+
 A tracked person (`tracked=True`, the controller's model in a process of its own,
 hardware/) takes [θ, θ̇, θ̈] on its "skeleton" input, as a skeleton tracker would give
 them, in place of the motion's keyframes; the outputs are the same functions of it.
@@ -46,6 +51,12 @@ from pydrake.systems.framework import LeafSystem
 from lwa4_drake.common.caching import declare_result_cache
 from lwa4_drake.geometry.critical_points import MOTION_SIZE, Obstacle
 from lwa4_drake.person.anthropometry import Percentile, dimensions
+from lwa4_drake.person.bite_transfer import (
+    CHECK_PERIOD_S,
+    TakeBite,
+    spoon_arrived,
+    take_bite_motion,
+)
 from lwa4_drake.person.body import POSE_NAMES, SeatedBody
 from lwa4_drake.person.motions import KeyframeMotion, MotionKind, make_motion
 
@@ -54,12 +65,15 @@ SKIN_RGBA = np.array([0.87, 0.7, 0.58, 1.0])
 
 class PersonMotion(LeafSystem):
     def __init__(self, scene_graph: SceneGraph, body: SeatedBody, motion: KeyframeMotion,
-                 avoided: Sequence[str], tracked: bool = False) -> None:
+                 avoided: Sequence[str], tracked: bool = False, bite: TakeBite | None = None,
+                 standoff: float = 0.0) -> None:
         """Register the body's parts in `scene_graph` (illustration for all, proximity for the
         `avoided` ones, which become the moving `obstacles`); `tracked`: posed from the
-        skeleton input, not from `motion`."""
+        skeleton input, not from `motion`; `bite`: the person takes the bite the spoon holds
+        `standoff` (m) in front of his mouth."""
         super().__init__()
-        self.body, self.motion = body, motion
+        self.body, self.motion, self.bite = body, motion, None if tracked else bite
+        self.tool: tuple[int, np.ndarray] | None = None
         self.source_id = scene_graph.RegisterSource("person")
         self.frame_ids, self.obstacles = [], []
         avoided_rows = []
@@ -81,12 +95,14 @@ class PersonMotion(LeafSystem):
         num_poses = len(POSE_NAMES)
         if tracked:
             skeleton = self.DeclareVectorInputPort("skeleton", 3 * num_poses)
+        if self.bite is not None:
+            self._declare_bite(standoff)
 
         def compute(context):
             if tracked:
                 pose, rate, acceleration = np.split(skeleton.Eval(context), 3)
             else:
-                pose, rate, acceleration = motion(context.get_time())
+                pose, rate, acceleration = self.own_motion(context)
             return body.segments(pose, rate, acceleration)[rows].ravel(), np.concatenate(
                 [pose, rate, acceleration])
 
@@ -112,6 +128,45 @@ class PersonMotion(LeafSystem):
         self.DeclareVectorOutputPort(
             "skeleton", 3 * num_poses,
             lambda context, out: out.SetFromVector(result.Eval(context)[1]))
+
+    def set_tool(self, body_index: int, point: np.ndarray) -> None:
+        """The tool point: `point` (m) on the plant's body `body_index` (its "body_poses")."""
+        self.tool = (int(body_index), np.asarray(point, dtype=float))
+
+    def own_motion(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(θ, θ̇, θ̈) at the context's time: the motion, and the bite's lean once begun."""
+        t = context.get_time()
+        pose, rate, acceleration = self.motion(t)
+        if self.bite is not None:
+            began = context.get_discrete_state(self._bite_state).get_value()[1]
+            if np.isfinite(began):
+                lean = self._lean(t - began)
+                pose, rate, acceleration = pose + lean[0], rate + lean[1], acceleration + lean[2]
+        return pose, rate, acceleration
+
+    def _declare_bite(self, standoff: float) -> None:
+        """The body_poses input, the state [arrived since, lean began] and its check."""
+        self._lean = take_bite_motion(self.body, self.bite, 0.0)
+        poses = self.DeclareAbstractInputPort("body_poses", AbstractValue.Make([RigidTransform()]))
+        self._bite_state = self.DeclareDiscreteState(np.full(2, np.nan))
+
+        def check(context, state) -> None:
+            since, began = context.get_discrete_state(self._bite_state).get_value()
+            if np.isfinite(began) or self.tool is None or not poses.HasValue(context):
+                return
+            body_index, point = self.tool
+            tool_point = poses.Eval(context)[body_index].multiply(point)
+            pose, rate, _ = self.own_motion(context)
+            t = context.get_time()
+            if not spoon_arrived(self.body, pose, rate, standoff, tool_point):
+                since = np.nan
+            elif not np.isfinite(since):
+                since = t
+            if np.isfinite(since) and t - since >= self.bite.dwell - 1e-9:
+                began = t
+            state.get_mutable_vector(self._bite_state).SetFromVector([since, began])
+
+        self.DeclarePeriodicDiscreteUpdateEvent(CHECK_PERIOD_S, 0.0, check)
 
 
 def seated_body(spec) -> SeatedBody:
@@ -143,4 +198,13 @@ def person_motion(scene_graph: SceneGraph, spec, tracked: bool = False) -> Perso
     """The motion source of a scenario's `person:` section (a PersonSpec); `tracked`: posed
     from its skeleton input."""
     body, motion = person_and_motion(spec)
-    return PersonMotion(scene_graph, body, motion, spec.parts, tracked)
+    return PersonMotion(scene_graph, body, motion, spec.parts, tracked, take_bite(spec),
+                        spec.spoon_standoff)
+
+
+def take_bite(spec) -> TakeBite | None:
+    """The bite a PersonSpec's person takes (person.take_bite), leaning in by the standoff."""
+    b = spec.take_bite
+    if not b.enabled:
+        return None
+    return TakeBite(b.dwell, b.lean_in, b.hold, b.withdraw, spec.spoon_standoff)

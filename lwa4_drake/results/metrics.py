@@ -11,11 +11,13 @@ from __future__ import annotations
 import numpy as np
 
 from lwa4_drake.person.contact_monitor import (
+    BiteContacts,
     ApproachSpeeds,
     ContactRules,
     approach_speeds,
     monitor_contacts,
 )
+from lwa4_drake.person.head import HEAD_PARTS
 from lwa4_drake.person.motion_source import seated_body
 from lwa4_drake.person.separation_monitor import (
     MonitorParameters,
@@ -27,7 +29,7 @@ from lwa4_drake.person.separation_monitor import (
 from lwa4_drake.results.limit_metrics import limit_metrics
 from lwa4_drake.results.path_metrics import path_metrics, settling_time
 from lwa4_drake.results.perception_metrics import perception_metrics
-from lwa4_drake.results.serving_metrics import SPOON_TOLERANCE_M, serving_metrics
+from lwa4_drake.results.serving_metrics import bite_samples, serving_metrics
 from lwa4_drake.robot.info import drake_version
 from lwa4_drake.robot.limits import JointLimits
 from lwa4_drake.simulation.diagram import line_displacement
@@ -167,6 +169,10 @@ def safety_metrics(series: TimeSeries, error: np.ndarray, dt: float) -> dict:
 
 
 
+#: The spoon is at its target, the path's end, within this distance (m).
+SPOON_TOLERANCE_M = 2e-3
+
+
 def person_metrics(series: TimeSeries, scenario: Scenario, dt: float,
                    separation: SeparationMonitor) -> dict:
     """The seated person's run: per body part the least distance to any link and the least
@@ -197,7 +203,9 @@ def person_metrics(series: TimeSeries, scenario: Scenario, dt: float,
                 series.t, series.q, capsule, series.distance_rates[:, moving],
                 series.obstacle_rates[:, moving], series.critical_points[:, moving],
                 series.directions[:, moving], keys, series.pair_clearances[moving],
-                part_radii(scenario, keys), contact_rules(scenario), scenario.arm),
+                part_radii(scenario, keys), contact_rules(scenario), scenario.arm,
+                BiteContacts(bite_samples(series, scenario), scenario.arm.tool_link,
+                             frozenset(HEAD_PARTS))),
             "separation_monitor": separation_metrics(separation)}
 
 

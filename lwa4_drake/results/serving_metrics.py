@@ -1,10 +1,12 @@
 """Whether the meal was served: the bite delivered to the mouth where it is, and
 what the schedule gave up for it (waits, back-offs), not the path error.
 
-A bite is delivered at the first sample, within person.bite_time_budget of the path's start,
-where the spoon (the tip) is within SPOON_TOLERANCE_M of the standoff point of the mouth's
-current position (person.spoon_standoff along the face's current forward direction) and the
-mouth is still (slower than MOUTH_STILL_M_S). A wait is an interval in which the scaled path
+Delivered means that the spoon held its standoff, as in outside-mouth transfer: the bite is
+delivered at the first sample, within person.bite_time_budget of the path's start, where
+the spoon has arrived (person/bite_transfer.py: the tool point within 7.5 mm of the standoff
+point of the mouth where it is, the mouth still). With person.take_bite, `bite` says when he
+leaned in (the logged pose leaves his own motion's), how near his lips came to the tool
+point and how far the tool gave way while he took it. A wait is an interval in which the scaled path
 stands or backs off (ṡ < WAIT_SPEED_M_S) away from its ends, after the path's start: the
 schedule giving way to the person (control/path_scaling.py); the designed wait at the mouth
 is not one.
@@ -21,16 +23,13 @@ from lwa4_drake.control.path_scaling import (
     ScaledPath,
     advance,
 )
+from lwa4_drake.person.bite_transfer import spoon_arrived
 from lwa4_drake.person.body import POSE_NAMES
-from lwa4_drake.person.motion_source import seated_body
+from lwa4_drake.person.motion_source import person_and_motion, seated_body
 from lwa4_drake.simulation.diagram import scaled_path, spoon_target
 from lwa4_drake.simulation.scenario import Scenario
 from lwa4_drake.simulation.timeseries import TimeSeries
 
-#: The spoon is at the mouth's standoff point within this distance (m).
-SPOON_TOLERANCE_M = 2e-3
-#: The mouth counts as still below this speed (m/s).
-MOUTH_STILL_M_S = 0.02
 #: The path stands when slower than this (m/s).
 WAIT_SPEED_M_S = 1e-3
 #: Samples farther than this from the neutral mouth's standoff point (m) are not looked at.
@@ -50,13 +49,9 @@ def serving_metrics(series: TimeSeries, scenario: Scenario, dt: float) -> dict:
     delivered_at = None
     if near.size and series.person_pose.size:
         body, standoff = seated_body(scenario.person), scenario.person.spoon_standoff
-        zero = np.zeros(n)
         for i in near:
-            pose, rate = series.person_pose[i, :n], series.person_pose[i, n:]
-            mouth = body.mouth_state(pose, rate, zero)
-            point = mouth[0] + standoff * body.facing(pose)
-            if (np.linalg.norm(tip[i] - point) <= SPOON_TOLERANCE_M
-                    and np.linalg.norm(mouth[1]) <= MOUTH_STILL_M_S):
+            if spoon_arrived(body, series.person_pose[i, :n], series.person_pose[i, n:],
+                             standoff, tip[i]):
                 delivered_at = float(t[i])
                 break
     path = scaled_path(scenario, series.x_desired[0])
@@ -76,7 +71,34 @@ def serving_metrics(series: TimeSeries, scenario: Scenario, dt: float) -> dict:
         waits = true_runs(held)
         result |= {"waits": len(waits), "wait_time_s": float(held.sum() * dt),
                    "wait_starts_s": [float(t[a]) for a, _ in waits][:20]}
+    if scenario.person.take_bite.enabled and series.person_pose.size:
+        result["bite"] = bite_metrics(series, scenario)
     return result
+
+
+def bite_samples(series: TimeSeries, scenario: Scenario) -> np.ndarray:
+    """(T,): the samples in which the person takes the bite: his logged pose off his own
+    motion's (person/bite_transfer.py adds the lean to it)."""
+    n = len(POSE_NAMES)
+    if not (scenario.person.take_bite.enabled and series.person_pose.size):
+        return np.zeros(series.t.size, dtype=bool)
+    own, _, _ = person_and_motion(scenario.person)[1].sample(series.t)
+    return np.abs(series.person_pose[:, :n] - own).max(axis=1) > 1e-9
+
+
+def bite_metrics(series: TimeSeries, scenario: Scenario) -> dict:
+    """When he leaned in (None if he never did), the least distance from his mouth to the
+    tool point while he took the bite, and how far the tool point moved meanwhile (m)."""
+    taking = np.flatnonzero(bite_samples(series, scenario))
+    if not taking.size:
+        return {"taken_at_s": None}
+    n = len(POSE_NAMES)
+    body = seated_body(scenario.person)
+    tip = series.tip_position[taking]
+    mouths = np.array([body.mouth_point(pose) for pose in series.person_pose[taking, :n]])
+    return {"taken_at_s": float(series.t[taking[0]]),
+            "lips_nearest_tool_point_m": float(np.linalg.norm(tip - mouths, axis=1).min()),
+            "tool_gave_way_m": float(np.linalg.norm(tip - tip[0], axis=1).max())}
 
 
 def unhindered_arrival(path: ScaledPath, scenario: Scenario) -> float:

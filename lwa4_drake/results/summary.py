@@ -9,7 +9,7 @@ its least distance, the paper's measures.
 
 from __future__ import annotations
 
-from lwa4_drake.person.contact_monitor import AVOIDABLE, ROBOT_CAUSED, UNAVOIDABLE
+from lwa4_drake.person.contact_monitor import AVOIDABLE, INTENDED, ROBOT_CAUSED, UNAVOIDABLE
 from lwa4_drake.results.metrics import format_mm
 
 
@@ -32,7 +32,8 @@ def run_summary(name: str, metrics: dict) -> str:
     monitor = metrics["person"].get("contact_monitor", {})
     causes = monitor.get("contacts_by_cause", {})
     contacts = " / ".join(f"{causes.get(cause, 0)} {label}" for cause, label in (
-        (ROBOT_CAUSED, "robot-caused"), (AVOIDABLE, "avoidable"), (UNAVOIDABLE, "unavoidable")))
+        (ROBOT_CAUSED, "robot-caused"), (AVOIDABLE, "avoidable"), (UNAVOIDABLE, "unavoidable"),
+        (INTENDED, "intended")))
     return (f"{name}: {metrics['status']}; {bite}; least margin {least}; {limits}; contacts "
             f"{contacts}; robot approach violations "
             f"{monitor.get('robot_approach_violations', 0)}")

@@ -64,6 +64,10 @@ def add_scene(builder: DiagramBuilder, scenario: Scenario) -> Scene:
     scene = populate_scene(plant, scene_graph, scenario, plant_owns_geometry=False,
                            moving=person.obstacles if person else ())
     scene.person = person
+    if person is not None and person.bite is not None:  # he looks where the spoon is
+        tool = plant.GetFrameByName(scene.robot.tool_frame, scene.model)
+        person.set_tool(int(tool.body().index()), tool.GetFixedPoseInBodyFrame().translation())
+        builder.Connect(plant.get_body_poses_output_port(), person.GetInputPort("body_poses"))
     return scene
 
 

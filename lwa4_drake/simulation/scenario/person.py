@@ -5,6 +5,7 @@ from dataclasses import dataclass, field
 
 from lwa4_drake.common.errors import one_line
 from lwa4_drake.person.anthropometry import Percentile
+from lwa4_drake.person.bite_transfer import bite_lean
 from lwa4_drake.person.body import PART_NAMES
 from lwa4_drake.person.motion_source import person_and_motion
 from lwa4_drake.person.motions import (
@@ -41,6 +42,24 @@ class MonitorSpec:
 
 
 @dataclass
+class TakeBiteSpec:
+    """The person takes the bite (person/bite_transfer.py): once the spoon has held its
+    standoff for `dwell`, he leans in by person.spoon_standoff, closes his lips on the spoon
+    and withdraws; off by default (the spoon holds its standoff and he does not move to it)."""
+
+    #: Lean in and take the bite.
+    enabled: bool = False
+    #: How long (s) the spoon holds its standoff before he leans in.
+    dwell: float = 0.5
+    #: The lean in (s), minimum-jerk.
+    lean_in: float = 1.0
+    #: How long (s) his lips stay closed on the spoon.
+    hold: float = 0.6
+    #: The withdrawal (s), minimum-jerk.
+    withdraw: float = 1.0
+
+
+@dataclass
 class PersonSpec:
     """A seated person in the arm's workspace (person/, person/motion_source.py); off by
     default.
@@ -68,8 +87,10 @@ class PersonSpec:
     #: The bound (m/s) on every body part's speed.
     max_speed: float = DEFAULT_MAX_SPEED_M_S
     #: How far (m) in front of the mouth the spoon (the tool) stops (trajectory.target:
-    #: mouth).
+    #: mouth); within ADA's 1-10 cm, the nearest the tool's 40 mm capsule allows.
     spoon_standoff: float = 0.07
+    #: The person leans in and takes the bite.
+    take_bite: TakeBiteSpec = field(default_factory=TakeBiteSpec)
     #: The clearance (m) the tool's capsule keeps from every part of the head.
     tool_head_clearance: float = 0.005
     #: A bite counts as delivered when the spoon reaches the mouth's standoff within this
@@ -98,6 +119,9 @@ def check_person(h: PersonSpec, check: RangeCheck) -> None:
     check.positive("person.spoon_standoff", h.spoon_standoff)
     check.non_negative("person.tool_head_clearance", h.tool_head_clearance)
     check.positive("person.bite_time_budget", h.bite_time_budget)
+    check.non_negative("person.take_bite.dwell", h.take_bite.dwell)
+    for name in ("lean_in", "hold", "withdraw"):
+        check.positive(f"person.take_bite.{name}", getattr(h.take_bite, name))
     m = h.monitor
     check.positive("person.monitor.reaction_time", m.reaction_time)
     if m.human_speed is not None:
@@ -105,6 +129,11 @@ def check_person(h: PersonSpec, check: RangeCheck) -> None:
     for name in ("intrusion_distance", "human_uncertainty", "robot_uncertainty"):
         check.non_negative(f"person.monitor.{name}", getattr(m, name))
     try:  # the body and its motion, as the diagram will build them (milliseconds)
-        person_and_motion(h)
+        body, _ = person_and_motion(h)
     except (ValueError, RuntimeError) as error:
         check.fail("person.motion", one_line(error))
+    if h.take_bite.enabled:
+        try:
+            bite_lean(body, h.spoon_standoff)
+        except ValueError as error:
+            check.fail("person.take_bite", one_line(error))

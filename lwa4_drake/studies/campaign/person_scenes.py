@@ -15,6 +15,10 @@ limits, the scaled path and power and force limiting), in order:
    ISO 13855's 1.6 m/s; its camera's margins then assume each part's bound in the
    random motion, not in the everyday ones).
 2. The scene file keeps that scene's controller and filter; a method changes them.
+   For "person" he also takes the bite (person.take_bite) once the spoon has held its
+   standoff for U(BITE_DWELL_S) s, leaning in over U(BITE_STROKE_S) s, his lips on the
+   spoon for U(BITE_HOLD_S) s, withdrawing over U(BITE_STROKE_S) s; his meal's motions go on
+   meanwhile, so the head may move while he waits.
 3. A draw is rejected when, at q0, a link is within START_CLEARANCE_M of a body
    part, or when the shipped serving run with the person still does not deliver the bite:
    the scene's task must be feasible for the arm alone.
@@ -40,6 +44,12 @@ MOTION_START_S = (0.5, 5.0)
 MAX_SPEED_M_S = (0.5, 1.6)
 START_CLEARANCE_M = 0.04
 MAX_DRAWS = 50
+#: The take_bite draws (s), our choices: the strokes no shorter than the default 1 s, which
+#: keeps the lean's accelerations under 0.4 of each part's everyday bound
+#: (person/motion_bounds.py).
+BITE_DWELL_S = (0.3, 1.0)
+BITE_STROKE_S = (1.0, 1.6)
+BITE_HOLD_S = (0.4, 1.0)
 #: The still person's run that judges rule 3 lasts this long (s): the unhindered bite comes
 #: at about 5.3 s.
 FEASIBILITY_RUN_S = 8.0
@@ -78,6 +88,11 @@ def person_scene_document(seed: int, index: int, name: str, motion: str = "meal"
             # a camera's margins assume each part's accelerations in the random motion, not
             # in the everyday ones (person/motion_bounds.py)
             document.setdefault("perception", {})["part_bounds"] = "random"
+        bite = {name: round(float(rng.uniform(*span)), 3) for name, span in (
+            ("dwell", BITE_DWELL_S), ("lean_in", BITE_STROKE_S), ("hold", BITE_HOLD_S),
+            ("withdraw", BITE_STROKE_S))}
+        if motion == "meal":
+            person["take_bite"] = {"enabled": True, **bite}
         if _feasible(document):
             return document
     raise RuntimeError("no person placement that leaves the arm's task feasible")

@@ -56,7 +56,7 @@ def _by_method(rows: Sequence[dict]) -> dict[str, list[dict]]:
 
 
 def _column(rows: Sequence[dict], key: str) -> np.ndarray:
-    return np.array([number(row[key]) for row in rows])
+    return np.array([number(row.get(key)) for row in rows])
 
 
 def _rate(rows: Sequence[dict], key: str) -> float:
@@ -207,15 +207,16 @@ def meal_section(rows: Sequence[dict]) -> list[str]:
     if not meals:
         return []
     lines = ["## The meal", "",
-             "A meal is served safely when the bite is delivered (the spoon at the standoff "
-             "within 2 mm of the mouth, the mouth still, within the time budget), the run "
+             "A meal is served safely when the bite is delivered (the spoon within 7.5 mm of "
+             "its standoff point in front of the mouth, the mouth still, within the time "
+             "budget: `person/bite_transfer.py`), the run "
              "stays within the URDF's limits, the robot never moves towards a part inside its "
              "clearance or faster than the part's ISO/TS 15066 speed within the activation "
              "distance, and no contact is robot-caused or avoidable by the robot "
              "(`person/contact_monitor.py`).", "",
              "| method | runs | served safely | bite delivered | median delay | within limits "
              "| runs with approach violations | contacts robot-caused / person-caused "
-             "avoidable / unavoidable |", "|---|---|---|---|---|---|---|---|"]
+             "avoidable / unavoidable / intended |", "|---|---|---|---|---|---|---|---|"]
     listed = []
     for method, group in _by_method(meals).items():
         delay = _column([r for r in group if r["bite_delivered"] == "true"], "delivery_delay_s")

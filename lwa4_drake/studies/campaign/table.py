@@ -19,14 +19,14 @@ from pathlib import Path
 import numpy as np
 
 from lwa4_drake.common.atomic import write_text_atomically
-from lwa4_drake.person.contact_monitor import AVOIDABLE, ROBOT_CAUSED, UNAVOIDABLE
+from lwa4_drake.person.contact_monitor import AVOIDABLE, INTENDED, ROBOT_CAUSED, UNAVOIDABLE
 from lwa4_drake.results.run_folder import SCENARIO_FILE, load_metrics, load_series
 from lwa4_drake.simulation.scenario import Scenario, load_scenario
 from lwa4_drake.studies.path_feasibility import path_feasibility
 
 #: The contact causes' columns (contacts_<short>).
 CAUSE_COLUMNS = {ROBOT_CAUSED: "robot_caused", AVOIDABLE: "avoidable",
-                 UNAVOIDABLE: "unavoidable"}
+                 UNAVOIDABLE: "unavoidable", INTENDED: "intended"}
 #: Success: no penetration and the task error below this (m).
 TASK_ERROR_SUCCESS_M = 1e-3
 #: Success within limits: clearance >= d_s − this (m), within the URDF's limits
@@ -116,7 +116,7 @@ def meal_cells(person: dict | None) -> dict:
         "robot_approach_violations": monitor["robot_approach_violations"],
         "clearance_rule_violations": monitor.get("clearance_rule_violations"),
         "samples_within_activation": monitor.get("samples_within_activation"),
-        **{f"contacts_{short}": monitor["contacts_by_cause"][cause]
+        **{f"contacts_{short}": monitor["contacts_by_cause"].get(cause, 0)
            for cause, short in CAUSE_COLUMNS.items()},
         "contacts": "; ".join(
             f"{c['time_s']:.2f} s {c['pair']} ({c['region']}, {c['cause']}): "

@@ -1,0 +1,106 @@
+"""Outside-mouth bite transfer: the spoon holds still in front of the lips, and the person
+leans in and takes the bite.
+
+Feeding practice (SPEC §14): the arm brings the food to a standoff in front of the mouth
+and holds it there; the person closes the last gap (ADA: "arrived" within 7.5 mm of the
+standoff point; Obi and Bestic: a fixed spot the person moves to). Here:
+
+* The spoon has arrived when the tool point is within ARRIVAL_TOLERANCE_M of the standoff
+  point of the mouth where it is (person.spoon_standoff along the face's forward
+  direction) and the mouth is slower than MOUTH_STILL_M_S (`spoon_arrived`).
+  results/serving_metrics.py calls that the bite delivered.
+* With person.take_bite, once the spoon has arrived and stayed so for `dwell` seconds, the
+  person leans in (`lean_in` s), holds (`hold` s: the lips close on the spoon) and withdraws
+  (`withdraw` s), each stroke minimum-jerk (person/motions.py). The lean brings the mouth
+  forward by the standoff: the trunk leans by α and the head pitches up by α, so the face
+  keeps its direction (`bite_lean`). The lean is added to the person's own motion.
+
+The arm does not make way by design: it holds the spoon at the end of its path, and the
+safety filter keeps the tool's capsule person.tool_head_clearance from the head, so the tool
+yields along the approaching face at the filter's rows (control/safety/). A contact the
+leaning face makes with the still tool is intended and person-caused
+(person/contact_monitor.py), judged against the face's quasi-static force (ISO/TS 15066
+Table A.2: 65 N).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from lwa4_drake.person.body import POSE_NAMES, SeatedBody
+from lwa4_drake.person.motions import KeyframeMotion
+
+#: The spoon has arrived within this distance (m) of the standoff point (ADA's 7.5 mm).
+ARRIVAL_TOLERANCE_M = 7.5e-3
+#: The mouth counts as still below this speed (m/s).
+MOUTH_STILL_M_S = 0.02
+#: How often (s) the person looks whether the spoon has arrived.
+CHECK_PERIOD_S = 0.01
+#: The largest lean (rad) that `bite_lean` searches.
+MAX_LEAN_RAD = np.radians(30.0)
+
+_LEAN, _PITCH = POSE_NAMES.index("lean"), POSE_NAMES.index("head_pitch")
+
+
+@dataclass(frozen=True)
+class TakeBite:
+    """The take_bite strokes' durations (s) and how far the mouth comes forward (m)."""
+
+    dwell: float
+    lean_in: float
+    hold: float
+    withdraw: float
+    depth: float
+
+    @property
+    def duration(self) -> float:
+        """From the lean's start to the end of the withdrawal (s)."""
+        return self.lean_in + self.hold + self.withdraw
+
+
+def standoff_point(body: SeatedBody, pose: np.ndarray, standoff: float) -> np.ndarray:
+    """The point `standoff` (m) in front of the mouth of `pose`, along the face's direction."""
+    return body.mouth_point(pose) + standoff * body.facing(pose)
+
+
+def spoon_arrived(body: SeatedBody, pose: np.ndarray, rate: np.ndarray, standoff: float,
+                  tool_point: np.ndarray) -> bool:
+    """The tool point within ARRIVAL_TOLERANCE_M of the mouth's standoff point, the mouth still
+    (module docstring)."""
+    mouth_speed = np.linalg.norm(body.mouth_state(pose, rate, np.zeros_like(pose))[1])
+    return bool(np.linalg.norm(tool_point - standoff_point(body, pose, standoff))
+                <= ARRIVAL_TOLERANCE_M and mouth_speed <= MOUTH_STILL_M_S)
+
+
+def bite_lean(body: SeatedBody, depth: float) -> np.ndarray:
+    """The pose offset that brings the neutral mouth `depth` (m) forward along the face's
+    direction: lean α, head pitch −α (the face keeps its direction), α by bisection."""
+    neutral = np.zeros(len(POSE_NAMES))
+    mouth, forward = body.mouth_point(neutral), body.facing(neutral)
+
+    def offset(alpha: float) -> np.ndarray:
+        pose = neutral.copy()
+        pose[_LEAN], pose[_PITCH] = alpha, -alpha
+        return pose
+
+    def reach(alpha: float) -> float:
+        return float((body.mouth_point(offset(alpha)) - mouth) @ forward)
+
+    if not 0.0 <= depth <= reach(MAX_LEAN_RAD):
+        raise ValueError(f"a lean of up to {np.degrees(MAX_LEAN_RAD):.0f} deg brings the mouth "
+                         f"{reach(MAX_LEAN_RAD):.3f} m forward, not {depth:.3f} m")
+    low, high = 0.0, MAX_LEAN_RAD
+    for _ in range(50):
+        middle = (low + high) / 2
+        low, high = (middle, high) if reach(middle) < depth else (low, middle)
+    return offset((low + high) / 2)
+
+
+def take_bite_motion(body: SeatedBody, bite: TakeBite, start: float) -> KeyframeMotion:
+    """The lean in, the hold and the withdrawal from `start` (s), as a pose offset."""
+    lean = bite_lean(body, bite.depth)
+    zero = np.zeros_like(lean)
+    times = start + np.cumsum([0.0, bite.lean_in, bite.hold, bite.withdraw])
+    return KeyframeMotion(times, np.array([zero, lean, lean, zero]))
