@@ -1,0 +1,82 @@
+"""The arm's dynamics from the plant's own parameters, read once: M, C(q, q̇)q̇ and τ_g at a
+state by the compiled CRBA and RNEA (robot/dynamics_kernels.py), with no call into Drake.
+
+Each moving body of the chain carries the bodies welded to it (a payload, a flange): their
+spatial inertias are summed about its origin, in its frame. The terms are those of the
+plant's context at construction (its masses and inertias as parameters); tests hold them to
+Drake's CalcMassMatrix, CalcBiasTerm and CalcGravityGeneralizedForces.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import Frame, RevoluteJoint
+from pydrake.systems.framework import Context
+
+from lwa4_drake.robot.dynamics_kernels import chain_dynamics
+from lwa4_drake.robot.kinematics import ChainKinematics
+
+
+class ArmDynamics(NamedTuple):
+    """M v̇ + C(q, v)v = τ_g + τ at one state [q; q̇]."""
+
+    M: np.ndarray  # (n, n)
+    bias: np.ndarray  # (n,) C(q, q̇)q̇
+    gravity: np.ndarray  # (n,) τ_g
+
+
+class ChainDynamics:
+    """The dynamics of the chain from the plant's base to `tool_frame`."""
+
+    def __init__(self, plant: MultibodyPlant, tool_frame: Frame,
+                 context: Context | None = None) -> None:
+        context = context or plant.CreateDefaultContext()
+        self.kinematics = ChainKinematics(plant, tool_frame)
+        masses, coms, inertias = [], [], []
+        for body in chain_bodies(plant, tool_frame):
+            mass, com, inertia = welded_inertia(plant, context, body)
+            masses.append(mass)
+            coms.append(com)
+            inertias.append(inertia)
+        self.masses, self.coms, self.inertias = np.array(masses), np.array(coms), np.array(
+            inertias)
+        self.gravity = np.array(plant.gravity_field().gravity_vector(), dtype=float)
+
+    @property
+    def constants(self) -> tuple[np.ndarray, ...]:
+        """The constant arrays, in the order chain_dynamics takes them after q and q̇."""
+        k = self.kinematics
+        return (k.base_rotation, k.base_translation, k.joint_rotations, k.joint_translations,
+                self.masses, self.coms, self.inertias, self.gravity)
+
+    def __call__(self, q: np.ndarray, qdot: np.ndarray) -> ArmDynamics:
+        return ArmDynamics(*chain_dynamics(np.asarray(q, dtype=float),
+                                           np.asarray(qdot, dtype=float), *self.constants))
+
+
+def chain_bodies(plant: MultibodyPlant, tool_frame: Frame) -> list:
+    """The child bodies of the chain's revolute joints, base to tool (ChainKinematics's)."""
+    joints = [plant.get_joint(index) for index in plant.GetJointIndices(
+        tool_frame.model_instance())]
+    return [joint.child_body() for joint in joints if isinstance(joint, RevoluteJoint)]
+
+
+def welded_inertia(plant: MultibodyPlant, context: Context,
+                   body) -> tuple[float, np.ndarray, np.ndarray]:
+    """(mass, centre of mass, rotational inertia about it) of `body` with every body welded to
+    it, in its frame."""
+    X_WB = body.EvalPoseInWorld(context)
+    mass, first_moment, about_origin = 0.0, np.zeros(3), np.zeros((3, 3))
+    for other in plant.GetBodiesWeldedTo(body):
+        X_BC = X_WB.InvertAndCompose(other.EvalPoseInWorld(context))
+        M_CBo_B = other.CalcSpatialInertiaInBodyFrame(context).ReExpress(
+            X_BC.rotation()).Shift(-X_BC.translation())
+        mass += M_CBo_B.get_mass()
+        first_moment += M_CBo_B.get_mass() * M_CBo_B.get_com()
+        about_origin += M_CBo_B.CalcRotationalInertia().CopyToFullMatrix3()
+    com = first_moment / mass
+    about_com = about_origin - mass * (com @ com * np.eye(3) - np.outer(com, com))
+    return mass, com, about_com
