@@ -34,7 +34,7 @@ def test_tick_parts_and_scaling_report_every_field():
     states = np.hstack([series.q, series.qdot])[::20]
     times = series.t[::20]
     cost = tick_cost(scenario, states, times)
-    assert set(cost) == {"tick", "drake_dynamics", "drake_distance_query", "compiled_arithmetic",
+    assert set(cost) == {"tick", "compiled_dynamics", "drake_distance_query", "compiled_arithmetic",
                          "dispatch_and_glue"}
     assert all(0 < v["median_us"] <= v["p99_us"] for k, v in cost.items()
                if k != "dispatch_and_glue")

@@ -13,7 +13,6 @@ from typing import NamedTuple
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import Frame, RevoluteJoint
 from pydrake.systems.framework import Context
 
 from lwa4_drake.robot.dynamics_kernels import chain_dynamics
@@ -29,14 +28,15 @@ class ArmDynamics(NamedTuple):
 
 
 class ChainDynamics:
-    """The dynamics of the chain from the plant's base to `tool_frame`."""
+    """The dynamics of a chain (ChainKinematics) of `plant`, with the masses and inertias of
+    `context` (default: the plant's defaults)."""
 
-    def __init__(self, plant: MultibodyPlant, tool_frame: Frame,
+    def __init__(self, plant: MultibodyPlant, chain: ChainKinematics,
                  context: Context | None = None) -> None:
         context = context or plant.CreateDefaultContext()
-        self.kinematics = ChainKinematics(plant, tool_frame)
+        self.kinematics = chain
         masses, coms, inertias = [], [], []
-        for body in chain_bodies(plant, tool_frame):
+        for body in chain.bodies:
             mass, com, inertia = welded_inertia(plant, context, body)
             masses.append(mass)
             coms.append(com)
@@ -52,16 +52,24 @@ class ChainDynamics:
         return (k.base_rotation, k.base_translation, k.joint_rotations, k.joint_translations,
                 self.masses, self.coms, self.inertias, self.gravity)
 
+    def holding(self, mass: float, point: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The constants with a point mass `mass` (kg) at `point` (m, in the last body's frame)
+        added to the last body: a tool load (control/law/tool_load.py)."""
+        masses, coms, inertias = self.masses.copy(), self.coms.copy(), self.inertias.copy()
+        m, c, total = masses[-1], coms[-1], masses[-1] + mass
+        com = (m * c + mass * point) / total
+        inertias[-1] = inertias[-1] + _shifted(m, c - com) + _shifted(mass, point - com)
+        masses[-1], coms[-1] = total, com
+        return (*self.constants[:4], masses, coms, inertias, self.gravity)
+
     def __call__(self, q: np.ndarray, qdot: np.ndarray) -> ArmDynamics:
         return ArmDynamics(*chain_dynamics(np.asarray(q, dtype=float),
                                            np.asarray(qdot, dtype=float), *self.constants))
 
 
-def chain_bodies(plant: MultibodyPlant, tool_frame: Frame) -> list:
-    """The child bodies of the chain's revolute joints, base to tool (ChainKinematics's)."""
-    joints = [plant.get_joint(index) for index in plant.GetJointIndices(
-        tool_frame.model_instance())]
-    return [joint.child_body() for joint in joints if isinstance(joint, RevoluteJoint)]
+def _shifted(mass: float, offset: np.ndarray) -> np.ndarray:
+    """The parallel-axis term of `mass` at `offset`: m(|r|² 1 − r rᵀ)."""
+    return mass * (offset @ offset * np.eye(3) - np.outer(offset, offset))
 
 
 def welded_inertia(plant: MultibodyPlant, context: Context,
@@ -78,5 +86,4 @@ def welded_inertia(plant: MultibodyPlant, context: Context,
         first_moment += M_CBo_B.get_mass() * M_CBo_B.get_com()
         about_origin += M_CBo_B.CalcRotationalInertia().CopyToFullMatrix3()
     com = first_moment / mass
-    about_com = about_origin - mass * (com @ com * np.eye(3) - np.outer(com, com))
-    return mass, com, about_com
+    return mass, com, about_origin - _shifted(mass, com)

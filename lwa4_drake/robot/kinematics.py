@@ -55,6 +55,8 @@ class ChainKinematics:
         self.joint_translations = np.array(translations)
         self.tool_point = tool_frame.CalcPose(context, last).translation()
         self.num_joints = len(joints)
+        #: The joints' child bodies, base to tool.
+        self.bodies = [joint.child_body() for joint in joints]
 
     @property
     def constants(self) -> tuple[np.ndarray, ...]:

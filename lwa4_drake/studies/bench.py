@@ -148,11 +148,10 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
     if not parts_too:
         return {"tick": _stats(ticks)}
 
-    scratch = plant.CreateDefaultContext()
     objective, controller = h.objective, h.controller
     query = PairQuery(h.pair_table)
     parts: dict[str, list[float]] = {k: [] for k in (
-        "drake_dynamics", "drake_distance_query", "compiled_arithmetic")}
+        "compiled_dynamics", "drake_distance_query", "compiled_arithmetic")}
 
     def timed(name: str, fn: Callable):
         start = time.perf_counter()
@@ -164,11 +163,7 @@ def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
         root.SetTime(t)
         plant.SetPositionsAndVelocities(plant_context, state)
 
-        def dynamics():  # what the controller's tick calls, no more
-            plant.SetPositionsAndVelocities(scratch, state)
-            return controller.model_terms(scratch)[:2]
-
-        M, N = timed("drake_dynamics", dynamics)
+        M, N = timed("compiled_dynamics", lambda: controller.model_terms(state)[:2])
         query_object = objective.query_port.Eval(objective_context)
         distance = timed("drake_distance_query", lambda: query(query_object))
         motion = desired_motion(h.desired_path, t)

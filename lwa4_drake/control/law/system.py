@@ -39,10 +39,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from lwa4_drake.common.caching import (
-    declare_result_cache,
-    declare_scratch_plant_context,
-)
+from lwa4_drake.common.caching import declare_result_cache
 from lwa4_drake.control.law.damping import Damping
 from lwa4_drake.control.law.kernels import (
     NOT_FINITE,
@@ -51,6 +48,8 @@ from lwa4_drake.control.law.kernels import (
     saturated_objective,
 )
 from lwa4_drake.control.law.tool_load import ToolLoad
+from lwa4_drake.robot.dynamics import ChainDynamics
+from lwa4_drake.robot.dynamics_kernels import chain_dynamics
 from lwa4_drake.robot.kinematics import ChainKinematics
 
 
@@ -133,7 +132,10 @@ class TaskSpaceController(LeafSystem):
             if settings.disturbance_input else None
         self.load_port = self.DeclareVectorInputPort("load_mass", 1) \
             if load is not None else None
-        scratch = declare_scratch_plant_context(self, plant)
+        dynamics = ChainDynamics(plant, chain)
+        if load is not None:  # the load's point in the chain's last body
+            load_point = load.body.body_frame().CalcPose(
+                plant.CreateDefaultContext(), chain.bodies[-1].body_frame()) @ load.point
         q_hold = np.asarray(q_hold, dtype=float)
         full = settings.nonlinear_terms is NonlinearTerms.FULL
 
@@ -165,11 +167,9 @@ class TaskSpaceController(LeafSystem):
             self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, integrate)
 
         def compute(context) -> ControllerTick:
-            state, pc = self.state_port.Eval(context), scratch.Eval(context)
-            if load is not None:
-                load.set_mass(pc, float(self.load_port.Eval(context)[0]))
-            plant.SetPositionsAndVelocities(pc, state)
-            M, N, bias = self.model_terms(pc)
+            state = self.state_port.Eval(context)
+            load_mass = None if load is None else float(self.load_port.Eval(context)[0])
+            M, N, bias = self.model_terms(state, load_mass)
             if self.disturbance_port is not None:  # τ = (11) − τ̂: N as the plant has it
                 N = N - self.disturbance_port.Eval(context)
             motion = self.motion_port.Eval(context)
@@ -181,14 +181,15 @@ class TaskSpaceController(LeafSystem):
             model = model_vector(M, bias, J) if with_model else None
             return ControllerTick(torque, qddot, log, model, status)
 
-        def model_terms(plant_context) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-            M, N = plant.CalcMassMatrix(plant_context), -plant.CalcGravityGeneralizedForces(
-                plant_context)
-            bias = plant.CalcBiasTerm(plant_context) if full or with_model else None
-            return M, (N + bias if full else N), bias
+        def model_terms(state: np.ndarray, load_mass: float | None = None
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            constants = dynamics.constants if load_mass is None else dynamics.holding(
+                load_mass, load_point)
+            M, bias, gravity = chain_dynamics(state[:n], state[n:], *constants)
+            return M, (bias - gravity if full else -gravity), bias
 
-        #: The Drake part of a tick: a plant context at the state -> (M, N, C(q, q̇)q̇ or None;
-        #: the bias term only where N is full or the model port needs it).
+        #: The model's part of a tick: the state (and the load m̂ held) -> (M, N, C(q, q̇)q̇),
+        #: by the compiled CRBA and RNEA from the plant's parameters (robot/dynamics.py).
         self.model_terms = model_terms
         #: The compiled part of a tick: (state, M, N, [x_d, ẋ_d, ẍ_d], objective) -> the tick.
         self.arithmetic = arithmetic
