@@ -34,7 +34,9 @@ from lwa4_drake.person.contact_monitor import (
     approach_speeds,
     monitor_contacts,
 )
+from lwa4_drake.geometry.critical_points_kernels import critical_points
 from lwa4_drake.robot.arm import robot
+from lwa4_drake.robot.kinematics import ChainKinematics
 from lwa4_drake.robot.lwa4 import PAPER_LINK_BODY, arm_plant
 
 LWA4 = robot("lwa4")
@@ -85,10 +87,10 @@ def test_the_effective_mass_is_the_plants_impulse_response_at_a_critical_point(l
 
 
 def _region_rows(part: str, distance: float, clearance: float = 0.03, margin: float = 0.0,
-                 radii: float = 0.0, across: float = 0.0):
+                 radii: float = 0.0, across: float = 0.0, slide: tuple = (0.0, 0.0)):
     """The filter's one contact speed row for a pair of `part` at `distance` (m), held at
     `clearance` of which `margin` is the tracker's, the link point moving at `across` m/s
-    across n̂."""
+    across n̂, and `slide` (|ω × ê| g, |ω × ê| L) the critical point's sliding terms."""
     arm = ArmAtSample(LWA4)
     plant = arm_plant()
     context = plant.CreateDefaultContext()
@@ -102,7 +104,7 @@ def _region_rows(part: str, distance: float, clearance: float = 0.03, margin: fl
                            np.array([distance]), np.array([rate]), np.array([clearance]),
                            np.array([1.0]), 1e-9, 0.15, 20.0,
                            np.array([region_row(part, True, 0.06)]), touching,
-                           np.array([margin]), np.array([radii]), np.array([across]))
+                           np.array([margin]), np.array([radii]), np.array([[across, *slide]]))
     assert touching[0] == (r == 1 and distance < 0.0)
     return r, C[0], d[0], M, jtu, qdot, acc, drift, rate
 
@@ -275,3 +277,62 @@ def test_with_a_tracker_margin_the_row_holds_for_every_true_geometry_within_it()
                                                                 radii, 0.0)
     lead = -(d_lead + jtu @ acc + drift) / 20.0 - jtu @ qdot  # no lead, so no rate term
     assert lead == pytest.approx(CONTACT_SPEED_TARGET * v_max)  # (at_lead − m) < 0.15
+
+
+@pytest.mark.parametrize("slide, lowering", [((2.0, 0.01), 0.01), ((0.3, 0.1), 0.006)])
+def test_the_row_is_lowered_by_how_far_the_critical_point_may_slide(slide, lowering):
+    """With the margin m = 0.02 the bound also drops by min(m |ω × ê| g, |ω × ê| L)."""
+    m, radii = 0.02, 0.12
+    bounds = []
+    for terms in ((0.0, 0.0), slide):
+        _, _, d_at, M, jtu, qdot, acc, drift, rate = _region_rows(
+            "head", 0.1, 0.03 + m, m, radii, 0.0, terms)
+        bounds.append(-(d_at + jtu @ acc + drift) / 20.0 - jtu @ qdot)
+    assert bounds[0] - bounds[1] == pytest.approx(lowering)
+
+
+def _pair_terms(kinematics, segment, body, extent, radius=0.03, link_radius=0.04):
+    motion = np.zeros((1, 18))
+    motion[0, :6] = segment
+    return critical_points(np.zeros(1), np.array([body]), np.zeros(1), np.array([extent]),
+                           np.array([link_radius]), np.array([0]), np.array([radius]), motion,
+                           np.array([False]), False, kinematics.origins, kinematics.screws,
+                           kinematics.screw_rates, kinematics.twists)
+
+
+@pytest.mark.parametrize("sphere", [True, False])
+def test_the_true_approach_speed_stays_within_what_the_seen_pair_exposes(sphere):
+    """A part seen with an error of at most m (a sphere anywhere within m; a segment displaced
+    by at most m): the link's speed towards the true part, at the true critical point, is at
+    most the seen one + sin θ |v_c⊥| + min(g m, L) |ω × ê|, on links 3 and 4 at random states.
+    Without the slide term it is not (by up to some 10 mm/s here)."""
+    chain = ChainKinematics(LWA4.plant, LWA4.plant.GetFrameByName(LWA4.tool_frame))
+    rng = np.random.default_rng(3)
+    m, excess, excess_without = 0.01, -np.inf, -np.inf
+    for trial in range(80):
+        q, qdot = rng.uniform(-2, 2, 7), rng.uniform(-1.5, 1.5, 7)
+        kinematics = chain(q, qdot)
+        body, extent = (6, 0.0824) if trial % 2 else (4, 0.317)
+        axis = extent * kinematics.screws[body, :3]
+        point = kinematics.origins[body] + rng.uniform(0, 1) * axis
+        normal = rng.normal(size=3)
+        normal -= normal @ axis / (axis @ axis) * axis
+        centre = point + rng.uniform(0.08, 0.2) * normal / np.linalg.norm(normal)
+        half = 0.0 if sphere else rng.uniform(0.015, 0.1)
+        along = rng.normal(size=3)
+        segment = np.concatenate([centre - half * along / np.linalg.norm(along),
+                                  centre + half * along / np.linalg.norm(along)])
+        distance, _, _, JTu, _, _, _, _, across = _pair_terms(kinematics, segment, body, extent)
+        seen = -(JTu[0] @ qdot)
+        sin_theta = m / (distance[0] + 0.07)
+        without = seen + sin_theta * across[0, 0]
+        bound = without + min(m * across[0, 1], across[0, 2])
+        for _ in range(60):
+            shift = rng.normal(size=3)
+            shift *= m * rng.uniform() ** (1 / 3) / np.linalg.norm(shift)
+            true_JTu = _pair_terms(kinematics, segment + np.tile(shift, 2), body, extent)[3]
+            true = -(true_JTu[0] @ qdot)
+            excess, excess_without = max(excess, true - bound), max(excess_without,
+                                                                    true - without)
+    assert excess <= 1e-9
+    assert excess_without > 1e-3

@@ -181,7 +181,8 @@ def test_a_closing_speed_no_effort_can_answer_gets_the_least_violation_within_th
     J = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME))(q, np.zeros(n)).J
     row = np.zeros(n)
     row[1] = 0.4  # joint 2 moves the link away at 0.4 m per rad
-    block.clearance_port.FixValue(context, np.concatenate(([0.009], [-30.0], row, [0.0, 0.0, 0.0])))
+    # d, ḋ, J_cᵀn̂, the drifts and the three exposed speeds (control/objective/kernels.py)
+    block.clearance_port.FixValue(context, np.concatenate(([0.009], [-30.0], row, np.zeros(5))))
     tau_nom = -plant.CalcGravityGeneralizedForces(scratch)
     block.torque_port.FixValue(context, tau_nom)
     block.acceleration_port.FixValue(context, np.zeros(n))

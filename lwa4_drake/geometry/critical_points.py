@@ -181,7 +181,7 @@ class CriticalPoints:
     distance_rate: np.ndarray  # (p,) ḋ = (J_cᵀû)·q̇ − û·v_o
     obstacle_rate: np.ndarray  # (p,) û·v_o, the obstacle's approach speed
     obstacle_drift: np.ndarray  # (p,) the obstacle's part of ḧ
-    across_speed: np.ndarray  # (p,) the link point's speed across û, |v_c − û(û·v_c)|
+    across_speed: np.ndarray  # (p, 3) the speeds an error in c and û can expose (kernel's)
 
 
 class PairQuery:

@@ -99,8 +99,11 @@ def critical_points(capsule_distance, body, start, extent, link_radius, obstacle
                     obstacle_radius, motion, from_drake, line_model, origins, screws, rates,
                     twists):
     """Per pair k: (d (p,), û (p,3), nearest link surface point (p,3), J_cᵀû (p,n),
-    d/dt J_cᵀû (p,n), ḋ (p,), û·v_o (p,), the obstacle's drift of ḧ (p,), the speed of the
-    link's material point at c across û, |v_c − û(û·v_c)| (p,)) in the chosen distance model; `motion` (m, 18) per obstacle, `obstacle_of_pair` indexes it;
+    d/dt J_cᵀû (p,n), ḋ (p,), û·v_o (p,), the obstacle's drift of ḧ (p,), the link's speeds
+    that an error in c and û can expose (p, 3): [|v_c − û(û·v_c)|, the link point's speed
+    across û; |ω × ê| g and |ω × ê| L, how fast a shift of c along the link's axis ê changes
+    v_c per metre the obstacle is off (g = 1 for a sphere, 1/sin φ for a segment at φ to ê)
+    and at most (L the link's segment length)]) in the chosen distance model; `motion` (m, 18) per obstacle, `obstacle_of_pair` indexes it;
     `capsule_distance[k]` is Drake's where `from_drake[k]` (else unused)."""
     p, n = capsule_distance.size, screws.shape[0]
     distance = np.empty(p)
@@ -111,7 +114,7 @@ def critical_points(capsule_distance, body, start, extent, link_radius, obstacle
     d_rate = np.empty(p)
     obstacle_rate = np.empty(p)
     obstacle_drift = np.empty(p)
-    across = np.empty(p)
+    across = np.empty((p, 3))
     for k in range(p):
         bd, row = body[k], motion[obstacle_of_pair[k]]
         a = origins[bd] + start[k] * screws[bd, :3]
@@ -167,6 +170,17 @@ def critical_points(capsule_distance, body, start, extent, link_radius, obstacle
         obstacle_rate[k] = dot3(u, o_rate)
         obstacle_drift[k] = -(dot3(u, o_accel + t_rate * f_rate) + dot3(u_rate, o_rate))
         normal_speed = dot3(u, c_rate)
-        across[k] = math.sqrt(max(dot3(c_rate, c_rate) - normal_speed * normal_speed, 0.0))
+        across[k, 0] = math.sqrt(max(dot3(c_rate, c_rate) - normal_speed * normal_speed, 0.0))
+        # a shift of c along ê by Δs changes v_c by Δs (ω × ê): Δs <= g·(the obstacle's
+        # offset), the closest point of a line to a point (g = 1) or to a line at φ (1/sin φ)
+        turning = cross3(omega, e)
+        spin = math.sqrt(dot3(turning, turning)) / max(extent[k], DIRECTION_EPSILON_M)
+        gain = 1.0
+        if dot3(f, f) > 0.0 and extent[k] > 0.0:
+            sine = cross3(e, f)
+            sine_norm = math.sqrt(dot3(sine, sine) / (dot3(e, e) * dot3(f, f)))
+            gain = 1.0 / max(sine_norm, 1e-9)
+        across[k, 1] = spin * gain
+        across[k, 2] = spin * extent[k]
     return (distance, direction, surface, JTu, JTu_rate, d_rate, obstacle_rate,
             obstacle_drift, across)

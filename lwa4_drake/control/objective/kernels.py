@@ -31,8 +31,9 @@ from lwa4_drake.geometry.critical_points_kernels import critical_points
 from lwa4_drake.robot.kinematics_kernels import chain_kinematics
 
 #: The clearance vector holds CLEARANCE_FIELDS + n numbers per pair: d, ḋ, J_cᵀn̂ (n), ḧ's
-#: drift, the robot's own part of it, the link point's speed across n̂.
-CLEARANCE_FIELDS = 5
+#: drift, the robot's own part of it, and the three speeds an error in the critical point
+#: can expose (geometry/critical_points_kernels.py).
+CLEARANCE_FIELDS = 7
 
 EXPONENTIAL, RECIPROCAL, DISTANCE_SUM, DISTANCE_SQUARED = 0, 1, 2, 3
 
@@ -79,7 +80,8 @@ def objective_tick(q, qdot, base_rotation, base_translation, joint_rotations, jo
 
     objective = [g, ġ, d, d_capsule, surface points (3p), û (3p), ḋ (p), û·v_o (p)];
     clearance = [d_capsule, ḋ, J_cᵀn̂ (p·n), d/dt(J_cᵀn̂)·q̇ + the obstacle's drift (p),
-    d/dt(J_cᵀn̂)·q̇ alone (p), the link point's speed across n̂ (p)] on the exact capsules (empty unless `with_clearance`).
+    d/dt(J_cᵀn̂)·q̇ alone (p), the speeds an error in the critical point can expose (p × 3,
+    critical_points)] on the exact capsules (empty unless `with_clearance`).
     """
     origins, screws, rates, twists, _, _, _ = chain_kinematics(
         q, qdot, base_rotation, base_translation, joint_rotations, joint_translations,
@@ -114,5 +116,5 @@ def objective_tick(q, qdot, base_rotation, base_translation, joint_rotations, jo
         robot_drift = dot(JTu_rate[k], qdot)  # d/dt(J_cᵀn̂)·q̇: the robot's own part of ḧ
         clearance[2 * p + p * n + k] = robot_drift + obstacle_drift[k]
         clearance[3 * p + p * n + k] = robot_drift
-    clearance[4 * p + p * n:] = across
+    clearance[4 * p + p * n:] = across.ravel()
     return objective, clearance

@@ -33,10 +33,14 @@ distance is at least d − m, and the true normal lies within the angle θ, sin 
 of the seen one (R the two radii: d + R is the distance between the axes' closest points,
 and moving the part's point by m turns the line between them by at most that). The robot's
 true speed towards the part, −n̂ᵀv_c over every such n̂, is then at most
-−n̂ᵀv_c + sin θ |v_c⊥|, v_c⊥ the link point's velocity across the seen n̂. So every bound is
-taken at d − m (the activation test, the lead, the clearance's ramp: d_s + m is the pair's
-held clearance already) and lowered by sin θ |v_c⊥| (its rate neglected: a tick's lag). With
-m = 0 the rows are those above, bit for bit.
+−n̂ᵀv_c + sin θ |v_c⊥|, v_c⊥ the link point's velocity across the seen n̂. The true
+critical point lies off the seen one along the link's axis ê by Δs <= min(g m, L): the
+closest point of a line moves by at most the offset of a point (g = 1, a sphere) or m/sin φ
+for a segment at φ to ê, and stays on the link's segment of length L. The link point there
+moves faster towards the part by at most Δs |ω × ê|, ω the link's angular velocity. So
+every bound is taken at d − m (the activation test, the lead, the clearance's ramp: d_s + m
+is the pair's held clearance already) and lowered by sin θ |v_c⊥| + min(g m, L) |ω × ê|
+(their rates neglected: a tick's lag). With m = 0 the rows are those above, bit for bit.
 """
 
 from __future__ import annotations
@@ -83,7 +87,8 @@ def contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift, distance
     """One row per pair with a region (finite F), within `activation` + LEAD_DISTANCE_M and
     with a grip (|J_cᵀn̂| > min_grip), on the active joints' Δ; marks `touching` the rows of
     pairs in contact (d < 0); returns the next free row. `margins`, `radii` and `across`
-    (the link point's speed across n̂) make the rows hold on the truth (module docstring)."""
+    (p × 3, geometry/critical_points_kernels.py) make the rows hold on the truth (module
+    docstring)."""
     for k in range(regions.shape[0]):
         # the least true distance (margins[k] of the held clearances[k] is the tracker's)
         nearest = distance[k] - margins[k]
@@ -101,9 +106,10 @@ def contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift, distance
         if nearest > activation:
             bound += LEAD_SLOPE * (nearest - activation)
             bound_rate += LEAD_SLOPE * distance_rate[k]
-        if margins[k] > 0.0:  # every normal the true geometry may have
+        if margins[k] > 0.0:  # every normal and critical point the true geometry may have
             axes = max(distance[k] + radii[k], margins[k])
-            bound -= (margins[k] / axes) * across[k]
+            bound -= (margins[k] / axes) * across[k, 0] + min(margins[k] * across[k, 1],
+                                                               across[k, 2])
         for c in range(active.size):
             C[r, c] = JTu[k, active[c]]
         d[r] = -(dot(JTu[k], acc) + robot_drift[k] + bound_rate

@@ -193,7 +193,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     JTu = clearance_terms[2 * p:2 * p + p * n].reshape(p, n)
     drift = clearance_terms[2 * p + p * n:3 * p + p * n]
     robot_drift = clearance_terms[3 * p + p * n:4 * p + p * n]
-    across = clearance_terms[4 * p + p * n:]
+    across = clearance_terms[4 * p + p * n:].reshape(p, 3)
     activation, k0, k1, yield_weight, speed_gain, inertia_floor = (
         gains[0], gains[1], gains[2], gains[3], gains[4], gains[5])
     # The law compensates gravity only: the plant adds −M⁻¹Cq̇ to the commanded q̈.
