@@ -11,10 +11,11 @@ from pydrake.systems.analysis import Simulator
 from lwa4_drake.common.errors import ScenarioError
 from lwa4_drake.person.anthropometry import Percentile, dimensions
 from lwa4_drake.person.bite_transfer import (
-    ARRIVAL_TOLERANCE_M,
     CHECK_PERIOD_S,
+    SPOON_ARRIVAL_M,
     TakeBite,
     bite_lean,
+    own_time,
     spoon_arrived,
     standoff_point,
     take_bite_motion,
@@ -67,8 +68,8 @@ def test_the_spoon_has_arrived_within_the_tolerance_of_the_standoff_and_with_the
                                0.07 * body.facing(NEUTRAL), atol=1e-12)
     still = np.zeros_like(NEUTRAL)
     side = np.cross(body.facing(NEUTRAL), [0.0, 0.0, 1.0])
-    assert spoon_arrived(body, NEUTRAL, still, 0.07, point + 0.99 * ARRIVAL_TOLERANCE_M * side)
-    assert not spoon_arrived(body, NEUTRAL, still, 0.07, point + 1.01 * ARRIVAL_TOLERANCE_M * side)
+    assert spoon_arrived(body, NEUTRAL, still, 0.07, point + 0.99 * SPOON_ARRIVAL_M * side)
+    assert not spoon_arrived(body, NEUTRAL, still, 0.07, point + 1.01 * SPOON_ARRIVAL_M * side)
     nodding = still.copy()
     nodding[POSE_NAMES.index("head_pitch")] = 0.5  # rad/s: the mouth some 5 cm/s
     assert not spoon_arrived(body, NEUTRAL, nodding, 0.07, point)
@@ -114,6 +115,26 @@ def test_the_person_leans_in_once_the_spoon_has_held_its_standoff_for_the_dwell(
             np.testing.assert_array_equal(lean, NEUTRAL)
 
 
+def test_his_own_motion_pauses_while_he_takes_the_bite_and_waits_for_his_rest():
+    """A nod (0.5 s strokes from t = 0) with the spoon already at the standoff: he leans in
+    only once the nod is over and the dwell has passed at rest; after the bite the nod's
+    time goes on from where it paused."""
+    body = _body()
+    nod = make_motion(MotionKind.NOD, 0.0, 0, 1.0, body)
+    person = PersonMotion(SceneGraph(), body, nod, [], bite=BITE, standoff=BITE.depth)
+    person.set_tool(0, standoff_point(body, NEUTRAL, BITE.depth))
+    simulator = Simulator(person)
+    context = simulator.get_mutable_context()
+    person.GetInputPort("body_poses").FixValue(context, [RigidTransform()])
+    simulator.AdvanceTo(nod.end_time + BITE.dwell + 0.05)
+    began = context.get_discrete_state().get_vector().get_value()[1]
+    assert began == pytest.approx(nod.end_time + BITE.dwell, abs=CHECK_PERIOD_S)
+    assert own_time(began + 0.3, began, BITE.duration) == began
+    assert own_time(began + BITE.duration + 0.2, began, BITE.duration) == pytest.approx(
+        began + 0.2)
+    assert own_time(1.0, np.nan, BITE.duration) == 1.0
+
+
 def test_a_contact_of_the_leaning_face_with_the_still_tool_is_intended():
     """A face creeping into the still tool: intended while he takes the bite (its limit the
     face's quasi-static 65 N), unavoidable for a face that no contact is permitted with
@@ -136,6 +157,8 @@ def test_a_contact_of_the_leaning_face_with_the_still_tool_is_intended():
     ("person.take_bite.lean_in=0", "person.take_bite.lean_in: must be > 0"),
     ("person.take_bite.dwell=-1", "person.take_bite.dwell: must be >= 0"),
     ("person.spoon_standoff=0.6", "person.take_bite: a lean of up to 30 deg"),
+    ("person.take_bite.lean_in=0.2", "person.take_bite: the lean .* over its everyday bound"),
+    ("person.max_speed=0.1", "person.take_bite: the lean reaches 0.13"),
 ])
 def test_a_bite_that_cannot_be_taken_is_a_one_line_error(override, message):
     with pytest.raises(ScenarioError, match=message) as error:

@@ -173,10 +173,9 @@ def critical_points(capsule_distance, body, start, extent, link_radius, obstacle
         across[k, 0] = math.sqrt(max(dot3(c_rate, c_rate) - normal_speed * normal_speed, 0.0))
         # a shift of c along ê by Δs changes v_c by Δs (ω × ê): Δs <= g·(the obstacle's
         # offset), the closest point of a line to a point (g = 1) or to a line at φ (1/sin φ)
-        turning = cross3(omega, e)
-        spin = math.sqrt(dot3(turning, turning)) / max(extent[k], DIRECTION_EPSILON_M)
+        spin = math.sqrt(dot3(e_rate, e_rate)) / max(extent[k], DIRECTION_EPSILON_M)
         gain = 1.0
-        if dot3(f, f) > 0.0 and extent[k] > 0.0:
+        if dot3(f, f) > DIRECTION_EPSILON_M ** 2 and extent[k] > DIRECTION_EPSILON_M:
             sine = cross3(e, f)
             sine_norm = math.sqrt(dot3(sine, sine) / (dot3(e, e) * dot3(f, f)))
             gain = 1.0 / max(sine_norm, 1e-9)

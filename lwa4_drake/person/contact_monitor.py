@@ -25,8 +25,8 @@ v_h = n̂·v_o, and the closing speed v_rel = −ḋ = v_r + v_h.
 * The bite: a contact that begins while the person takes a bite (`bite`, person/
   bite_transfer.py), between the tool's link and a part of his head, with the robot not
   approaching, is the person's on purpose: "person-caused, intended". Its limit is the
-  region's quasi-static force (the face's 65 N), transient or not: the lips stay on the
-  spoon.
+  region's quasi-static force (the face's 65 N), transient or not: a bite presses, it does
+  not strike.
 """
 
 from __future__ import annotations

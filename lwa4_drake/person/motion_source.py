@@ -12,8 +12,9 @@ not see the person at all (robot/lwa4.py) and SceneGraph's distance queries do.
 
 With a bite to take (person.take_bite, person/bite_transfer.py), the block reads the plant's
 body poses on "body_poses" (the tool point: `set_tool`) every CHECK_PERIOD_S; its discrete
-state [since when the spoon has arrived, when the lean began] (NaN: not yet) adds the lean
-to the motion once the spoon has held its standoff for the dwell. Unconnected, no bite.
+state [since when the spoon has arrived with him at rest, when the lean began] (NaN: not
+yet) starts the lean once that has lasted the dwell, and pauses his own motion while he
+takes the bite. Unconnected, no bite.
 
 A tracked person (`tracked=True`, the controller's model in a process of its own,
 hardware/) takes [θ, θ̇, θ̈] on its "skeleton" input, as a skeleton tracker would give
@@ -54,6 +55,8 @@ from lwa4_drake.person.anthropometry import Percentile, dimensions
 from lwa4_drake.person.bite_transfer import (
     CHECK_PERIOD_S,
     TakeBite,
+    at_rest,
+    own_time,
     spoon_arrived,
     take_bite_motion,
 )
@@ -134,14 +137,16 @@ class PersonMotion(LeafSystem):
         self.tool = (int(body_index), np.asarray(point, dtype=float))
 
     def own_motion(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(θ, θ̇, θ̈) at the context's time: the motion, and the bite's lean once begun."""
+        """(θ, θ̇, θ̈) at the context's time: the motion, paused for the bite's lean once
+        begun, and the lean."""
         t = context.get_time()
-        pose, rate, acceleration = self.motion(t)
-        if self.bite is not None:
-            began = context.get_discrete_state(self._bite_state).get_value()[1]
-            if np.isfinite(began):
-                lean = self._lean(t - began)
-                pose, rate, acceleration = pose + lean[0], rate + lean[1], acceleration + lean[2]
+        if self.bite is None:
+            return self.motion(t)
+        began = context.get_discrete_state(self._bite_state).get_value()[1]
+        pose, rate, acceleration = self.motion(own_time(t, began, self.bite.duration))
+        if np.isfinite(began):
+            lean = self._lean(t - began)
+            pose, rate, acceleration = pose + lean[0], rate + lean[1], acceleration + lean[2]
         return pose, rate, acceleration
 
     def _declare_bite(self, standoff: float) -> None:
@@ -158,7 +163,8 @@ class PersonMotion(LeafSystem):
             tool_point = poses.Eval(context)[body_index].multiply(point)
             pose, rate, _ = self.own_motion(context)
             t = context.get_time()
-            if not spoon_arrived(self.body, pose, rate, standoff, tool_point):
+            if not (at_rest(rate) and spoon_arrived(self.body, pose, rate, standoff,
+                                                     tool_point)):
                 since = np.nan
             elif not np.isfinite(since):
                 since = t
@@ -203,7 +209,8 @@ def person_motion(scene_graph: SceneGraph, spec, tracked: bool = False) -> Perso
 
 
 def take_bite(spec) -> TakeBite | None:
-    """The bite a PersonSpec's person takes (person.take_bite), leaning in by the standoff."""
+    """The bite a PersonSpec's person takes (person.take_bite), leaning in by the standoff
+    (None without one, or for a tracked person: the skeleton poses him)."""
     b = spec.take_bite
     if not b.enabled:
         return None

@@ -4,7 +4,8 @@ state by the compiled CRBA and RNEA (robot/dynamics_kernels.py), with no call in
 Each moving body of the chain carries the bodies welded to it (a payload, a flange): their
 spatial inertias are summed about its origin, in its frame. The terms are those of the
 plant's context at construction (its masses and inertias as parameters); tests hold them to
-Drake's CalcMassMatrix, CalcBiasTerm and CalcGravityGeneralizedForces.
+Drake's CalcMassMatrix, CalcBiasTerm and CalcGravityGeneralizedForces to 1e-12 of their
+largest entry. Not modelled (refused): a joint actuator's reflected rotor inertia.
 """
 
 from __future__ import annotations
@@ -34,6 +35,11 @@ class ChainDynamics:
     def __init__(self, plant: MultibodyPlant, chain: ChainKinematics,
                  context: Context | None = None) -> None:
         context = context or plant.CreateDefaultContext()
+        for index in plant.GetJointActuatorIndices():
+            actuator = plant.get_joint_actuator(index)
+            if actuator.default_reflected_inertia() != 0.0:
+                raise ValueError(f"{actuator.name()}: a reflected rotor inertia, which the "
+                                 "compiled dynamics do not model")
         self.kinematics = chain
         masses, coms, inertias = [], [], []
         for body in chain.bodies:
@@ -85,5 +91,7 @@ def welded_inertia(plant: MultibodyPlant, context: Context,
         mass += M_CBo_B.get_mass()
         first_moment += M_CBo_B.get_mass() * M_CBo_B.get_com()
         about_origin += M_CBo_B.CalcRotationalInertia().CopyToFullMatrix3()
+    if not mass > 0.0:
+        raise ValueError(f"{body.name()}: the chain's body and those welded to it have no mass")
     com = first_moment / mass
     return mass, com, about_origin - _shifted(mass, com)

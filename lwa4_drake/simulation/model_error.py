@@ -1,7 +1,7 @@
 """Model error: what the plant simulates and the controller does not know. Each
 error goes into the plant or into a signal, never into the controller's model: the
-controller and the filter compute M, N on a scratch context of their own, at the URDF's
-defaults (common/caching.py).
+controller computes M, N from the URDF's parameters (robot/dynamics.py) and the filter takes
+them from it.
 
 * A payload at the tool (a point mass at payload_com in the tool frame) and a scale on every
   link's mass and inertia: parameters of the simulated plant's context (set_plant_errors).

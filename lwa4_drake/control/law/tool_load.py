@@ -1,14 +1,15 @@
 """The load the arm holds at its tool, as its controller models it: a point mass m̂
 at a known point of the tool (a spoon's bowl: the utensil's geometry is known, the food's
 mass is not). The disturbance observer estimates m̂ (control/law/disturbance_observer.py)
-and the controller, the observer and the safety filter then compute M, C(q, q̇)q̇ and g with
-it, so a payload is no longer only a torque the observer chases T late but an inertia the
+and the controller (as a point mass on its chain's last body, robot/dynamics.py), the
+observer and, through the controller's model port, the safety filter then compute M,
+C(q, q̇)q̇ and g with it, so a payload is no longer only a torque the observer chases T late but an inertia the
 model holds: with 0.3 kg at the LWA4's spoon the wrist's inertia is several times the
 URDF's, and an acceleration the filter commands there is otherwise realized only in part.
 
 A point mass m at p adds m J_pᵀJ_p to M, m J_pᵀJ̇_p q̇ to C(q, q̇)q̇ and m J_pᵀ g⃗ to the
-generalized gravity (J_p the point's translational Jacobian); here it is set as the tool
-body's spatial inertia on a scratch context, so Drake's own M, C, g carry it.
+generalized gravity (J_p the point's translational Jacobian); for the observer it is set as
+the tool body's spatial inertia on a scratch context, so Drake's own M, C, g carry it.
 """
 
 from __future__ import annotations

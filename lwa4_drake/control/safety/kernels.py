@@ -171,8 +171,9 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     rows that made the filter act).
 
     state = [q; q̇]; model = [M (n²), C(q, q̇)q̇ (n), J (3n)] of the tool; clearance_terms
-    = [d (p), ḋ (p), J_cᵀn̂ (p·n), ḧ − (J_cᵀn̂)·q̈ (p), d/dt(J_cᵀn̂)·q̇ (p)] on the exact
-    capsules; clearances = d_s of each pair (p); gains = [activation distance, k₀, k₁,
+    = [d (p), ḋ (p), J_cᵀn̂ (p·n), ḧ − (J_cᵀn̂)·q̈ (p), d/dt(J_cᵀn̂)·q̇ (p), the speeds an
+    error in the critical point can expose (p × 3, geometry/critical_points_kernels.py)] on
+    the exact capsules; clearances = d_s of each pair (p); gains = [activation distance, k₀, k₁,
     yield weight, k_v, inertia floor, position k₀, position k₁, path weight, control
     period]. `hard_limits`: the joint speed and position rows (limits.py) outrank the
     clearance. `path` = [s, ṡ, s̈_nom, s_end, p′(s) (3), …] of a scaled path

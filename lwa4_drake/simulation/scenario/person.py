@@ -5,9 +5,10 @@ from dataclasses import dataclass, field
 
 from lwa4_drake.common.errors import one_line
 from lwa4_drake.person.anthropometry import Percentile
-from lwa4_drake.person.bite_transfer import bite_lean
+from lwa4_drake.person.bite_transfer import check_lean
 from lwa4_drake.person.body import PART_NAMES
-from lwa4_drake.person.motion_source import person_and_motion
+from lwa4_drake.person.motion_bounds import EVERYDAY_ACCELERATION_M_S2
+from lwa4_drake.person.motion_source import person_and_motion, take_bite
 from lwa4_drake.person.motions import (
     DEFAULT_MAX_SPEED_M_S,
     ISO_13855_APPROACH_SPEED_M_S,
@@ -44,16 +45,18 @@ class MonitorSpec:
 @dataclass
 class TakeBiteSpec:
     """The person takes the bite (person/bite_transfer.py): once the spoon has held its
-    standoff for `dwell`, he leans in by person.spoon_standoff, closes his lips on the spoon
-    and withdraws; off by default (the spoon holds its standoff and he does not move to it)."""
+    standoff for `dwell` with him at rest, he leans in by person.spoon_standoff, holds and
+    withdraws, his own motion paused meanwhile; off by default (the spoon holds its standoff
+    and he does not move to it). The lean keeps person.max_speed and every part's everyday
+    acceleration bound (checked)."""
 
     #: Lean in and take the bite.
     enabled: bool = False
-    #: How long (s) the spoon holds its standoff before he leans in.
+    #: How long (s) the spoon holds its standoff, with him at rest, before he leans in.
     dwell: float = 0.5
     #: The lean in (s), minimum-jerk.
     lean_in: float = 1.0
-    #: How long (s) his lips stay closed on the spoon.
+    #: How long (s) he holds the lean.
     hold: float = 0.6
     #: The withdrawal (s), minimum-jerk.
     withdraw: float = 1.0
@@ -134,6 +137,6 @@ def check_person(h: PersonSpec, check: RangeCheck) -> None:
         check.fail("person.motion", one_line(error))
     if h.take_bite.enabled:
         try:
-            bite_lean(body, h.spoon_standoff)
+            check_lean(body, take_bite(h), h.max_speed, EVERYDAY_ACCELERATION_M_S2)
         except ValueError as error:
             check.fail("person.take_bite", one_line(error))

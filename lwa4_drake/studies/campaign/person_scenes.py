@@ -16,9 +16,10 @@ limits, the scaled path and power and force limiting), in order:
    random motion, not in the everyday ones).
 2. The scene file keeps that scene's controller and filter; a method changes them.
    For "person" he also takes the bite (person.take_bite) once the spoon has held its
-   standoff for U(BITE_DWELL_S) s, leaning in over U(BITE_STROKE_S) s, his lips on the
-   spoon for U(BITE_HOLD_S) s, withdrawing over U(BITE_STROKE_S) s; his meal's motions go on
-   meanwhile, so the head may move while he waits.
+   standoff for U(BITE_DWELL_S) s with him at rest, leaning in over U(BITE_STROKE_S) s,
+   holding for U(BITE_HOLD_S) s, withdrawing over U(BITE_STROKE_S) s, drawn from a
+   generator of their own ([S, i, 1]); his meal's motions go on while the spoon comes, so
+   the head may move while he waits, and pause while he takes the bite.
 3. A draw is rejected when, at q0, a link is within START_CLEARANCE_M of a body
    part, or when the shipped serving run with the person still does not deliver the bite:
    the scene's task must be feasible for the arm alone.
@@ -70,6 +71,11 @@ def person_scene_document(seed: int, index: int, name: str, motion: str = "meal"
     scenario document; `motion` "meal" (the person family) or "random" (the adversarial
     one)."""
     rng = np.random.default_rng([seed, index])
+    # the bite's own generator: the placements and motions are those drawn without it
+    bite_rng = np.random.default_rng([seed, index, 1])
+    bite = {name: round(float(bite_rng.uniform(*span)), 3) for name, span in (
+        ("dwell", BITE_DWELL_S), ("lean_in", BITE_STROKE_S), ("hold", BITE_HOLD_S),
+        ("withdraw", BITE_STROKE_S))}
     base = serving_scene(robot_name)
     for _ in range(MAX_DRAWS):
         document = load_yaml_file(resolve(base))
@@ -88,9 +94,6 @@ def person_scene_document(seed: int, index: int, name: str, motion: str = "meal"
             # a camera's margins assume each part's accelerations in the random motion, not
             # in the everyday ones (person/motion_bounds.py)
             document.setdefault("perception", {})["part_bounds"] = "random"
-        bite = {name: round(float(rng.uniform(*span)), 3) for name, span in (
-            ("dwell", BITE_DWELL_S), ("lean_in", BITE_STROKE_S), ("hold", BITE_HOLD_S),
-            ("withdraw", BITE_STROKE_S))}
         if motion == "meal":
             person["take_bite"] = {"enabled": True, **bite}
         if _feasible(document):
