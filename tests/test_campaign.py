@@ -259,14 +259,15 @@ def test_the_meal_section_counts_bites_and_contacts_by_cause(tmp_path):
                 "contact_monitor": {"robot_approach_violations": 0, "contact_list": contacts,
                                     "contacts_by_cause": {
                                         "robot-caused": 0, "person-caused, avoidable": 0,
-                                        "person-caused, unavoidable": len(contacts)}}}
+                                        "person-caused, unavoidable": len(contacts),
+                                        "person-caused, intended": 0}}}
     path = tmp_path / "results.csv"
     for scene, delivered, contacts in (("scene_0000", True, []),
                                        ("scene_0001", False, [contact])):
         append_row(path, {"scene": scene, "method": "serve", "status": "ok",
                           "within_limits": True, **meal_cells(person(delivered, contacts))})
     text = "\n".join(meal_section(read_rows(path)))
-    assert "| `serve` | 2 | 50 % | 50 % | 2.00 | 100 % | 0 | 0 / 0 / 1 |" in text
+    assert "| `serve` | 2 | 50 % | 50 % | 2.00 | 100 % | 0 | 0 / 0 / 1 / 0 |" in text
     assert ("scene_0001: 3.81 s link2/hand_right (hands and fingers, person-caused, "
             "unavoidable): 0.48 m/s, 96 N / 280 N") in text
     assert meal_section([{"method": "none", "bite_delivered": ""}]) == []
