@@ -353,3 +353,21 @@ def test_the_sweep_figure_is_drawn_only_where_a_sweep_has_two_levels(tmp_path):
     _fault_figure(swept, tmp_path)
     assert (tmp_path / FAULT_FIGURES[0]).stat().st_size > 0
     assert f"figures/{FAULT_FIGURES[0]}" in "\n".join(fault_section(swept))
+
+
+def test_a_run_whose_metrics_failed_is_a_failed_row_and_keeps_its_folder(tmp_path, monkeypatch):
+    """run_to_folder reports a step that raised as status "failed" and keeps what it wrote:
+    the row carries its message, and the folder keeps the series for a look at it."""
+    from lwa4_drake.studies.campaign import execute
+
+    def failing(scenario, folder, **_):
+        folder.mkdir(parents=True)
+        (folder / execute.SERIES_FILE).write_text("series")
+        return {"status": "failed", "message": "writing the series and metrics: ValueError: x"}
+
+    monkeypatch.setattr(execute, "run_to_folder", failing)
+    scene = tmp_path / "scene_0000.yaml"
+    scene.write_text("name: scene_0000\n")
+    row = execute.method_task(str(scene), "serve", str(tmp_path / "runs"))
+    assert row["status"] == "error" and "ValueError: x" in row["error"]
+    assert (tmp_path / "runs" / "scene_0000" / "serve" / execute.SERIES_FILE).exists()

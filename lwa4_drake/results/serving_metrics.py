@@ -105,9 +105,11 @@ def bite_metrics(series: TimeSeries, scenario: Scenario, path: ScaledPath) -> di
     mouths = np.array([body.mouth_point(pose) for pose in series.person_pose[taking, :n]])
     before_return = series.path[taking, 0] <= path.length if series.path.size else np.ones(
         tip.shape[0], dtype=bool)
+    gave_way = np.linalg.norm(tip[before_return] - tip[0], axis=1)
     return {"taken_at_s": float(series.t[taking][0]),
             "lips_nearest_tool_point_m": float(np.linalg.norm(tip - mouths, axis=1).min()),
-            "tool_gave_way_m": float(np.linalg.norm(tip[before_return] - tip[0], axis=1).max())}
+            # None: the path was on its way back when he leaned in
+            "tool_gave_way_m": float(gave_way.max()) if gave_way.size else None}
 
 
 def unhindered_arrival(path: ScaledPath, scenario: Scenario) -> float:

@@ -86,9 +86,12 @@ def method_task(scene_path: str, method: str, runs: str) -> dict:
     start = time.perf_counter()
     try:
         scenario = load_scenario(scene_path, list(method_overrides(method)))
-        run_to_folder(scenario, folder, replay=False, figures=False)
-        row = row_from_folder(scene, method, folder)
-        (folder / SERIES_FILE).unlink()
+        metrics = run_to_folder(scenario, folder, replay=False, figures=False)
+        if metrics.get("status") == "failed":  # the folder keeps what was computed
+            row = failed_row(scene, method, metrics["message"])
+        else:
+            row = row_from_folder(scene, method, folder)
+            (folder / SERIES_FILE).unlink()
     except Exception as error:  # noqa: BLE001 - a failed run is a row, never a stop
         write_error_folder(folder)
         row = failed_row(scene, method, f"{type(error).__name__}: {error}")
