@@ -81,13 +81,8 @@ def test_the_bite_keeps_within_every_parts_everyday_bound(percentile):
     0.4 of each part's everyday bound at the shortest stroke the feeding family draws (1 s)."""
     body = SeatedBody(dimensions(percentile), np.zeros(3), 0.0)
     motion = take_bite_motion(body, BITE, 0.0)
-    poses, rates, accelerations = motion.sample(motion.sample_times(1e-3))
-    for pose, rate, acceleration in zip(poses, rates, accelerations, strict=True):
-        rows = body.segments(pose, rate, acceleration)
-        ends = np.maximum(np.linalg.norm(rows[:, 12:15], axis=1),
-                          np.linalg.norm(rows[:, 15:18], axis=1))
-        for part, value in zip(PART_NAMES, ends, strict=True):
-            assert value <= 0.4 * EVERYDAY_ACCELERATION_M_S2[part] + 1e-12, part
+    for part, value in zip(PART_NAMES, motion.peak_accelerations(body, 1e-3), strict=True):
+        assert value <= 0.4 * EVERYDAY_ACCELERATION_M_S2[part] + 1e-12, part
     assert motion.peak_speed(body) < 0.15  # m/s: a lean, not a lunge
 
 

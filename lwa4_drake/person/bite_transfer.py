@@ -129,20 +129,12 @@ def check_lean(body: SeatedBody, bite: TakeBite, max_speed: float,
     """ValueError unless every part's end keeps `max_speed` (m/s) and its bound in `bounds`
     (m/s², by part) through the lean, sampled every 5 ms."""
     motion = take_bite_motion(body, bite, 0.0)
-    poses, rates, accelerations = motion.sample(motion.sample_times(5e-3))
-    peak_speed, peak = 0.0, {}
-    for pose, rate, acceleration in zip(poses, rates, accelerations, strict=True):
-        rows = body.segments(pose, rate, acceleration)
-        speeds = np.maximum(np.linalg.norm(rows[:, 6:9], axis=1),
-                            np.linalg.norm(rows[:, 9:12], axis=1))
-        peak_speed = max(peak_speed, float(speeds.max()))
-        ends = np.maximum(np.linalg.norm(rows[:, 12:15], axis=1),
-                          np.linalg.norm(rows[:, 15:18], axis=1))
-        for part, value in zip(body.parts, ends, strict=True):
-            peak[part.name] = max(peak.get(part.name, 0.0), float(value))
+    peak_speed = motion.peak_speed(body, 5e-3)
     if peak_speed > max_speed:
         raise ValueError(f"the lean reaches {peak_speed:.3f} m/s, over max_speed {max_speed} "
                          "m/s: lengthen lean_in and withdraw")
+    peak = dict(zip((part.name for part in body.parts), motion.peak_accelerations(body, 5e-3),
+                    strict=True))
     over = [name for name, value in peak.items() if value > bounds[name]]
     if over:
         name = max(over, key=lambda n: peak[n] / bounds[n])

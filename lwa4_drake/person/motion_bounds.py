@@ -91,12 +91,7 @@ def _envelope(motions, step: float) -> dict[str, float]:
     for percentile in Percentile:
         body = SeatedBody(dimensions(percentile), np.zeros(3), 0.0)
         for motion in motions(body):
-            poses, rates, accelerations = motion.sample(motion.sample_times(step))
-            for pose, rate, acceleration in zip(poses, rates, accelerations, strict=True):
-                rows = body.segments(pose, rate, acceleration)
-                ends = np.maximum(np.linalg.norm(rows[:, 12:15], axis=1),
-                                  np.linalg.norm(rows[:, 15:18], axis=1))
-                peak = np.maximum(peak, ends)
+            peak = np.maximum(peak, motion.peak_accelerations(body, step))
     return dict(zip(PART_NAMES, (float(a) for a in peak), strict=True))
 
 

@@ -174,6 +174,17 @@ class KeyframeMotion:
         q, qd, _ = self.sample(self.sample_times(step))
         return float(np.max(body.endpoint_speeds(q, qd)))
 
+    def peak_accelerations(self, body: SeatedBody, step: float = SPEED_SAMPLE_STEP
+                           ) -> np.ndarray:
+        """Per part of `body` (its `parts` order), the largest acceleration (m/s²) of either
+        end of its segment over the motion, sampled as `peak_speed`."""
+        peak = np.zeros(len(body.parts))
+        for pose, rate, acceleration in zip(*self.sample(self.sample_times(step)), strict=True):
+            rows = body.segments(pose, rate, acceleration)
+            peak = np.maximum(peak, np.maximum(np.linalg.norm(rows[:, 12:15], axis=1),
+                                               np.linalg.norm(rows[:, 15:18], axis=1)))
+        return peak
+
 
 #: Ranges (degrees) of the random motion's keyframes: a seated person's comfortable motions,
 #: within the normal active ranges of motion of the joints (e.g. AAOS, "Joint Motion: Method of

@@ -197,15 +197,15 @@ def person_metrics(series: TimeSeries, scenario: Scenario, dt: float,
             entry["nearest_link"] = key.split("/")[0]
         entry["min_clearance_margin_m"] = min(entry["min_clearance_margin_m"],
                                               float(margin[:, k].min()))
+    taking = bite_samples(series, scenario)
     return {"parts": parts, "spoon": spoon_metrics(series, keys, capsule, dt),
-            "serving": serving_metrics(series, scenario, dt),
+            "serving": serving_metrics(series, scenario, dt, taking),
             "contact_monitor": monitor_contacts(
                 series.t, series.q, capsule, series.distance_rates[:, moving],
                 series.obstacle_rates[:, moving], series.critical_points[:, moving],
                 series.directions[:, moving], keys, series.pair_clearances[moving],
                 part_radii(scenario, keys), contact_rules(scenario), scenario.arm,
-                BiteContacts(bite_samples(series, scenario), scenario.arm.tool_link,
-                             frozenset(HEAD_PARTS))),
+                BiteContacts(taking, scenario.arm.tool_link, frozenset(HEAD_PARTS))),
             "separation_monitor": separation_metrics(separation)}
 
 

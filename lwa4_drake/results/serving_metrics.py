@@ -36,9 +36,11 @@ WAIT_SPEED_M_S = 1e-3
 SEARCH_RADIUS_M = 0.1
 
 
-def serving_metrics(series: TimeSeries, scenario: Scenario, dt: float) -> dict:
+def serving_metrics(series: TimeSeries, scenario: Scenario, dt: float,
+                    taking: np.ndarray | None = None) -> dict:
     """delivered, delivered_at_s, time_to_deliver_s (from the path's start), delivery_delay_s
-    (against the unhindered schedule), the budget, and the waits (count, total time)."""
+    (against the unhindered schedule), the budget, the waits (count, total time) and the
+    bite; `taking`: bite_samples, when the caller has them."""
     t, tip = series.t, series.tip_position
     start = scenario.trajectory.start_time
     budget = start + scenario.person.bite_time_budget
@@ -72,7 +74,8 @@ def serving_metrics(series: TimeSeries, scenario: Scenario, dt: float) -> dict:
         result |= {"waits": len(waits), "wait_time_s": float(held.sum() * dt),
                    "wait_starts_s": [float(t[a]) for a, _ in waits][:20]}
     if scenario.person.take_bite.enabled and series.person_pose.size:
-        result["bite"] = bite_metrics(series, scenario, path)
+        result["bite"] = bite_metrics(series, scenario, path, bite_samples(series, scenario)
+                                      if taking is None else taking)
     return result
 
 
@@ -92,11 +95,11 @@ def bite_samples(series: TimeSeries, scenario: Scenario) -> np.ndarray:
     return taking
 
 
-def bite_metrics(series: TimeSeries, scenario: Scenario, path: ScaledPath) -> dict:
+def bite_metrics(series: TimeSeries, scenario: Scenario, path: ScaledPath,
+                 taking: np.ndarray) -> dict:
     """When he leaned in (None if he never did), the least distance from his mouth to the
-    tool point while he took the bite, and how far the tool point gave way before the
-    path's return (m)."""
-    taking = bite_samples(series, scenario)
+    tool point while he took the bite (the samples `taking`), and how far the tool point
+    gave way before the path's return (m)."""
     if not taking.any():
         return {"taken_at_s": None}
     n = len(POSE_NAMES)

@@ -133,6 +133,7 @@ class TaskSpaceController(LeafSystem):
         self.load_port = self.DeclareVectorInputPort("load_mass", 1) \
             if load is not None else None
         dynamics = ChainDynamics(plant, chain)
+        unloaded = dynamics.constants  # the model without a load, read once
         if load is not None:  # the load's point in the chain's last body
             load_point = load.body.body_frame().CalcPose(
                 plant.CreateDefaultContext(), chain.bodies[-1].body_frame()) @ load.point
@@ -183,8 +184,8 @@ class TaskSpaceController(LeafSystem):
 
         def model_terms(state: np.ndarray, load_mass: float | None = None
                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-            constants = dynamics.constants if load_mass is None else dynamics.holding(
-                load_mass, load_point)
+            constants = unloaded if load_mass is None else dynamics.holding(load_mass,
+                                                                              load_point)
             M, bias, gravity = chain_dynamics(state[:n], state[n:], *constants)
             return M, (bias - gravity if full else -gravity), bias
 
