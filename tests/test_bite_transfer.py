@@ -183,3 +183,14 @@ def test_take_bite_on_serve_still_seen_by_the_default_cameras():
     assert monitor["robot_approach_violations"] == 0 and monitor["contacts"] == 0
     assert monitor["clearance_rule_violations"] == 0
     assert metrics["within_limits"]
+    # once he withdraws the food is off the spoon: from the next tick the path is on its way
+    # home; it brakes what approach it had (ṡ < 0 on the way back) and never heads for his
+    # face again
+    b = scenario.person.take_bite
+    after = series.t >= bite["taken_at_s"] + b.lean_in + b.hold + 2 * scenario.control.period
+    s, length = series.path[after, 0], series.path[0, 3] / 2
+    braked = np.argmax(np.diff(s) >= 0.0)
+    s = s[braked:]
+    assert after.any() and np.all(s >= length) and braked * scenario.log_period < 0.5
+    # (the filter may still hold it back by a hair, near the start)
+    assert np.max(np.maximum.accumulate(s) - s) < 1e-3 and s[-1] > length + 0.05

@@ -15,7 +15,13 @@ from pydrake.systems.primitives import (
 )
 
 from lwa4_drake.common.errors import ScenarioError
-from lwa4_drake.control.path_scaling import PATH_STATE_SIZE, PathScaling, ScaledPath
+from lwa4_drake.control.path_scaling import (
+    PATH_STATE_SIZE,
+    PathScaling,
+    ScaledPath,
+    advance,
+    homeward,
+)
 from lwa4_drake.control.safety.limits import (
     joint_position_rows,
     joint_speed_rows,
@@ -283,6 +289,31 @@ def test_at_the_far_end_the_path_may_still_back_off_until_it_heads_back():
     assert np.array_equal(path.tangent(path.length, 5.0, 5.0), -u)  # the way back has begun
     assert np.array_equal(path.tangent(0.4, 6.0, 5.0), -u)
     assert path.point(0.4) == pytest.approx([0.2, 0.0, 0.0])
+
+
+@pytest.mark.parametrize("mode", [0.0, 1.0])
+def test_the_bite_taken_turns_the_path_home_from_where_it_gave_way(mode):
+    """homeward: the same point, velocity and acceleration on the way back (s → 2L − s,
+    ṡ → −ṡ, s̈ → −s̈), returning now; from there the path never heads for the face again."""
+    path = ScaledPath(np.zeros(3), np.array([0.3, 0.0, 0.0]), 0.1, 0.3, 0.0, 5.0)
+    t = path.nominal_arrival + 1.0  # waiting at the far end, on schedule or backed off
+    state = np.array([0.0, 0.0, 0.0, path.nominal_return]) if mode == 0.0 else \
+        np.array([0.22, -0.04, 1.0, path.nominal_return])
+    s, s_dot = path.scheduled(t) if mode == 0.0 else state[:2]
+    turned, s_ddot = homeward(path, state, 0.05, t)
+    assert turned[3] == t and turned[2] == 1.0 and s_ddot == (0.05 if s >= path.length
+                                                              else -0.05)
+    assert path.point(turned[0]) == pytest.approx(path.point(s), abs=1e-15)
+    velocity = path.tangent(s, t - 1e-9, path.nominal_return) * s_dot
+    assert path.tangent(turned[0], t, turned[3]) * turned[1] == pytest.approx(velocity)
+    again, _ = homeward(path, turned, s_ddot, t + PERIOD)
+    assert np.array_equal(again[:2], turned[:2])  # already on its way back: unchanged
+    # a filter that backs it off hard, towards the face: it stops at the far end, no further
+    state = turned
+    for k in range(2000):
+        state = advance(path, state, -1.0, -1.0, t + k * PERIOD, PERIOD)
+        assert state[0] >= path.length and path.goal(state[0], t + k * PERIOD,
+                                                     state[3]) == path.end
 
 
 def test_the_speed_rows_aim_at_the_speed_target():

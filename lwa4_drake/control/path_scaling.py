@@ -21,7 +21,11 @@ within the nominal acceleration. A speed cap along the way out (a posture plan's
 simulation/posture_plan.py, or a spoon's slow approach to the mouth, SpeedCap.approach)
 makes the schedule this feedback from the start, with the peak speed lowered to the cap's
 braking curve. The spoon waits `return_after` at the far end after it
-last arrived there, then comes back.
+last arrived there, then comes back. Once the person has taken the bite (input
+`bite_taken`, when the block has one: person/bite_transfer.py), it comes back at once, from
+wherever it gave way to: s jumps to the way back's arc length of the same point, 2L − s,
+with ṡ → −ṡ, so the tip's position and velocity stay continuous; on the way back the path
+never again heads for the face (s stays ≥ L).
 
 A protective stop (input `protective_stop`, when the block has a stop deceleration: a stale
 view of the scene, perception/observer.py) brakes the path to standstill at that deceleration
@@ -186,9 +190,10 @@ class ScaledPath:
 
     def goal(self, s: float, t: float, return_time: float) -> float:
         """The arc length the schedule heads for at (s, t): the far end, then, once it has
-        waited there until `return_time`, the start again."""
+        waited there until `return_time` (or is on the way back), the start again."""
         L = self.length
-        if self.return_after is None or s < L - ARRIVAL_TOLERANCE_M or t < return_time:
+        if self.return_after is None or (s <= L and (s < L - ARRIVAL_TOLERANCE_M
+                                                     or t < return_time)):
             return L
         return 2.0 * L
 
@@ -242,11 +247,25 @@ def path_state(path: ScaledPath, polynomial: PiecewisePolynomial, state: np.ndar
                                    [path.scheduled(t)[0]]])
 
 
+def homeward(path: ScaledPath, state: np.ndarray, s_ddot: float, t: float
+             ) -> tuple[np.ndarray, float]:
+    """The path state and its s̈ turned back at t (the bite taken): on the way back from
+    the same point, at the same velocity and acceleration (s → 2L − s, ṡ → −ṡ, s̈ → −s̈),
+    returning now. A path already on its way back is left as it is."""
+    s, s_dot, mode, return_time = state
+    if mode == 0.0:
+        (s, s_dot), mode = path.scheduled(t), 1.0
+    L = path.length
+    if s < L:
+        s, s_dot, s_ddot = 2.0 * L - s, -s_dot, -s_ddot
+    return np.array([s, s_dot, mode, min(return_time, t)]), s_ddot
+
+
 def advance(path: ScaledPath, state: np.ndarray, nominal_s_ddot: float, s_ddot: float,
             t: float, period: float, stopping: bool = False) -> np.ndarray:
     """The path state one tick on, under the s̈ the filter chose: on schedule until the first
-    tick it differs from s̈_nom or a stop begins, then integrated; within [0, s_end], and
-    held at the far end until the return."""
+    tick it differs from s̈_nom or a stop begins, then integrated; within [0, s_end], held at
+    the far end until the return, and never back past it once returning."""
     s, s_dot, mode, return_time = state
     if mode == 0.0:
         if s_ddot == nominal_s_ddot and not stopping:
@@ -258,11 +277,11 @@ def advance(path: ScaledPath, state: np.ndarray, nominal_s_ddot: float, s_ddot: 
     far = path.goal(s, t, return_time) == L  # heading out (or waiting at the far end)
     if far and s < L - ARRIVAL_TOLERANCE_M <= s_next and path.return_after is not None:
         return_time = max(return_time, t + period + path.return_after)
-    ceiling = L if far else path.end
+    ceiling, floor = (L, 0.0) if far else (path.end, L)
     if s_next >= ceiling:
         s_next, s_dot_next = ceiling, 0.0
-    if s_next <= 0.0:
-        s_next, s_dot_next = 0.0, max(s_dot_next, 0.0)
+    if s_next <= floor:
+        s_next, s_dot_next = floor, max(s_dot_next, 0.0)
     return np.array([s_next, s_dot_next, mode, return_time])
 
 
@@ -270,12 +289,13 @@ class PathScaling(LeafSystem):
     """The scaled path as a block: discrete state [s, ṡ, mode (0 on schedule, 1 scaled),
     the earliest return time], updated every control period from the input
     `path_acceleration` (the filter's s̈) and, with a `stop_deceleration` (m/s²),
-    `protective_stop` (> 0.5: stop); outputs `desired_motion` [x_d, ẋ_d, ẍ_d] (9) and
+    `protective_stop` (> 0.5: stop) and, with `returns_on_bite`, `bite_taken` (> 0.5: the
+    way back now); outputs `desired_motion` [x_d, ẋ_d, ẍ_d] (9) and
     `path_state` [s, ṡ, s̈_nom, s_end, p′(s), the nominal schedule's s] (PATH_STATE_SIZE),
     from the state and the time only (no direct feedthrough), computed once a tick."""
 
     def __init__(self, path: ScaledPath, period: float,
-                 stop_deceleration: float | None = None) -> None:
+                 stop_deceleration: float | None = None, returns_on_bite: bool = False) -> None:
         super().__init__()
         self.path = path
         polynomial = path.polynomial()
@@ -289,8 +309,14 @@ class PathScaling(LeafSystem):
         if stoppable:
             tickets.add(self.stop_port.ticket())
 
+        self.bite_port = self.DeclareVectorInputPort("bite_taken", 1) if returns_on_bite \
+            else None
+
         def stopping(context) -> bool:
             return stoppable and self.stop_port.Eval(context)[0] > 0.5
+
+        def bite_taken(context) -> bool:
+            return returns_on_bite and self.bite_port.Eval(context)[0] > 0.5
 
         outputs = declare_result_cache(
             self, "path_outputs", lambda context: path_state(
@@ -309,8 +335,10 @@ class PathScaling(LeafSystem):
             s_ddot = float(self.acceleration_port.Eval(context)[0])
             if not math.isfinite(s_ddot):
                 s_ddot = nominal
-            discrete_state.set_value(advance(path, context.get_discrete_state_vector().value(),
-                                             nominal, s_ddot, context.get_time(), period,
+            state, t = context.get_discrete_state_vector().value(), context.get_time()
+            if bite_taken(context):
+                state, s_ddot = homeward(path, state, s_ddot, t)
+            discrete_state.set_value(advance(path, state, nominal, s_ddot, t, period,
                                              stopping(context)))
 
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, update)

@@ -21,7 +21,10 @@ standoff point; Obi and Bestic: a fixed spot the person moves to). Here:
 
 Nothing makes the arm wait for him: the path holds the spoon at its end until its return,
 and the safety filter keeps the tool's capsule person.tool_head_clearance from the head, so
-the tool gives way to the approaching face (control/safety/). A contact the leaning face
+the tool gives way to the approaching face (control/safety/). When he begins to withdraw,
+the food is off the spoon: PersonMotion's `bite_taken` output stands for the arm's
+force-torque sensor that feels it (ADA: 1 N; FEAST: 0.1 N·m), and the path comes back at
+once (control/path_scaling.py), so the spoon never returns to his face after the bite. A contact the leaning face
 makes with the tool is intended and person-caused (person/contact_monitor.py), judged
 against the face's quasi-static force (ISO/TS 15066 Table A.2: 65 N).
 """
@@ -58,6 +61,11 @@ class TakeBite:
     hold: float
     withdraw: float
     depth: float
+
+    @property
+    def withdrawal(self) -> float:
+        """From the lean's start to the withdrawal's, when the food is off the spoon (s)."""
+        return self.lean_in + self.hold
 
     @property
     def duration(self) -> float:

@@ -174,6 +174,16 @@ class PersonMotion(LeafSystem):
 
         self.DeclarePeriodicDiscreteUpdateEvent(CHECK_PERIOD_S, 0.0, check)
 
+        def taken(context, output) -> None:
+            began = context.get_discrete_state(self._bite_state).get_value()[1]
+            output.SetAtIndex(0, float(context.get_time() >= began + self.bite.withdrawal))
+
+        # what the arm's force-torque sensor feels (ADA: 1 N; FEAST: 0.1 N·m): the food
+        # taken off the spoon, when he begins to withdraw
+        self.DeclareVectorOutputPort("bite_taken", 1, taken,
+                                     prerequisites_of_calc={self.time_ticket(),
+                                                            self.xd_ticket()})
+
 
 def seated_body(spec) -> SeatedBody:
     """The scenario's person (a PersonSpec) as a SeatedBody."""

@@ -25,6 +25,7 @@ With a person, PersonMotion poses the body parts
 in the scene graph and feeds their motion to the objective block:
 
     PersonMotion ──geometry_pose──► scene graph;  ──body_motion──► NullSpaceObjective
+    plant ──body_poses──► PersonMotion ──bite_taken──► PathScaling  (with person.take_bite)
 
 With a `model_error:` section (simulation/model_error.py), the plant carries what the
 controller does not know (a payload, scaled masses, friction, torque noise), the control
@@ -249,11 +250,14 @@ def add_controls(builder: DiagramBuilder, scenario: Scenario, scene: Scene, stat
         plan.arc, plan.speed_cap(joint_limits(plant).velocity)) if followed else None)
     path = line.polynomial()
     perceived = scenario.perception.enabled
+    bites = scene.person is not None and scene.person.bite is not None
     if t.time_scaling:
         trajectory = builder.AddNamedSystem("scaled_path", PathScaling(
             line, scenario.control.period,
-            scenario.perception.stop_deceleration if perceived else None))
+            scenario.perception.stop_deceleration if perceived else None, returns_on_bite=bites))
         motion_port = trajectory.GetOutputPort("desired_motion")
+        if bites:  # the spoon comes back once the bite is off it
+            builder.Connect(scene.person.GetOutputPort("bite_taken"), trajectory.bite_port)
     else:
         trajectory = builder.AddNamedSystem(
             "trapezoidal_trajectory", TrajectorySource(path, output_derivative_order=2))
