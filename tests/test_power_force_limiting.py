@@ -87,10 +87,12 @@ def test_the_effective_mass_is_the_plants_impulse_response_at_a_critical_point(l
 
 
 def _region_rows(part: str, distance: float, clearance: float = 0.03, margin: float = 0.0,
-                 radii: float = 0.0, across: float = 0.0, slide: tuple = (0.0, 0.0)):
+                 radii: float = 0.0, across: float = 0.0, slide: tuple = (0.0, 0.0),
+                 target: float = CONTACT_SPEED_TARGET):
     """The filter's one contact speed row for a pair of `part` at `distance` (m), held at
     `clearance` of which `margin` is the tracker's, the link point moving at `across` m/s
-    across n̂, and `slide` (|ω × ê| g, |ω × ê| L) the critical point's sliding terms."""
+    across n̂, `slide` (|ω × ê| g, |ω × ê| L) the critical point's sliding terms, aiming at
+    `target` of v_max."""
     arm = ArmAtSample(LWA4)
     plant = arm_plant()
     context = plant.CreateDefaultContext()
@@ -104,7 +106,8 @@ def _region_rows(part: str, distance: float, clearance: float = 0.03, margin: fl
                            np.array([distance]), np.array([rate]), np.array([clearance]),
                            np.array([1.0]), 1e-9, 0.15, 20.0,
                            np.array([region_row(part, True, 0.06)]), touching,
-                           np.array([margin]), np.array([radii]), np.array([[across, *slide]]))
+                           np.array([margin]), np.array([radii]), np.array([[across, *slide]]),
+                           target)
     assert touching[0] == (r == 1 and distance < 0.0)
     return r, C[0], d[0], M, jtu, qdot, acc, drift, rate
 
@@ -142,6 +145,13 @@ def test_the_filter_row_bounds_the_speed_towards_a_region_by_its_hand_computed_v
     assert d_inside == pytest.approx(-(jtu @ acc + drift + 20.0 * (jtu @ qdot)))
     assert _region_rows(part, -0.01)[0] == 1  # in contact: a row, marked touching
     assert _region_rows(part, 0.15 + LEAD_DISTANCE_M + 1e-3)[0] == 0  # beyond: no row
+    # safety.pfl_speed_target: the real arm's rows aim at 0.9 of v_max
+    _, _, d_real, *_ = _region_rows(part, 0.1, target=0.9)
+    near = CLEARANCE_SLOPE * 0.07
+    bound, bound_rate = (0.9 * v_max, 0.0) if 0.9 * v_max <= near else \
+        (near, CLEARANCE_SLOPE * rate)
+    assert d_real == pytest.approx(-(jtu @ acc + drift + bound_rate
+                                     + 20.0 * (jtu @ qdot + bound)))
 
 
 def test_the_compiled_formula_is_the_standards_for_every_part():

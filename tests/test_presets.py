@@ -27,7 +27,8 @@ OLD_LIMITS = ("safety.enabled=true", "safety.joint_limits=true", "trajectory.tim
 OLD_OBSERVER = ("control.disturbance_observer=0.005",)
 OLD_COULOMB = ("control.coulomb_observer=0.005", "safety.position_k0=4.0")
 OLD_IDENTIFIED = (*OLD_COULOMB, "control.load_observer=0.2", "safety.robot_margin=0.002",
-                  "safety.speed_target=0.9")
+                  "safety.speed_target=0.9",
+                  "safety.pfl_speed_target=0.9")  # (the contact speed rows' share, added since)
 OLD_SENSING = ("perception.enabled=true",)
 OLD_WORST_SENSING = (*OLD_SENSING, "perception.latency=0.15", "perception.noise=0.01")
 OLD_ARM = ("model_error.payload_mass=0.3", "model_error.friction=true")

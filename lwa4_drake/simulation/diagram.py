@@ -202,6 +202,7 @@ def safety_settings(scenario: Scenario, plant: MultibodyPlant, table: PairTable 
         speed_target=f.speed_target,
         position_k1=f.position_k1, scaled_path=scenario.trajectory.time_scaling,
         path_weight=f.path_weight, contact_regions=contact_regions(scenario, table),
+        pfl_speed_target=f.pfl_speed_target,
         margin_input=scenario.perception.enabled,
         pair_radii=pair_radii(table) if table is not None else np.zeros(0))
 

@@ -16,13 +16,15 @@ is permissible (the face, skull and forehead) by a feeding speed instead. Inside
 clearance d_s the bound is 0: the robot may not move towards the part at all. So that the
 bound has no step at d_s (a step no bounded torque can follow: the robot would cross d_s at
 v_max and only then brake), it falls to 0 over the last stretch before d_s at
-CLEARANCE_SLOPE: v = min(CONTACT_SPEED_TARGET · v_max, CLEARANCE_SLOPE · (d − d_s)); by its
+CLEARANCE_SLOPE: v = min(ρ · v_max, CLEARANCE_SLOPE · (d − d_s)); by its
 own motion the robot then nears d_s no faster than exponentially, and never crosses it.
 
 So that the robot is no faster than v_max when it reaches the activation distance d_a, the
 bound starts LEAD_DISTANCE_M before it and falls to v_max there:
-v = CONTACT_SPEED_TARGET · v_max + κ max(0, d − d_a) with κ = LEAD_SLOPE (1/s) (the target
-below 1 so that the 1 ms hold stays within v_max). The row is a first-order barrier on
+v = ρ · v_max + κ max(0, d − d_a) with κ = LEAD_SLOPE (1/s); the target ρ
+(safety.pfl_speed_target, CONTACT_SPEED_TARGET by default) is below 1 so that the 1 ms hold
+stays within v_max, and lower on an arm whose model is not exact (an acceleration error ε
+along the row leaves ε/k_v of speed: the `real_arm` preset). The row is a first-order barrier on
 b = v + (J_cᵀn̂)·q̇ >= 0 with the filter's speed gain k_v: ḃ + k_v b >= 0,
 ḃ = (J_cᵀn̂)·q̈ + d/dt(J_cᵀn̂)·q̇ + v̇, v̇ = κ ḋ (outside d_a) or CLEARANCE_SLOPE · ḋ (near
 d_s) (v_max's own rate neglected: m_R changes with the posture only).
@@ -52,7 +54,8 @@ import numpy as np
 from lwa4_drake.common.jit import jit
 from lwa4_drake.common.linalg import dot
 
-#: The fraction of v_max the rows aim at (the hold lets the speed pass a row a little).
+#: The fraction of v_max the rows aim at by default (the hold lets the speed pass a row a
+#: little).
 CONTACT_SPEED_TARGET = 0.95
 #: The bound's lead before the activation distance (m) and its slope there (1/s): at the lead's
 #: start it allows v_max + 0.1 m/s, so a spoon at the feeding speed of 0.15 m/s is slowed to
@@ -83,9 +86,10 @@ def robot_effective_mass(M, JTu):
 @jit
 def contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift, distance,
                        distance_rate, clearances, grip, min_grip, activation, gain, regions,
-                       touching, margins, radii, across):
+                       touching, margins, radii, across, target):
     """One row per pair with a region (finite F), within `activation` + LEAD_DISTANCE_M and
-    with a grip (|J_cᵀn̂| > min_grip), on the active joints' Δ; marks `touching` the rows of
+    with a grip (|J_cᵀn̂| > min_grip), aiming at `target` · v_max, on the active joints' Δ;
+    marks `touching` the rows of
     pairs in contact (d < 0); returns the next free row. `margins`, `radii` and `across`
     (p × 3, geometry/critical_points_kernels.py) make the rows hold on the truth (module
     docstring)."""
@@ -97,7 +101,7 @@ def contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift, distance
             continue
         bound, bound_rate = 0.0, 0.0
         if distance[k] >= clearances[k]:
-            bound = CONTACT_SPEED_TARGET * permissible_contact_speed(
+            bound = target * permissible_contact_speed(
                 regions[k, 0], regions[k, 1], regions[k, 2], regions[k, 3],
                 robot_effective_mass(M, JTu[k]))
             near = CLEARANCE_SLOPE * (distance[k] - clearances[k])

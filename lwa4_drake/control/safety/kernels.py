@@ -175,7 +175,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     error in the critical point can expose (p × 3, geometry/critical_points_kernels.py)] on
     the exact capsules; clearances = d_s of each pair (p); gains = [activation distance, k₀, k₁,
     yield weight, k_v, inertia floor, position k₀, position k₁, path weight, control
-    period]. `hard_limits`: the joint speed and position rows (limits.py) outrank the
+    period, joint speed target, contact speed target]. `hard_limits`: the joint speed and position rows (limits.py) outrank the
     clearance. `path` = [s, ṡ, s̈_nom, s_end, p′(s) (3), …] of a scaled path
     (control/path_scaling.py), or empty. `pfl` = (p, 4) rows [F, k, m_H, cap] of each
     pair's body region (contact_speed_rows), or (0, 4) without power and force limiting.
@@ -252,7 +252,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
         r = contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift,
                                capsule_distance, distance_rate, clearances, grip,
                                GRIP_TOLERANCE * reference, activation, speed_gain, pfl,
-                               touching, margins, pair_radii, across)
+                               touching, margins, pair_radii, across, gains[11])
         pfl_triggers = _violated_by_nominal(C, d, first_contact, r, na, shortfall)
         triggered = triggered or pfl_triggers > 0
     soft_rows = r  # the clearance and contact speed rows: stage 4 softens them

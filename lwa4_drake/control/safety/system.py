@@ -36,7 +36,7 @@ from lwa4_drake.common.caching import declare_result_cache
 from lwa4_drake.control.law.system import ControllerSettings, NonlinearTerms
 from lwa4_drake.control.objective.kernels import CLEARANCE_FIELDS
 from lwa4_drake.control.path_scaling import PATH_STATE_SIZE
-from lwa4_drake.control.safety.contact_speed import REGION_FIELDS
+from lwa4_drake.control.safety.contact_speed import CONTACT_SPEED_TARGET, REGION_FIELDS
 from lwa4_drake.control.safety.kernels import SPEED_TARGET, safety_filter
 
 LOG_SIZE = 5
@@ -78,6 +78,8 @@ class SafetySettings:
     #: (p, REGION_FIELDS) each pair's body region [F, k, m_H, cap] for the contact speed
     #: rows (control/safety/contact_speed.py; F = inf: none for that pair), or (0, 4): off.
     contact_regions: np.ndarray = field(default_factory=lambda: np.zeros((0, REGION_FIELDS)))
+    #: The fraction of each region's permissible speed the contact speed rows aim at.
+    pfl_speed_target: float = CONTACT_SPEED_TARGET
     #: Each pair's d_s grows by the input `clearance_margin` (m) each tick: the tracker's
     #: error bound when the scene is perceived (perception/observer.py).
     margin_input: bool = False
@@ -105,7 +107,7 @@ class SafetyFilter(LeafSystem):
         gravity_only = control.nonlinear_terms is NonlinearTerms.GRAVITY
         gains = np.array([s.activation_distance, s.k0, s.k1, s.yield_weight, s.speed_gain,
                           s.inertia_floor, s.position_k0, s.position_k1, s.path_weight,
-                          s.control_period, s.speed_target])
+                          s.control_period, s.speed_target, s.pfl_speed_target])
         clearances = np.broadcast_to(np.asarray(s.clearances, dtype=float), (p,)).copy()
         lower, upper = (np.asarray(s.position_lower, dtype=float),
                         np.asarray(s.position_upper, dtype=float))

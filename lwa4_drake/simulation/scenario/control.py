@@ -6,6 +6,7 @@ from enum import Enum
 
 from lwa4_drake.control.law.system import NonlinearTerms, NullSpaceLaw
 from lwa4_drake.control.objective.weights import Objective
+from lwa4_drake.control.safety.contact_speed import CONTACT_SPEED_TARGET
 from lwa4_drake.control.safety.kernels import SPEED_TARGET
 from lwa4_drake.geometry.critical_points import DistanceModel
 from lwa4_drake.robot.lwa4 import NUM_JOINTS
@@ -224,6 +225,10 @@ class SafetySpec:
     #: speed (m/s) at most (0.06 m/s: the speed at which assistive feeding brings a spoon to
     #: the mouth).
     pfl_face_speed: float = 0.06
+    #: The fraction of each region's permissible speed the contact speed rows aim at: below
+    #: 1 for the speed the 1 ms hold and an acceleration the arm does not realize add (an
+    #: error ε along a first-order row leaves ε/k_v of speed).
+    pfl_speed_target: float = CONTACT_SPEED_TARGET
 
 
 def check_control(c: ControlSpec, check: RangeCheck) -> None:
@@ -301,6 +306,8 @@ def check_safety(f: SafetySpec, check: RangeCheck) -> None:
                                          "stiffer position barrier fights the speed rows")
     check.positive("safety.path_weight", f.path_weight)
     check.positive("safety.pfl_face_speed", f.pfl_face_speed)
+    if not 0.0 < f.pfl_speed_target <= 1.0:
+        check.fail("safety.pfl_speed_target", f"must be in (0, 1], got {f.pfl_speed_target}")
 
 
 def check_diffik(k: DiffIkSpec, check: RangeCheck) -> None:

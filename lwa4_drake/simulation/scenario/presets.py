@@ -63,11 +63,13 @@ PRESETS: dict[str, Preset] = {
         "disturbance observer (5 ms) with its Coulomb level per joint (5 ms) and the "
         "joint position barrier made overdamped (position_k0 = 4/s²), the load at the "
         "tool estimated (0.2 s) so that the model holds its inertia, a robot-side margin "
-        "Z_r of 2 mm on the clearance and the speed rows aiming at 0.90 of the URDF's "
-        "speeds, for the acceleration error the observer leaves. The controller half of "
+        "Z_r of 2 mm on the clearance, the speed rows aiming at 0.90 of the URDF's "
+        "speeds and the contact speed rows at 0.90 of each region's permissible speed, for "
+        "the acceleration error the observer leaves. The controller half of "
         "the campaign's fault level `default+identified`; goes with `limits`.",
         {**DISTURBANCE_OBSERVER, **COULOMB_OBSERVER, "control.load_observer": 0.2,
-         "safety.robot_margin": 0.002, "safety.speed_target": 0.9}),
+         "safety.robot_margin": 0.002, "safety.speed_target": 0.9,
+         "safety.pfl_speed_target": 0.9}),
 }
 
 
