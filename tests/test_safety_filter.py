@@ -155,6 +155,33 @@ def test_qp_reports_a_pinch_infeasible_instead_of_a_drifted_answer():
 
 
 
+#: safety_filter's arguments, in order (the stored tick's arrays).
+FILTER_ARGUMENTS = ("state", "model", "qddot_nom", "tau_nom", "clearance_terms", "clearances",
+                    "gravity_only", "active", "task_rows", "gains", "task_may_yield", "effort",
+                    "speed_limits", "use_speed_limits", "hard_limits", "position_lower",
+                    "position_upper", "path", "pfl", "margins", "pair_radii")
+
+
+def test_a_stiff_least_violation_is_solved_and_keeps_the_joint_speeds():
+    """A tick of an adversarial scene seen through the camera: a hand at the arm, joint 2
+    at its speed target, the contact speed rows at odds with the joint speed rows. Stage 4
+    softens them at weights of up to 1e8, a problem Clarabel solves; the filter must too,
+    and keep every joint's speed row, not fall to stage 6 (the limits softened), which sent
+    the 81.5 N·m wrist joint to 1.03× its URDF speed."""
+    from lwa4_drake.control.safety.kernels import LEAST_VIOLATION, safety_filter
+
+    case = np.load(Path(__file__).parent / "data" / "stiff_least_violation.npz")
+    args = [case[k].item() if case[k].ndim == 0 else case[k] for k in FILTER_ARGUMENTS]
+    tau, qddot, stage, *_ = safety_filter(*args)
+    assert stage == LEAST_VIOLATION
+    n = tau.size
+    qdot, gains = case["state"][n:], case["gains"]
+    target, gain = gains[10] * case["speed_limits"], gains[4]
+    assert np.all(np.abs(tau) <= case["effort"] * (1 + 1e-9))
+    assert np.all(qddot <= gain * (target - qdot) + 1e-6)  # |q̇| <= target as the barrier
+    assert np.all(qddot >= -gain * (target + qdot) - 1e-6)
+
+
 def test_a_closing_speed_no_effort_can_answer_gets_the_least_violation_within_the_limits():
     """Stage 4: a part closing at 30 m/s inside the clearance asks for more than the
     efforts give; the filter then violates the row as little as it can, within the efforts,

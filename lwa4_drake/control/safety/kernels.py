@@ -59,6 +59,8 @@ weight (stage 6). Stages 4 to 6 are reported.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from lwa4_drake.common.jit import jit
@@ -134,7 +136,9 @@ def _least_violation(H, C, d, soft, scale):
     """(solved, y) of stages 4 and 6: min ½yᵀHy + ½w Σ scale_i σ_i² with the `soft` rows
     C y + σ >= d and the other rows held; the weights w of VIOLATION_WEIGHTS in turn. (No
     σ >= 0 rows: a negative σ only tightens its row and costs σ², so the optimum never has
-    one.)"""
+    one.) Solved in σ' = √(w scale_i) σ, whose cost is ½|σ'|²: with w scale_i up to 1e8 in
+    H itself, the dual method refused problems that Clarabel solves (an adversarial scene's
+    stage 4, which then fell to stage 6 and a joint past its speed)."""
     nx = H.shape[0]
     index = np.flatnonzero(soft)
     rc = index.size
@@ -144,16 +148,17 @@ def _least_violation(H, C, d, soft, scale):
     d_s = np.zeros(rows)
     for i in range(rc):
         C_s[i, :nx] = C[index[i]]
-        C_s[i, nx + i] = 1.0  # C y + σ >= d
         d_s[i] = d[index[i]]
     for i in range(held.size):
         C_s[rc + i, :nx] = C[held[i]]
         d_s[rc + i] = d[held[i]]
     H_s = np.zeros((nx + rc, nx + rc))
     H_s[:nx, :nx] = H
+    for i in range(rc):
+        H_s[nx + i, nx + i] = 1.0
     for weight in VIOLATION_WEIGHTS:
         for i in range(rc):
-            H_s[nx + i, nx + i] = weight * scale[index[i]]
+            C_s[i, nx + i] = 1.0 / math.sqrt(weight * scale[index[i]])  # C y + σ >= d
         x, status, _ = solve_qp(H_s, C_s, d_s)
         if status == OPTIMAL:
             return True, x[:nx]
