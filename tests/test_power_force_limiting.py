@@ -101,14 +101,16 @@ def _region_rows(part: str, distance: float, clearance: float = 0.03, margin: fl
     n = np.array([0.0, 0.6, -0.8])
     jtu = arm.point_jacobian(Q, "link3", _link_point(arm, 3)).T @ n
     qdot, acc, drift, rate = 0.1 * np.ones(7), np.linspace(-1, 1, 7), 0.07, -0.05
-    C, d, touching = np.zeros((1, 7)), np.zeros(1), np.zeros(1, dtype=bool)
+    C, d = np.zeros((1, 7)), np.zeros(1)
+    touching, no_contact = np.zeros(1, dtype=bool), np.zeros(1, dtype=bool)
     r = contact_speed_rows(C, d, 0, M, acc, qdot, np.arange(7), jtu[None, :], np.array([drift]),
                            np.array([distance]), np.array([rate]), np.array([clearance]),
                            np.array([1.0]), 1e-9, 0.15, 20.0,
-                           np.array([region_row(part, True, 0.06)]), touching,
+                           np.array([region_row(part, True, 0.06)]), touching, no_contact,
                            np.array([margin]), np.array([radii]), np.array([[across, *slide]]),
                            target)
     assert touching[0] == (r == 1 and distance < 0.0)
+    assert no_contact[0] == (r == 1 and not region_of(part).contact_permitted)
     return r, C[0], d[0], M, jtu, qdot, acc, drift, rate
 
 

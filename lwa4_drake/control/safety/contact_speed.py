@@ -86,10 +86,11 @@ def robot_effective_mass(M, JTu):
 @jit
 def contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift, distance,
                        distance_rate, clearances, grip, min_grip, activation, gain, regions,
-                       touching, margins, radii, across, target):
+                       touching, no_contact, margins, radii, across, target):
     """One row per pair with a region (finite F), within `activation` + LEAD_DISTANCE_M and
     with a grip (|J_cᵀn̂| > min_grip), aiming at `target` · v_max, on the active joints' Δ;
-    marks `touching` the rows of
+    marks `no_contact` the rows of regions that permit no contact (a finite cap), and
+    `touching` the rows of
     pairs in contact (d < 0); returns the next free row. `margins`, `radii` and `across`
     (p × 3, geometry/critical_points_kernels.py) make the rows hold on the truth (module
     docstring)."""
@@ -119,5 +120,6 @@ def contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift, distance
         d[r] = -(dot(JTu[k], acc) + robot_drift[k] + bound_rate
                  + gain * (dot(JTu[k], qdot) + bound))
         touching[r] = distance[k] < 0.0
+        no_contact[r] = np.isfinite(regions[k, 3])
         r += 1
     return r

@@ -22,7 +22,11 @@ the efforts.
   softens the clearance rows and the contact speed rows of parts in contact (d < 0), these
   at CONTACT_WEIGHT_FACTOR times the clearance rows' weight, and holds the others: the
   robot does not move towards a part it is not touching even where a clearance is lost.
-  Only if that fails are all contact speed rows softened.
+  If that fails, the rows of the parts that permit a transient contact are softened too,
+  and the face's (a region where none is permitted: a finite cap) still held; only if
+  that fails as well are all contact speed rows softened. (Escaping a hand inside link 3,
+  one adversarial scene's arm once ran towards the head at 1.8× the face's cap, its rows
+  softened with the hand's.)
 * Torque: |τ_nom + M Δ| <= τ_max (the URDF efforts; Drake's plant clips there).
 * Joint speed: d/dt(v_max ∓ q̇) + k_v (v_max ∓ q̇) >= 0, with v_max the URDF's
   limits (`use_speed_limits`: a violated row makes the filter act) or else a
@@ -226,6 +230,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     is_speed = np.zeros(num_rows, dtype=np.bool_)
     is_limit = np.zeros(num_rows, dtype=np.bool_)
     touching = np.zeros(num_rows, dtype=np.bool_)  # contact speed rows of pairs in contact
+    no_contact = np.zeros(num_rows, dtype=np.bool_)  # ... of regions that permit none
     triggered = False
     count = unreachable = limit_triggers = pfl_triggers = 0  # rows: reasons to act
     # the least h = d − d_s of any pair (the activation distance without pairs)
@@ -257,7 +262,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
         r = contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift,
                                capsule_distance, distance_rate, clearances, grip,
                                GRIP_TOLERANCE * reference, activation, speed_gain, pfl,
-                               touching, margins, pair_radii, across, gains[11])
+                               touching, no_contact, margins, pair_radii, across, gains[11])
         pfl_triggers = _violated_by_nominal(C, d, first_contact, r, na, shortfall)
         triggered = triggered or pfl_triggers > 0
     soft_rows = r  # the clearance and contact speed rows: stage 4 softens them
@@ -332,8 +337,11 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
         scale = np.ones(r)
         scale[first_contact:soft_rows] = CONTACT_WEIGHT_FACTOR
         ok, x = _least_violation_in(H, H_null, C, C_null, Z, d, soft, scale, task_may_yield)
-        if not ok and not soft[:soft_rows].all():  # all contact speed rows softened
-            soft[:soft_rows] = True
+        for widen in range(2):  # the rows of parts that permit contact, then all of them
+            if ok or soft[:soft_rows].all():
+                break
+            for i in range(first_contact, soft_rows):
+                soft[i] = soft[i] or widen == 1 or not no_contact[i]
             ok, x = _least_violation_in(H, H_null, C, C_null, Z, d, soft, scale,
                                         task_may_yield)
         if ok:
