@@ -83,6 +83,9 @@ def run_to_folder(
                 else run(scenario, folder)
             step = "writing the series and metrics"
             series.save(folder / SERIES_FILE)
+            if series.t.size == 0:  # stopped before its first sample: nothing to judge
+                step = "simulating"
+                raise RuntimeError(series.message or "the run logged no sample")
             separation = person_separation(series, scenario) if scenario.person.enabled \
                 else None
             metrics = compute_metrics(series, scenario, joint_limits(scenario.arm.plant),
