@@ -348,3 +348,26 @@ def test_the_true_approach_speed_stays_within_what_the_seen_pair_exposes(sphere)
                                                                     true - without)
     assert excess <= 1e-9
     assert excess_without > 1e-3
+
+
+def test_escaping_a_hand_through_the_arm_does_not_run_it_at_the_face():
+    """The adversarial family's scene 18 of seed 0 through the camera: a hand passes through
+    link 3 at 2.95 s. Escaping it, link 3 must not approach the head faster than the face's
+    cap: stage 4 softens the rows of the parts that permit contact before the face's. With
+    every contact row softened at once it ran at the head at 1.8× the cap for 225 ticks."""
+    from lwa4_drake.results.metrics import compute_metrics
+    from lwa4_drake.robot.lwa4 import default_joint_limits
+    from lwa4_drake.simulation.scenario import scenario_from_document
+    from lwa4_drake.simulation.simulate import simulate
+    from lwa4_drake.studies.campaign.methods import method_overrides
+    from lwa4_drake.studies.campaign.person_scenes import person_scene_document
+
+    document = person_scene_document(0, 18, "scene_0018", "random")
+    scenario = scenario_from_document(document, "scene_0018", [
+        *method_overrides("serve@sensing"), "duration=4.0", "trajectory.allowed_delay=0.0"])
+    series = simulate(scenario)
+    assert series.status == "ok"
+    monitor = compute_metrics(series, scenario, default_joint_limits())["person"][
+        "contact_monitor"]
+    assert monitor["contacts"] >= 1 and monitor["pass_through_samples"] > 0  # the hand's
+    assert monitor["robot_approach_violations"] == 0
