@@ -298,7 +298,7 @@ def test_the_bite_taken_turns_the_path_home_from_where_it_gave_way(mode):
     path = ScaledPath(np.zeros(3), np.array([0.3, 0.0, 0.0]), 0.1, 0.3, 0.0, 5.0)
     t = path.nominal_arrival + 1.0  # waiting at the far end, on schedule or backed off
     state = np.array([0.0, 0.0, 0.0, path.nominal_return]) if mode == 0.0 else \
-        np.array([0.22, -0.04, 1.0, path.nominal_return])
+        np.array([0.22, -0.04, 1.0, path.nominal_return])  # (mode 0: at the far end)
     s, s_dot = path.scheduled(t) if mode == 0.0 else state[:2]
     turned, s_ddot = homeward(path, state, 0.05, t)
     assert turned[3] == t and turned[2] == 1.0 and s_ddot == (0.05 if s >= path.length
@@ -306,8 +306,12 @@ def test_the_bite_taken_turns_the_path_home_from_where_it_gave_way(mode):
     assert path.point(turned[0]) == pytest.approx(path.point(s), abs=1e-15)
     velocity = path.tangent(s, t - 1e-9, path.nominal_return) * s_dot
     assert path.tangent(turned[0], t, turned[3]) * turned[1] == pytest.approx(velocity)
-    again, _ = homeward(path, turned, s_ddot, t + PERIOD)
-    assert np.array_equal(again[:2], turned[:2])  # already on its way back: unchanged
+    again, s_ddot_again = homeward(path, turned, s_ddot, t + PERIOD)
+    assert np.array_equal(again, turned) and s_ddot_again == s_ddot  # on its way: unchanged
+    # on schedule once the schedule's way back has begun: left on schedule
+    late = path.nominal_return + 0.5
+    on_schedule = np.array([0.0, 0.0, 0.0, path.nominal_return])
+    assert np.array_equal(homeward(path, on_schedule, 0.05, late)[0], on_schedule)
     # a filter that backs it off hard, towards the face: it stops at the far end, no further
     state = turned
     for k in range(2000):

@@ -147,12 +147,12 @@ def test_the_filter_row_bounds_the_speed_towards_a_region_by_its_hand_computed_v
     assert d_inside == pytest.approx(-(jtu @ acc + drift + 20.0 * (jtu @ qdot)))
     assert _region_rows(part, -0.01)[0] == 1  # in contact: a row, marked touching
     assert _region_rows(part, 0.15 + LEAD_DISTANCE_M + 1e-3)[0] == 0  # beyond: no row
-    # safety.pfl_speed_target: the real arm's rows aim at 0.9 of v_max
-    _, _, d_real, *_ = _region_rows(part, 0.1, target=0.9)
-    near = CLEARANCE_SLOPE * 0.07
-    bound, bound_rate = (0.9 * v_max, 0.0) if 0.9 * v_max <= near else \
-        (near, CLEARANCE_SLOPE * rate)
-    assert d_real == pytest.approx(-(jtu @ acc + drift + bound_rate
+    # safety.pfl_speed_target: the real arm's rows aim at 0.9 of v_max (at 0.16 m, where the
+    # clearance's ramp allows more for either part, in the lead's first 10 mm)
+    assert 0.9 * v_max < CLEARANCE_SLOPE * (0.16 - 0.03)
+    _, _, d_real, *_ = _region_rows(part, 0.16, target=0.9)
+    bound = 0.9 * v_max + LEAD_SLOPE * (0.16 - 0.15)
+    assert d_real == pytest.approx(-(jtu @ acc + drift + LEAD_SLOPE * rate
                                      + 20.0 * (jtu @ qdot + bound)))
 
 

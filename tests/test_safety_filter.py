@@ -167,7 +167,7 @@ def test_a_stiff_least_violation_is_solved_and_keeps_the_joint_speeds():
     at its speed target, the contact speed rows at odds with the joint speed rows. Stage 4
     softens them at weights of up to 1e8, a problem Clarabel solves; the filter must too,
     and keep every joint's speed row, not fall to stage 6 (the limits softened), which sent
-    the 81.5 N·m wrist joint to 1.03× its URDF speed."""
+    joint 4 (81.5 N·m) to 1.03× its URDF speed."""
     from lwa4_drake.control.safety.kernels import LEAST_VIOLATION, safety_filter
 
     case = np.load(Path(__file__).parent / "data" / "stiff_least_violation.npz")

@@ -25,7 +25,9 @@ last arrived there, then comes back. Once the person has taken the bite (input
 `bite_taken`, when the block has one: person/bite_transfer.py), it comes back at once, from
 wherever it gave way to: s jumps to the way back's arc length of the same point, 2L − s,
 with ṡ → −ṡ, so the tip's position and velocity stay continuous; on the way back the path
-never again heads for the face (s stays ≥ L).
+never again heads for the face (s stays ≥ L). The filter's path row knows the floor s ≥ 0
+only: a back-off it asks for on the way back stops at L here, a tick's difference between
+what it planned and what the path does.
 
 A protective stop (input `protective_stop`, when the block has a stop deceleration: a stale
 view of the scene, perception/observer.py) brakes the path to standstill at that deceleration
@@ -254,6 +256,8 @@ def homeward(path: ScaledPath, state: np.ndarray, s_ddot: float, t: float
     returning now. A path already on its way back is left as it is."""
     s, s_dot, mode, return_time = state
     if mode == 0.0:
+        if t >= path.nominal_return:  # on schedule, and the schedule's way back has begun
+            return state, s_ddot
         (s, s_dot), mode = path.scheduled(t), 1.0
     L = path.length
     if s < L:

@@ -23,9 +23,11 @@ Nothing makes the arm wait for him: the path holds the spoon at its end until it
 and the safety filter keeps the tool's capsule person.tool_head_clearance from the head, so
 the tool gives way to the approaching face (control/safety/). When he begins to withdraw,
 the food is off the spoon: PersonMotion's `bite_taken` output stands for the arm's
-force-torque sensor that feels it (ADA: 1 N; FEAST: 0.1 N·m), and the path comes back at
-once (control/path_scaling.py), so the spoon never returns to his face after the bite. A contact the leaning face
-makes with the tool is intended and person-caused (person/contact_monitor.py), judged
+force-torque sensor that feels it (ADA: 1 N; FEAST: 0.1 N·m), and a scaled path with a way
+back comes back at once (control/path_scaling.py): the spoon does not return to his face
+after the bite. (Over LCM the controller's person is the tracked skeleton, who takes no bite:
+there the path waits `return_after` as before.) A contact the leaning face makes with the
+tool is intended and person-caused (person/contact_monitor.py), judged
 against the face's quasi-static force (ISO/TS 15066 Table A.2: 65 N).
 """
 

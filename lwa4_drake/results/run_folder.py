@@ -83,7 +83,7 @@ def run_to_folder(
                 else run(scenario, folder)
             step = "writing the series and metrics"
             series.save(folder / SERIES_FILE)
-            if series.t.size == 0:  # stopped before its first sample: nothing to judge
+            if series.t.size == 0 and series.status != "interrupted":  # nothing to judge
                 step = "simulating"
                 raise RuntimeError(series.message or "the run logged no sample")
             separation = person_separation(series, scenario) if scenario.person.enabled \

@@ -251,7 +251,10 @@ def add_controls(builder: DiagramBuilder, scenario: Scenario, scene: Scene, stat
         plan.arc, plan.speed_cap(joint_limits(plant).velocity)) if followed else None)
     path = line.polynomial()
     perceived = scenario.perception.enabled
-    bites = scene.person is not None and scene.person.bite is not None
+    # the spoon goes home once the bite is off it (a path with a way back, in process: the
+    # controller process's tracked person takes no bite)
+    bites = scene.person is not None and scene.person.bite is not None \
+        and line.return_after is not None
     if t.time_scaling:
         trajectory = builder.AddNamedSystem("scaled_path", PathScaling(
             line, scenario.control.period,

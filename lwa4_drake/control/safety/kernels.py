@@ -91,8 +91,8 @@ SPEED_TARGET = 0.98
 #: w of stage 4, tried in turn: a clearance row's violation (m/s²)² against the change's
 #: kinetic metric. The stiffest holds the clearance best (on the person campaign, 1e4 alone
 #: let two runs diverge that 1e6 kept), but can leave the dual active set's iterate drifting
-#: past its acceptance tolerance (23 % of random 8-row problems); a refused one is retried
-#: softer.
+#: past its acceptance tolerance (23 % of random 8-row problems, measured with the weights in
+#: the Hessian, before the slacks were scaled); a refused one is retried softer.
 VIOLATION_WEIGHTS = (1e6, 1e4, 1e2, 1.0)
 #: A barrier row shorter than this (relative to the largest) has no grip: dropped or infeasible.
 GRIP_TOLERANCE = 1e-9
@@ -184,8 +184,8 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     error in the critical point can expose (p × 3, geometry/critical_points_kernels.py)] on
     the exact capsules; clearances = d_s of each pair (p); gains = [activation distance, k₀, k₁,
     yield weight, k_v, inertia floor, position k₀, position k₁, path weight, control
-    period, joint speed target, contact speed target]. `hard_limits`: the joint speed and position rows (limits.py) outrank the
-    clearance. `path` = [s, ṡ, s̈_nom, s_end, p′(s) (3), …] of a scaled path
+    period, joint speed target, contact speed target]. `hard_limits`: the joint speed and
+    position rows (limits.py) outrank the clearance. `path` = [s, ṡ, s̈_nom, s_end, p′(s) (3), …] of a scaled path
     (control/path_scaling.py), or empty. `pfl` = (p, 4) rows [F, k, m_H, cap] of each
     pair's body region (contact_speed_rows), or (0, 4) without power and force limiting.
     `margins` (p): the part of each pair's clearance that is the tracker's error bound (0 for a
@@ -340,10 +340,13 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
         for widen in range(2):  # the rows of parts that permit contact, then all of them
             if ok or soft[:soft_rows].all():
                 break
+            added = False
             for i in range(first_contact, soft_rows):
-                soft[i] = soft[i] or widen == 1 or not no_contact[i]
-            ok, x = _least_violation_in(H, H_null, C, C_null, Z, d, soft, scale,
-                                        task_may_yield)
+                if not soft[i] and (widen == 1 or not no_contact[i]):
+                    soft[i] = added = True
+            if added:
+                ok, x = _least_violation_in(H, H_null, C, C_null, Z, d, soft, scale,
+                                            task_may_yield)
         if ok:
             stage = LEAST_VIOLATION
         elif hard_limits:  # the limits at odds with the efforts: soften them too, above all
