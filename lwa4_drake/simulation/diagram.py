@@ -260,7 +260,7 @@ def add_controls(builder: DiagramBuilder, scenario: Scenario, scene: Scene, stat
             line, scenario.control.period,
             scenario.perception.stop_deceleration if perceived else None, returns_on_bite=bites))
         motion_port = trajectory.GetOutputPort("desired_motion")
-        if bites:  # the spoon comes back once the bite is off it
+        if bites:
             builder.Connect(scene.person.GetOutputPort("bite_taken"), trajectory.bite_port)
     else:
         trajectory = builder.AddNamedSystem(

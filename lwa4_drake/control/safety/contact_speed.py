@@ -90,8 +90,7 @@ def contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift, distance
     """One row per pair with a region (finite F), within `activation` + LEAD_DISTANCE_M and
     with a grip (|J_cᵀn̂| > min_grip), aiming at `target` · v_max, on the active joints' Δ;
     marks `no_contact` the rows of regions that permit no contact (a finite cap), and
-    `touching` the rows of
-    pairs in contact (d < 0); returns the next free row. `margins`, `radii` and `across`
+    `touching` the rows of pairs in contact (d < 0); returns the next free row. `margins`, `radii` and `across`
     (p × 3, geometry/critical_points_kernels.py) make the rows hold on the truth (module
     docstring)."""
     for k in range(regions.shape[0]):

@@ -185,8 +185,8 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     the exact capsules; clearances = d_s of each pair (p); gains = [activation distance, k₀, k₁,
     yield weight, k_v, inertia floor, position k₀, position k₁, path weight, control
     period, joint speed target, contact speed target]. `hard_limits`: the joint speed and
-    position rows (limits.py) outrank the clearance. `path` = [s, ṡ, s̈_nom, s_end, p′(s) (3), …] of a scaled path
-    (control/path_scaling.py), or empty. `pfl` = (p, 4) rows [F, k, m_H, cap] of each
+    position rows (limits.py) outrank the clearance. `path` = [s, ṡ, s̈_nom, s_end, p′(s)
+    (3), …] of a scaled path (control/path_scaling.py), or empty. `pfl` = (p, 4) rows [F, k, m_H, cap] of each
     pair's body region (contact_speed_rows), or (0, 4) without power and force limiting.
     `margins` (p): the part of each pair's clearance that is the tracker's error bound (0 for a
     scene known exactly), and `pair_radii` (p) the sum of the pair's two radii: the contact
@@ -338,7 +338,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
         scale[first_contact:soft_rows] = CONTACT_WEIGHT_FACTOR
         ok, x = _least_violation_in(H, H_null, C, C_null, Z, d, soft, scale, task_may_yield)
         for widen in range(2):  # the rows of parts that permit contact, then all of them
-            if ok or soft[:soft_rows].all():
+            if ok:
                 break
             added = False
             for i in range(first_contact, soft_rows):
