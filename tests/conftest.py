@@ -107,3 +107,35 @@ def make_objective_rig(objective="exponential", model="capsule", obstacles=TWO_O
 
     arm = build_arm(obstacles, links, add_objective)
     return ObjectiveRig(arm, blocks["objective"])
+
+
+@dataclass
+class FilterRig:
+    """A lone SafetyFilter block for one pair, its context, and the plant's model at q0."""
+
+    block: object
+    context: object
+    plant: object
+    q: np.ndarray
+    M: np.ndarray
+    J: np.ndarray
+
+
+def make_filter_rig(scenario) -> FilterRig:
+    """The SafetyFilter that `scenario` builds for a single pair, its context with the model
+    port fixed at the scenario's q0 and zero speeds (the other inputs are the test's)."""
+    from lwa4_drake.control.law.system import model_vector
+    from lwa4_drake.control.safety.system import SafetyFilter
+    from lwa4_drake.simulation.diagram import controller_settings, safety_settings
+
+    plant = add_scene(DiagramBuilder(), scenario).plant
+    n = plant.num_velocities()
+    block = SafetyFilter(n, 1, controller_settings(scenario), safety_settings(scenario, plant))
+    context = block.CreateDefaultContext()
+    q = scenario.q0
+    scratch = plant.CreateDefaultContext()
+    plant.SetPositions(scratch, q)
+    M = plant.CalcMassMatrix(scratch)
+    J = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME))(q, np.zeros(n)).J
+    block.model_port.FixValue(context, model_vector(M, np.zeros(n), J))
+    return FilterRig(block, context, plant, q, M, J)

@@ -63,9 +63,10 @@ def test_joint_rows_are_their_barriers_by_finite_differences():
     qddot = acc + x
     k_v, k0, k1 = 20.0, 16.0, 8.0
     C, d = np.zeros((4 * N, N)), np.zeros(4 * N)
-    r = joint_speed_rows(C, d, 0, acc, qdot, active, limits.velocity, k_v)
+    exact = np.zeros(N)  # no measured acceleration error (tests/test_acceleration_error.py)
+    r = joint_speed_rows(C, d, 0, acc, qdot, active, limits.velocity, k_v, exact)
     assert joint_position_rows(C, d, r, acc, q, qdot, active, limits.position_lower,
-                               limits.position_upper, k0, k1) == 4 * N
+                               limits.position_upper, k0, k1, exact) == 4 * N
     rows = residual(C, d, x)
     for j in range(N):
         def q_of(t, j=j):

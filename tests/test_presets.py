@@ -28,7 +28,8 @@ OLD_OBSERVER = ("control.disturbance_observer=0.005",)
 OLD_COULOMB = ("control.coulomb_observer=0.005", "safety.position_k0=4.0")
 OLD_IDENTIFIED = (*OLD_COULOMB, "control.load_observer=0.2", "safety.robot_margin=0.002",
                   "safety.speed_target=0.9",
-                  "safety.pfl_speed_target=0.9")  # (the contact speed rows' share, added since)
+                  # (added since: the contact speed rows' share, the limit rows' error)
+                  "safety.pfl_speed_target=0.9", "safety.limit_error_time_constant=0.02")
 OLD_SENSING = ("perception.enabled=true",)
 OLD_WORST_SENSING = (*OLD_SENSING, "perception.latency=0.15", "perception.noise=0.01")
 OLD_ARM = ("model_error.payload_mass=0.3", "model_error.friction=true")

@@ -14,7 +14,7 @@ from lwa4_drake.results.metrics import compute_metrics
 from lwa4_drake.robot.lwa4 import default_joint_limits, q0
 from lwa4_drake.simulation.scenario import load_scenario
 from lwa4_drake.simulation.simulate import simulate
-from tests.conftest import make_objective_rig
+from tests.conftest import make_filter_rig, make_objective_rig
 
 CLEARANCE_M = 0.01
 MARGIN_M = 1e-3  # the acceptance: no link closer than d_s − 1 mm
@@ -186,26 +186,14 @@ def test_a_closing_speed_no_effort_can_answer_gets_the_least_violation_within_th
     """Stage 4: a part closing at 30 m/s inside the clearance asks for more than the
     efforts give; the filter then violates the row as little as it can, within the efforts,
     instead of passing τ_nom on (which asked nothing of the row)."""
-    from pydrake.systems.framework import DiagramBuilder
-
-    from lwa4_drake.control.law.system import model_vector
     from lwa4_drake.control.safety.kernels import LEAST_VIOLATION
-    from lwa4_drake.control.safety.system import SafetyFilter
-    from lwa4_drake.robot.kinematics import ChainKinematics
-    from lwa4_drake.robot.lwa4 import TOOL_FRAME, joint_limits
-    from lwa4_drake.simulation.diagram import controller_settings, safety_settings
-    from lwa4_drake.simulation.scene import add_scene
+    from lwa4_drake.robot.lwa4 import joint_limits
 
-    scenario = load_scenario("benchmark", ["safety.enabled=true"])
-    plant = add_scene(DiagramBuilder(), scenario).plant
+    rig = make_filter_rig(load_scenario("benchmark", ["safety.enabled=true"]))
+    block, context, plant, q, M = rig.block, rig.context, rig.plant, rig.q, rig.M
     n = plant.num_velocities()
-    block = SafetyFilter(n, 1, controller_settings(scenario), safety_settings(scenario, plant))
-    context = block.CreateDefaultContext()
-    q = scenario.q0
     scratch = plant.CreateDefaultContext()
     plant.SetPositions(scratch, q)
-    M = plant.CalcMassMatrix(scratch)
-    J = ChainKinematics(plant, plant.GetFrameByName(TOOL_FRAME))(q, np.zeros(n)).J
     row = np.zeros(n)
     row[1] = 0.4  # joint 2 moves the link away at 0.4 m per rad
     # d, ḋ, J_cᵀn̂, the drifts and the three exposed speeds (control/objective/kernels.py)
@@ -213,7 +201,6 @@ def test_a_closing_speed_no_effort_can_answer_gets_the_least_violation_within_th
     tau_nom = -plant.CalcGravityGeneralizedForces(scratch)
     block.torque_port.FixValue(context, tau_nom)
     block.acceleration_port.FixValue(context, np.zeros(n))
-    block.model_port.FixValue(context, model_vector(M, np.zeros(n), J))
     block.state_port.FixValue(context, np.concatenate([q, np.zeros(n)]))
     tau = block.GetOutputPort("torque").Eval(context)
     assert block.GetOutputPort("safety_log").Eval(context)[0] == LEAST_VIOLATION

@@ -173,7 +173,7 @@ def _least_violation(H, C, d, soft, scale):
 def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances, gravity_only,
                   active, task_rows, gains, task_may_yield, effort, speed_limits,
                   use_speed_limits, hard_limits, position_lower, position_upper, path, pfl,
-                  margins, pair_radii):
+                  margins, pair_radii, acceleration_error):
     """(τ, q̈, stage, clearance rows, |J Δ| (the task's change, the path's own excluded),
     least h = d − d_s over the pairs, unreachable rows: violated clearance rows that no
     joint can change, limit rows that made the filter act, δs, power-and-force-limiting
@@ -191,7 +191,9 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
     `margins` (p): the part of each pair's clearance that is the tracker's error bound (0 for a
     scene known exactly), and `pair_radii` (p) the sum of the pair's two radii: the contact
     speed rows hold on any true geometry within that bound (contact_speed_rows).
-    See the module docstring.
+    `acceleration_error` (n): the joints' measured q̈ − commanded q̈ (zeros for a model
+    trusted), which the joint speed and position rows take where it pushes towards a limit
+    (limits.py). See the module docstring.
     """
     n = state.size // 2
     q, qdot = state[:n], state[n:]
@@ -273,10 +275,11 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
         r += 2
     first = r  # |q̇| <= v_max as first-order barriers
     target = gains[10] * speed_limits if hard_limits else speed_limits
-    r = joint_speed_rows(C, d, r, acc, qdot, active, target, speed_gain)
+    r = joint_speed_rows(C, d, r, acc, qdot, active, target, speed_gain,
+                         acceleration_error)
     if hard_limits:
         end = joint_position_rows(C, d, r, acc, q, qdot, active, position_lower,
-                                  position_upper, gains[6], gains[7])
+                                  position_upper, gains[6], gains[7], acceleration_error)
         # a joint's speed and position rows share their normals (∓e_j): one row each, the
         # tighter bound (fewer rows for the QP to scan, the same feasible set; stage 6 then
         # softens one row per joint and direction, and the log counts merged rows)

@@ -22,7 +22,10 @@ entries: the limit rows that made the filter act, δs (m/s²), the change of the
 acceleration, and the contact speed rows that made the filter act. A scaled
 path adds the input path_state (control/path_scaling.py) and the output
 path_acceleration, s̈ = s̈_nom + δs, which the path block integrates. A perceived scene adds
-the input clearance_margin: each pair's d_s grows by it (perception/tracker.py).
+the input clearance_margin: each pair's d_s grows by it (perception/tracker.py). With an
+acceleration error time constant, the block measures each period how far the arm's
+acceleration fell from the one it commanded, and its joint limit rows hold against that
+(discrete state; acceleration_error.py).
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ from lwa4_drake.common.caching import declare_result_cache
 from lwa4_drake.control.law.system import ControllerSettings, NonlinearTerms
 from lwa4_drake.control.objective.kernels import CLEARANCE_FIELDS
 from lwa4_drake.control.path_scaling import PATH_STATE_SIZE
+from lwa4_drake.control.safety.acceleration_error import measured_error
 from lwa4_drake.control.safety.contact_speed import CONTACT_SPEED_TARGET, REGION_FIELDS
 from lwa4_drake.control.safety.kernels import SPEED_TARGET, safety_filter
 
@@ -86,6 +90,9 @@ class SafetySettings:
     #: Each pair's r_link + r_obstacle (m): with a margin, the contact speed rows bound the
     #: robot's speed towards the part over every direction the true geometry may have.
     pair_radii: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: T (s) of the measured acceleration error that the joint limit rows hold against
+    #: (acceleration_error.py; 0: none, the model trusted).
+    acceleration_error_time_constant: float = 0.0
 
 
 class SafetyFilter(LeafSystem):
@@ -122,25 +129,45 @@ class SafetyFilter(LeafSystem):
         radii = np.asarray(s.pair_radii, dtype=float)
         radii = np.zeros(p) if radii.size == 0 else np.broadcast_to(radii, (p,)).copy()
         extended = s.hard_limits or s.scaled_path or regions.shape[0] > 0
+        T = s.acceleration_error_time_constant
+        error_gain = min(s.control_period / T, 1.0) if T > 0 else 0.0
+        # state: [q̇ and the commanded q̈ of the last period, ε̂, whether there was one]
+        memory = self.DeclareDiscreteState(3 * n + 1) if error_gain else None
+        no_error = np.zeros(n)
 
         def compute(context):
+            error = no_error if memory is None else \
+                context.get_discrete_state(memory).value()[2 * n:3 * n]
             path = no_path if self.path_port is None else self.path_port.Eval(context)
             margin = no_margin if self.margin_port is None else self.margin_port.Eval(context)
             held = clearances + margin
-            tau, _, stage, count, task_change, min_h, unreachable, limit_rows, delta_s, \
+            tau, qddot, stage, count, task_change, min_h, unreachable, limit_rows, delta_s, \
                 contact_rows = safety_filter(
                     self.state_port.Eval(context), self.model_port.Eval(context),
                     self.acceleration_port.Eval(context), self.torque_port.Eval(context),
                     self.clearance_port.Eval(context), held, gravity_only, active, rows,
                     gains, s.task_may_yield, s.effort, s.speed_limits, s.joint_speed_limits,
-                    s.hard_limits, lower, upper, path, regions, margin, radii)
+                    s.hard_limits, lower, upper, path, regions, margin, radii, error)
             log = [stage, count, task_change, min_h, unreachable]
             if extended:
                 log += [limit_rows, delta_s, contact_rows]
             s_ddot = path[2] + delta_s if path.size else 0.0
-            return tau, np.array(log), np.array([s_ddot])
+            return tau, np.array(log), np.array([s_ddot]), qddot
 
         self._result = declare_result_cache(self, "filtered", compute)
+
+        def measure(context, discrete_state) -> None:
+            x = context.get_discrete_state(memory).value()
+            qdot = self.state_port.Eval(context)[n:]
+            error = x[2 * n:3 * n]
+            if x[-1] > 0.0:
+                error = measured_error(error, qdot, x[:n], x[n:2 * n], s.control_period,
+                                       error_gain)
+            discrete_state.get_mutable_vector(memory).set_value(
+                np.concatenate([qdot, self._result.Eval(context)[3], error, [1.0]]))
+
+        if memory is not None:
+            self.DeclarePeriodicDiscreteUpdateEvent(s.control_period, 0.0, measure)
         self.DeclareVectorOutputPort(
             "torque", n, lambda c, out: out.SetFromVector(self._result.Eval(c)[0]))
         self.DeclareVectorOutputPort(

@@ -229,6 +229,11 @@ class SafetySpec:
     #: 1 for the speed the 1 ms hold and an acceleration the arm does not realize add (an
     #: error ε along a first-order row leaves ε/k_v of speed).
     pfl_speed_target: float = CONTACT_SPEED_TARGET
+    #: T (s) of the acceleration error the filter measures, the arm's realized q̈ against
+    #: the one it commanded; the joint limit rows then hold against it where it pushes a
+    #: joint towards its limit (control/safety/acceleration_error.py; 0: none, the model
+    #: trusted). Without joint_limits, the speed rows of speed_bound hold against it.
+    limit_error_time_constant: float = 0.0
 
 
 def check_control(c: ControlSpec, check: RangeCheck) -> None:
@@ -308,6 +313,7 @@ def check_safety(f: SafetySpec, check: RangeCheck) -> None:
     check.positive("safety.pfl_face_speed", f.pfl_face_speed)
     if not 0.0 < f.pfl_speed_target <= 1.0:
         check.fail("safety.pfl_speed_target", f"must be in (0, 1], got {f.pfl_speed_target}")
+    check.time("safety.limit_error_time_constant", f.limit_error_time_constant)
 
 
 def check_diffik(k: DiffIkSpec, check: RangeCheck) -> None:

@@ -45,6 +45,12 @@ DISTURBANCE_OBSERVER: Mapping[str, Value] = {"control.disturbance_observer": 0.0
 COULOMB_OBSERVER: Mapping[str, Value] = {"control.coulomb_observer": 0.005,
                                          "safety.position_k0": 4.0}
 
+#: The measured acceleration error the joint limit rows hold against (control/safety/
+#: acceleration_error.py): 20 ms, so that it follows a joint's slow creep against its
+#: friction (at default+identified, without it a wrist joint ended 0.13 rad past its range
+#: on scene 26 of the 200-scene campaign) and not each period's noise.
+LIMIT_ERROR_TIME_CONSTANT_S = 0.02
+
 PRESETS: dict[str, Preset] = {
     "safety": Preset(
         "The safety filter on, with its defaults (control/safety/: the clearance d_s kept "
@@ -65,11 +71,13 @@ PRESETS: dict[str, Preset] = {
         "tool estimated (0.2 s) so that the model holds its inertia, a robot-side margin "
         "Z_r of 2 mm on the clearance, the speed rows aiming at 0.90 of the URDF's "
         "speeds and the contact speed rows at 0.90 of each region's permissible speed, for "
-        "the acceleration error the observer leaves. The controller half of "
+        "the acceleration error the observer leaves, and the joint limit rows holding "
+        "against that error as the filter measures it (20 ms). The controller half of "
         "the campaign's fault level `default+identified`; goes with `limits`.",
         {**DISTURBANCE_OBSERVER, **COULOMB_OBSERVER, "control.load_observer": 0.2,
          "safety.robot_margin": 0.002, "safety.speed_target": 0.9,
-         "safety.pfl_speed_target": 0.9}),
+         "safety.pfl_speed_target": 0.9,
+         "safety.limit_error_time_constant": LIMIT_ERROR_TIME_CONSTANT_S}),
 }
 
 
