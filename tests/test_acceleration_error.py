@@ -98,15 +98,27 @@ def test_an_error_away_from_a_limit_loosens_no_row():
 
 
 def test_the_filter_block_measures_the_error_the_arm_realized():
-    """The block keeps the q̈ it commanded and, a period later, low-passes the realized
-    acceleration's difference from it: ε̂ = (h/T) ε after one period of a realized ε."""
+    """The block keeps the q̈ the plant has on the model at the torque it sent (the
+    gravity-only law's −M⁻¹Cq̇ included, a torque beyond an effort clipped as the plant clips
+    it) and, a period later, low-passes the realized acceleration's difference from it:
+    ε̂ = (h/T) ε after one period of a realized ε."""
+    from lwa4_drake.control.law.system import model_vector
+    from lwa4_drake.robot.lwa4 import joint_limits
+
     time_constant = 0.02
     scenario = load_scenario("benchmark", ["presets=[limits]",
                                            f"safety.limit_error_time_constant={time_constant}"])
+    assert scenario.control.nonlinear_terms == "gravity"  # the plant adds −M⁻¹Cq̇ itself
     rig = make_filter_rig(scenario)
-    block, context, q, n = rig.block, rig.context, rig.q, rig.plant.num_velocities()
+    block, context, q, M, n = rig.block, rig.context, rig.q, rig.M, rig.plant.num_velocities()
+    bias = M @ np.linspace(0.2, -0.4, n)  # C(q, q̇)q̇ on the model port: −δ = M⁻¹Cq̇ moderate
+    block.model_port.FixValue(context, model_vector(M, bias, rig.J))
     block.clearance_port.FixValue(context, np.concatenate(([1.0], np.zeros(n + 6))))
-    block.torque_port.FixValue(context, np.zeros(n))
+    effort = joint_limits(rig.plant).effort
+    tau = np.zeros(n)
+    # past joint 2's effort (the plant applies the effort), by too little for a row to act
+    tau[1] = effort[1] + 0.5 / np.abs(np.linalg.inv(M)[:, 1]).max()
+    block.torque_port.FixValue(context, tau)
     command = np.linspace(-0.5, 0.5, n)
     block.acceleration_port.FixValue(context, command)
     block.path_port.FixValue(context, np.zeros(block.path_port.size()))
@@ -116,14 +128,18 @@ def test_the_filter_block_measures_the_error_the_arm_realized():
     h = scenario.control.period
 
     def period(k: int) -> np.ndarray:
-        """The state [q̇, q̈ commanded, ε̂, started] after the block's update at t = k h."""
+        """The state [q̇, q̈ commanded, ε̂, started, t] after the block's update at k h."""
         simulator.AdvanceTo((k + 0.5) * h)
         return context.get_discrete_state_vector().value().copy()
 
     first = period(0)  # the first period: nothing measured yet
-    assert np.all(first[2 * n:3 * n] == 0.0) and first[-1] == 1.0
+    assert block.GetOutputPort("safety_log").Eval(context)[0] == 0  # inactive: τ passes
+    assert np.all(first[2 * n:3 * n] == 0.0) and first[3 * n] == 1.0 and first[-1] == 0.0
     np.testing.assert_array_equal(first[:n], qdot)
     commanded = first[n:2 * n]
+    clipped = np.minimum(tau, effort)
+    np.testing.assert_allclose(commanded, command + np.linalg.solve(M, clipped - tau - bias),
+                               rtol=1e-12, atol=1e-9)
     epsilon = np.array([0.3, -0.2, 1.0, 0.0, -1.5, 0.7, 0.1])
     block.state_port.FixValue(context, np.concatenate([q, qdot + (commanded + epsilon) * h]))
     np.testing.assert_allclose(period(1)[2 * n:3 * n], h / time_constant * epsilon, atol=1e-9)

@@ -172,7 +172,8 @@ def test_a_stiff_least_violation_is_solved_and_keeps_the_joint_speeds():
 
     case = np.load(Path(__file__).parent / "data" / "stiff_least_violation.npz")
     args = [case[k].item() if case[k].ndim == 0 else case[k] for k in FILTER_ARGUMENTS]
-    tau, qddot, stage, *_ = safety_filter(*args)
+    exact = np.zeros(case["tau_nom"].size)  # (recorded before the filter measured an error)
+    tau, qddot, stage, *_ = safety_filter(*args, exact)
     assert stage == LEAST_VIOLATION
     n = tau.size
     qdot, gains = case["state"][n:], case["gains"]

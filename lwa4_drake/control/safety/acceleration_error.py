@@ -12,14 +12,18 @@ v_max + ε/k_v. (Scene 26 of the 200-scene campaign at default+identified: ε₅
 
 Each period the filter compares the speed the arm reached with the one it commanded,
 
-    e_k = (q̇_k − q̇_{k−1}) / h − q̈_{k−1},    ε̂ ← ε̂ + (h / T)(e_k − ε̂),
+    e_k = (q̇_k − q̇_{k−1}) / (t_k − t_{k−1}) − q̈_{k−1},    ε̂ ← ε̂ + (h / T)(e_k − ε̂),
 
-a first-order low-pass of time constant T, and the joint limit rows hold on q̈ + ε̂ where ε̂
-pushes towards the limit (limits.py). The guarantee then covers what the estimate follows:
-with |ε − ε̂| <= Δ, the position rows leave at most Δ/k₀ past the range and the speed rows
-Δ/k_v past the speed target; an error that changes within T (a joint reversing against
-Coulomb friction) is what Δ still holds. ε̂ is measured, not modelled: it adds no model
-of its own and needs none.
+a first-order low-pass of time constant T; q̈_{k−1} is the acceleration the plant has on the
+model at the torque the filter sent, clipped at the efforts as the plant clips it
+(kernels.py), and t_k − t_{k−1} is a period, or more where the hardware path skipped late
+ticks (the station holds the last command). The joint limit rows hold on q̈ + ε̂ where ε̂
+pushes towards the limit (limits.py). The guarantee covers what the estimate follows: with
+|ε − ε̂| <= Δ, the position rows leave at most Δ/k₀ past the range and the speed rows Δ/k_v
+past the speed target; an error that changes within T (a joint reversing against Coulomb
+friction) is what Δ still holds. ε̂ is measured, not modelled: it adds no model of its own.
+With a command delay of d periods (model_error.control_delay, or a late bus), e_k also holds
+the command's change over d periods, −d h dq̈/dt for a smooth command: no steady bias.
 """
 
 from __future__ import annotations
@@ -28,8 +32,8 @@ import numpy as np
 
 
 def measured_error(estimate: np.ndarray, qdot: np.ndarray, previous_qdot: np.ndarray,
-                   previous_command: np.ndarray, period: float, gain: float) -> np.ndarray:
-    """ε̂ one period on: the realized acceleration (q̇ − q̇_prev)/h against the commanded
-    one, low-passed with gain h/T (module docstring)."""
-    realized = (qdot - previous_qdot) / period
+                   previous_command: np.ndarray, elapsed: float, gain: float) -> np.ndarray:
+    """ε̂ one update on: the realized acceleration (q̇ − q̇_prev)/elapsed against the
+    commanded one, low-passed with gain h/T (module docstring)."""
+    realized = (qdot - previous_qdot) / elapsed
     return estimate + gain * (realized - previous_command - estimate)

@@ -174,7 +174,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
                   active, task_rows, gains, task_may_yield, effort, speed_limits,
                   use_speed_limits, hard_limits, position_lower, position_upper, path, pfl,
                   margins, pair_radii, acceleration_error):
-    """(τ, q̈, stage, clearance rows, |J Δ| (the task's change, the path's own excluded),
+    """(τ, the q̈ the plant has on the model at τ, stage, clearance rows, |J Δ| (the task's change, the path's own excluded),
     least h = d − d_s over the pairs, unreachable rows: violated clearance rows that no
     joint can change, limit rows that made the filter act, δs, power-and-force-limiting
     rows that made the filter act).
@@ -299,7 +299,7 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
                       gains[9])
     C, d, no_speed = C[:r], d[:r], ~is_speed[:r]
     if not triggered:
-        return tau_nom, qddot_nom, INACTIVE, count, 0.0, min_h, unreachable, 0, 0.0, 0
+        return tau_nom, acc + saturation, INACTIVE, count, 0.0, min_h, unreachable, 0, 0.0, 0
 
     H_x = np.zeros((nx, nx))  # the metric: kinetic energy of the change (and δs's weight)
     for a in range(na):
@@ -360,13 +360,13 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
             if ok:
                 stage = LIMITS_SOFTENED
         if not ok:  # τ_nom (the plant clips it at the efforts) and its own path, δs = 0
-            return tau_nom, qddot_nom, PASSED_ON, count, 0.0, min_h, unreachable, \
+            return tau_nom, acc + saturation, PASSED_ON, count, 0.0, min_h, unreachable, \
                 limit_triggers, 0.0, pfl_triggers
     step = np.zeros(n)
     for c in range(na):
         step[active[c]] = x[c]
     task_change = mv(A, x)
-    return (tau_nom + mv(M, step), qddot_nom + step, stage, count,
+    return (tau_nom + mv(M, step), acc + step, stage, count,
             np.sqrt(dot(task_change, task_change)), min_h, unreachable, limit_triggers,
             x[na] if scaled else 0.0, pfl_triggers)
 

@@ -131,8 +131,9 @@ class SafetyFilter(LeafSystem):
         extended = s.hard_limits or s.scaled_path or regions.shape[0] > 0
         T = s.acceleration_error_time_constant
         error_gain = min(s.control_period / T, 1.0) if T > 0 else 0.0
-        # state: [q̇ and the commanded q̈ of the last period, ε̂, whether there was one]
-        memory = self.DeclareDiscreteState(3 * n + 1) if error_gain else None
+        # state: [q̇ and the q̈ commanded at the last update, ε̂, whether there was one, its
+        # time]
+        memory = self.DeclareDiscreteState(3 * n + 2) if error_gain else None
         no_error = np.zeros(n)
 
         def compute(context):
@@ -158,13 +159,13 @@ class SafetyFilter(LeafSystem):
 
         def measure(context, discrete_state) -> None:
             x = context.get_discrete_state(memory).value()
-            qdot = self.state_port.Eval(context)[n:]
+            qdot, t = self.state_port.Eval(context)[n:], context.get_time()
             error = x[2 * n:3 * n]
-            if x[-1] > 0.0:
-                error = measured_error(error, qdot, x[:n], x[n:2 * n], s.control_period,
+            if x[3 * n] > 0.0 and t > x[3 * n + 1]:  # (the hardware path skips late ticks)
+                error = measured_error(error, qdot, x[:n], x[n:2 * n], t - x[3 * n + 1],
                                        error_gain)
             discrete_state.get_mutable_vector(memory).set_value(
-                np.concatenate([qdot, self._result.Eval(context)[3], error, [1.0]]))
+                np.concatenate([qdot, self._result.Eval(context)[3], error, [1.0, t]]))
 
         if memory is not None:
             self.DeclarePeriodicDiscreteUpdateEvent(s.control_period, 0.0, measure)
