@@ -45,8 +45,11 @@ def test_tick_parts_and_scaling_report_every_field():
                       "wall_time_s": 4.0, "real_time_factor": 1.5,
                       "reference_wall_time_s": 0.5, "ratio_to_cpp_idc": 8.0},
         "tick": cost, "scaling": result,
-        "sweep": {"wall_time_by_jobs_s": {"1": 20.0, "2": 10.0}, "speedup": 2.0}})
+        "sweep": {"wall_time_by_jobs_s": {"1": 20.0, "2": 10.0}, "speedup": 2.0},
+        "planning": {"method": "plan+safety+limits", "scenes": 10, "complete": 9,
+                     "median_s": 2.5, "worst_s": 7.25, "run_tick_us": 900.0}})
     assert "ratio 8.00" in report and "speed-up 2.00" in report
+    assert "9 complete): median 2.50 s, worst 7.25 s a scene; the run's tick 900 µs" in report
 
 
 @pytest.mark.parametrize("overrides", [(), LIMITS_FILTER, LIMITS_FILTER_STIFF])

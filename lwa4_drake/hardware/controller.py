@@ -7,10 +7,11 @@ Its diagram has no continuous state and is stepped by hand, once a status, as a 
 would: the subscribers take the newest messages (their forced update; the skeleton, which
 the loop decodes anyway for its utime, is fixed on the diagram's `skeleton` input), the
 command is computed with the context at the status's time (its utime) and published, and
-then, while the next status is awaited, the periodic discrete update (the scaled path's)
-is applied at that tick's inputs. So a lockstep run reproduces the in-process one bit for
-bit, the update is not in the status-to-command time, and no block is computed twice a
-tick (the context's time is set once a tick: setting it invalidates every cache). A
+then, while the next status is awaited, the periodic discrete update (the scaled path's,
+the filter's measured error) is applied at that tick's inputs. So a lockstep run reproduces
+the in-process one bit for bit, the update is not in the status-to-command time, and no
+block is computed twice a tick (the context's time is set once a tick: setting it
+invalidates every cache). A
 repeated status (the station sends it again when an answer is lost: LCM drops some
 messages sent back to back) is answered with the very same bytes. Real time: the newest
 status is answered and the skipped ones are counted; a skipped tick makes no update, so the

@@ -18,6 +18,9 @@
   joint limit rows and the path variable as the limits presets run it, on states of a run
   within the limits, and at the benchmark's stiff clearance gains (a stress case).
 * sweep: `sweep escape` (all its values) with one process against all cores.
+* planning: the posture plan's wall time (simulation/posture_plan.py) on the first scenes of
+  the static campaign's seed 0, as `plan+safety+limits` makes it before its run: median and
+  worst, beside the tick it then runs at.
 """
 
 from __future__ import annotations
@@ -48,14 +51,18 @@ from lwa4_drake.robot.kinematics import ChainKinematics
 from lwa4_drake.simulation.diagram import (
     build_diagram,
     controller_settings,
+    line_displacement,
     safety_settings,
 )
-from lwa4_drake.simulation.scenario import Scenario, load_scenario
+from lwa4_drake.simulation.posture_plan import plan_postures
+from lwa4_drake.simulation.scenario import Scenario, load_scenario, scenario_from_document
 from lwa4_drake.simulation.scenario.presets import preset_overrides
 from lwa4_drake.simulation.scene import add_scene
 from lwa4_drake.simulation.simulate import simulate
 from lwa4_drake.simulation.stepping import simulator_config
 from lwa4_drake.simulation.timeseries import TimeSeries
+from lwa4_drake.studies.campaign.methods import METHODS
+from lwa4_drake.studies.campaign.scenes import scene_document, scene_name, tip_at_q0
 from lwa4_drake.studies.experiments import SWEEPS, run_sweep
 
 OBSTACLE_COUNTS = (1, 2, 4, 8, 16, 32)
@@ -291,6 +298,36 @@ def scene_speed(name: str, repeats: int = 2) -> dict:
             "real_time_factor": scenario.run_duration / wall}
 
 
+#: Static campaign scenes (seed 0) whose posture plan the bench times, and the preset.
+PLAN_SCENES = 10
+PLAN_METHOD = "plan+safety+limits"
+
+
+def planning_time(scenes: int = PLAN_SCENES) -> dict:
+    """The posture plan's wall time on the first `scenes` static campaign scenes of seed 0
+    (median and worst, s), how many plans are complete, and the tick of the first scene's run
+    with it (µs: its wall time over the control steps)."""
+    def scene(index: int) -> Scenario:
+        return scenario_from_document(scene_document(0, index), scene_name(index),
+                                      list(METHODS[PLAN_METHOD]))
+
+    times, complete = [], 0
+    for index in range(scenes):
+        scenario = scene(index)
+        tip0 = tip_at_q0(scenario)
+        start = time.perf_counter()
+        plan = plan_postures(scenario, tip0, line_displacement(scenario, tip0))
+        times.append(time.perf_counter() - start)
+        complete += plan.complete
+    first = scene(0)
+    start = time.perf_counter()
+    simulate(first)
+    tick = (time.perf_counter() - start) / (first.run_duration / first.control.period) * 1e6
+    return {"method": PLAN_METHOD, "scenes": scenes, "complete": complete,
+            "median_s": float(np.median(times)), "worst_s": float(np.max(times)),
+            "run_tick_us": tick}
+
+
 def run_bench(repeats: int = 5, tick_samples: int = 2000,
               sweep_values: tuple[float, ...] = SWEEPS["escape"].values) -> dict:
     scenario = load_scenario("benchmark")
@@ -317,6 +354,7 @@ def run_bench(repeats: int = 5, tick_samples: int = 2000,
         "sweep": sweep_speedup(sweep_values),
         "person": scene_speed("serve_raise_hand"),
         "second_arm": scene_speed("gen3_benchmark"),
+        "planning": planning_time(),
     }
 
 
@@ -363,6 +401,11 @@ def format_bench(result: dict) -> str:
         lines.append(f"second arm {a['scenario']} ({a['robot']}, {a['pairs']} pairs, filter on): "
                      f"{a['wall_time_s']:.2f} s for {a['sim_time_s']:g} s, real-time factor "
                      f"{a['real_time_factor']:.2f}")
+    if "planning" in result:
+        p = result["planning"]
+        lines.append(f"posture plan ({p['method']}, static scenes 0-{p['scenes'] - 1} of seed 0, "
+                     f"{p['complete']} complete): median {p['median_s']:.2f} s, worst "
+                     f"{p['worst_s']:.2f} s a scene; the run's tick {p['run_tick_us']:.0f} µs")
     lines.append("sweep escape " + ", ".join(f"jobs={k}: {v:.1f} s"
                                              for k, v in sw["wall_time_by_jobs_s"].items())
                  + f"; speed-up {sw['speedup']:.2f}")

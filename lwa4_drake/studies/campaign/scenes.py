@@ -189,7 +189,7 @@ def scene_document(seed: int, index: int, robot_name: str = "lwa4") -> dict:
     rng = np.random.default_rng([seed, index])
     arm = robot(robot_name)
     shell, links = reachable_shell(arm), placement_links(arm)
-    tip0 = _tip_at_q0(Scenario(robot=robot_name))
+    tip0 = tip_at_q0(Scenario(robot=robot_name))
     for _ in range(MAX_DRAWS):
         document = {"name": scene_name(index),
                     "description": f"campaign scene {index} of seed {seed} (lwa4_drake.studies.campaign)"}
@@ -213,7 +213,8 @@ def scene_document(seed: int, index: int, robot_name: str = "lwa4") -> dict:
     return document
 
 
-def _tip_at_q0(scenario: Scenario) -> np.ndarray:
+def tip_at_q0(scenario: Scenario) -> np.ndarray:
+    """The tool point's position (m, world) at the scenario's q0."""
     builder = DiagramBuilder()
     scene = add_scene(builder, scenario)
     context = scene.plant.CreateDefaultContext()
