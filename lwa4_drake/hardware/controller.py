@@ -11,14 +11,13 @@ then, while the next status is awaited, the periodic discrete update (the scaled
 the filter's measured error) is applied at that tick's inputs. So a lockstep run reproduces
 the in-process one bit for bit, the update is not in the status-to-command time, and no
 block is computed twice a tick (the context's time is set once a tick: setting it
-invalidates every cache). A
-repeated status (the station sends it again when an answer is lost: LCM drops some
-messages sent back to back) is answered with the very same bytes. Real time: the newest
-status is answered and the skipped ones are counted; a skipped tick makes no update, so the
-scaled path holds for it (the schedule gives way). Made at the inputs in hand, each
-skipped update cost a whole tick of computing (its time invalidates every cache), so a
-controller that had fallen behind took tens of ticks to catch up (measured: a 15 ms
-stall, then 6.6, 3.3, 2.1 ms ticks). With no status for longer than
+invalidates every cache). A repeated status (the station sends it again when an answer is
+lost: LCM drops some messages sent back to back) is answered with the very same bytes.
+Real time: the newest status is answered and the skipped ones are counted; a skipped tick
+makes no update, so the scaled path holds for it (the schedule gives way). Made at the
+inputs in hand, each skipped update cost a whole tick of computing (its time invalidates
+every cache), so a controller that had fallen behind took tens of ticks to catch up
+(measured: a 15 ms stall, then 6.6, 3.3, 2.1 ms ticks). With no status for longer than
 station.status_timeout, the controller holds its last command (the station holds it) and
 then stops commanding, and says so. In lockstep it waits station.lockstep_timeout of wall
 time.

@@ -203,7 +203,7 @@ def safety_settings(scenario: Scenario, plant: MultibodyPlant, table: PairTable 
         position_k1=f.position_k1, scaled_path=scenario.trajectory.time_scaling,
         path_weight=f.path_weight, contact_regions=contact_regions(scenario, table),
         pfl_speed_target=f.pfl_speed_target,
-        acceleration_error_time_constant=f.limit_error_time_constant,
+        limit_error_time_constant=f.limit_error_time_constant,
         margin_input=scenario.perception.enabled,
         pair_radii=pair_radii(table) if table is not None else np.zeros(0))
 

@@ -174,10 +174,10 @@ def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances,
                   active, task_rows, gains, task_may_yield, effort, speed_limits,
                   use_speed_limits, hard_limits, position_lower, position_upper, path, pfl,
                   margins, pair_radii, acceleration_error):
-    """(τ, the q̈ the plant has on the model at τ, stage, clearance rows, |J Δ| (the task's change, the path's own excluded),
-    least h = d − d_s over the pairs, unreachable rows: violated clearance rows that no
-    joint can change, limit rows that made the filter act, δs, power-and-force-limiting
-    rows that made the filter act).
+    """(τ, the q̈ the plant has on the model at τ, stage, clearance rows, |J Δ| (the task's
+    change, the path's own excluded), least h = d − d_s over the pairs, unreachable rows:
+    violated clearance rows that no joint can change, limit rows that made the filter act,
+    δs, power-and-force-limiting rows that made the filter act).
 
     state = [q; q̇]; model = [M (n²), C(q, q̇)q̇ (n), J (3n)] of the tool; clearance_terms
     = [d (p), ḋ (p), J_cᵀn̂ (p·n), ḧ − (J_cᵀn̂)·q̈ (p), d/dt(J_cᵀn̂)·q̇ (p), the speeds an

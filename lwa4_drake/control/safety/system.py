@@ -92,7 +92,7 @@ class SafetySettings:
     pair_radii: np.ndarray = field(default_factory=lambda: np.zeros(0))
     #: T (s) of the measured acceleration error that the joint limit rows hold against
     #: (acceleration_error.py; 0: none, the model trusted).
-    acceleration_error_time_constant: float = 0.0
+    limit_error_time_constant: float = 0.0
 
 
 class SafetyFilter(LeafSystem):
@@ -129,7 +129,7 @@ class SafetyFilter(LeafSystem):
         radii = np.asarray(s.pair_radii, dtype=float)
         radii = np.zeros(p) if radii.size == 0 else np.broadcast_to(radii, (p,)).copy()
         extended = s.hard_limits or s.scaled_path or regions.shape[0] > 0
-        T = s.acceleration_error_time_constant
+        T = s.limit_error_time_constant
         error_gain = min(s.control_period / T, 1.0) if T > 0 else 0.0
         # state: [q̇ and the q̈ commanded at the last update, ε̂, whether there was one, its
         # time]
