@@ -94,7 +94,7 @@ from lwa4_drake.simulation.model_error import (
     measured_state,
 )
 from lwa4_drake.simulation.perceived_scene import add_observer
-from lwa4_drake.simulation.posture_plan import plan_postures
+from lwa4_drake.simulation.posture_plan import plan_along_path
 from lwa4_drake.simulation.scenario import AXES, Scenario, TrajectoryTarget
 from lwa4_drake.simulation.scenario.model_error import MAX_PAYLOAD_KG
 from lwa4_drake.simulation.scene import Scene, add_scene
@@ -245,7 +245,7 @@ def add_controls(builder: DiagramBuilder, scenario: Scenario, scene: Scene, stat
     half of build_diagram a controller process runs (hardware/)."""
     plant, scene_graph, n = scene.plant, scene.scene_graph, chain.num_joints
     t = scenario.trajectory
-    plan = plan_postures(scenario, tip0, line_displacement(scenario, tip0)) \
+    plan = plan_along_path(scenario, tip0, line_displacement(scenario, tip0)) \
         if scenario.avoidance.posture_plan else None
     followed = plan is not None and plan.complete  # else the run is the reactive one
     line = scaled_path(scenario, tip0, SpeedCap(

@@ -28,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from lwa4_drake.control.objective.guide import PosturePlan
+from lwa4_drake.simulation.posture_graph import PostureGraph
 from lwa4_drake.simulation.posture_search import PostureSearch
 from lwa4_drake.simulation.scenario import Scenario
 
@@ -63,3 +64,15 @@ def plan_postures(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray
         postures.append(q)
         margins.append(margin)
     return PosturePlan(np.array(arc), np.array(postures), np.array(margins), complete)
+
+
+def plan_along_path(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray
+                    ) -> PosturePlan:
+    """The greedy chain, or where it stops before the path's end, the posture graph's
+    cheapest chain (simulation/posture_graph.py), complete where the graph finds a
+    passage."""
+    search = PostureSearch(scenario)
+    greedy = plan_postures(scenario, tip0, displacement, search)
+    if greedy.complete:
+        return greedy
+    return PostureGraph(scenario, search).search_path(tip0, displacement).plan

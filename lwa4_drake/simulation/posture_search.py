@@ -46,6 +46,7 @@ class PostureSearch:
             scene.robot.tool_frame, scene.model))
         limits = joint_limits(self.plant)
         self.lower, self.upper = limits.position_lower, limits.position_upper
+        self.joint_speeds = limits.velocity
         self.clearance = scenario.safety.clearance
         self._last: tuple[bytes | None, tuple] = (None, ())
 
@@ -66,6 +67,10 @@ class PostureSearch:
         if not self.table.num_pairs:
             return float("inf")
         return float(self._at(q)[1].capsule_distance.min() - self.clearance)
+
+    def tip_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """J (3 × n) of the tip at q."""
+        return self._at(q)[0].J
 
     def posture(self, point: np.ndarray, seed: np.ndarray,
                 clearance: float | None = None) -> np.ndarray | None:

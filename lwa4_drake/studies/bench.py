@@ -54,7 +54,7 @@ from lwa4_drake.simulation.diagram import (
     line_displacement,
     safety_settings,
 )
-from lwa4_drake.simulation.posture_plan import plan_postures
+from lwa4_drake.simulation.posture_plan import plan_along_path
 from lwa4_drake.simulation.scenario import Scenario, load_scenario, scenario_from_document
 from lwa4_drake.simulation.scenario.presets import preset_overrides
 from lwa4_drake.simulation.scene import add_scene
@@ -316,7 +316,7 @@ def planning_time(scenes: int = PLAN_SCENES) -> dict:
         scenario = scene(index)
         tip0 = tip_at_q0(scenario)
         start = time.perf_counter()
-        plan = plan_postures(scenario, tip0, line_displacement(scenario, tip0))
+        plan = plan_along_path(scenario, tip0, line_displacement(scenario, tip0))
         times.append(time.perf_counter() - start)
         complete += plan.complete
     first = scene(0)

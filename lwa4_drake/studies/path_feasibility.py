@@ -1,4 +1,5 @@
-"""Whether a task's path is geometrically blocked: a static IK check along it.
+"""Whether a task's path is geometrically blocked: a static IK check along it, and the
+posture graph's passage (`path_passage`).
 
 At points along the path p(s), a posture is searched for with the tip at the point, every
 joint inside its position range and every (link, sphere obstacle) pair at least d_s apart
@@ -15,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lwa4_drake.simulation.diagram import line_displacement
+from lwa4_drake.simulation.posture_graph import GraphSearch, PostureGraph
 from lwa4_drake.simulation.posture_search import PostureSearch
 from lwa4_drake.simulation.scenario import Scenario
 
@@ -51,3 +53,12 @@ def path_feasibility(scenario: Scenario, points: int = 25, restarts: int = 10,
             return Feasibility(True, float(s), points)
         q = found
     return Feasibility(False, None, points)
+
+
+def path_passage(scenario: Scenario, seed: int = 0) -> GraphSearch:
+    """The posture graph along the scenario's line (the way out), from q0
+    (simulation/posture_graph.py): a chain found proves a passage."""
+    search = PostureSearch(scenario)
+    tip0 = search.chain(scenario.q0, np.zeros(scenario.q0.size)).tip
+    return PostureGraph(scenario, search, seed).search_path(
+        tip0, line_displacement(scenario, tip0))

@@ -22,7 +22,7 @@ from lwa4_drake.common.atomic import write_text_atomically
 from lwa4_drake.person.contact_monitor import AVOIDABLE, INTENDED, ROBOT_CAUSED, UNAVOIDABLE
 from lwa4_drake.results.run_folder import SCENARIO_FILE, load_metrics, load_series
 from lwa4_drake.simulation.scenario import Scenario, load_scenario
-from lwa4_drake.studies.path_feasibility import path_feasibility
+from lwa4_drake.studies.path_feasibility import path_feasibility, path_passage
 
 #: The contact causes' columns (contacts_<short>).
 CAUSE_COLUMNS = {ROBOT_CAUSED: "robot_caused", AVOIDABLE: "avoidable",
@@ -51,7 +51,7 @@ COLUMNS = (
     "max_joint_speed_rad_s", "max_abs_torque_nm", "within_limits", "max_joint_speed_ratio",
     "min_position_limit_margin_rad", "min_clearance_margin_m", "max_path_error_m", "completed",
     "delay_s", "time_scaling_active_s", "max_back_off_m", "path_blocked",
-    *MEAL_COLUMNS, "tick_cost_us", "wall_time_s", "run_time_s", "error", "finished_utc",
+    "path_passage", *MEAL_COLUMNS, "tick_cost_us", "wall_time_s", "run_time_s", "error", "finished_utc",
 )
 
 
@@ -98,6 +98,7 @@ def row_from_folder(scene: str, method: str, folder: Path) -> dict:
             "min_clearance_margin_m", "max_path_error_m", "completed", "delay_s",
             "time_scaling_active_s", "max_back_off_m")},
         "path_blocked": path_blocked(scenario, metrics),
+        "path_passage": path_passage_found(scenario, metrics),
         **meal_cells(metrics.get("person")),
         "tick_cost_us": 1e6 * metrics["wall_time_s"] / steps if steps else None,
         "wall_time_s": metrics["wall_time_s"],
@@ -126,15 +127,27 @@ def meal_cells(person: dict | None) -> dict:
     }
 
 
-def path_blocked(scenario: Scenario, metrics: dict) -> bool | None:
-    """For a scaled path among spheres that stopped short within its clearance: whether a
-    static IK check finds no posture along the path that keeps d_s
-    (studies/path_feasibility.py); None for every other run (not checked; a moving person
+def _stopped_short_among_spheres(scenario: Scenario, metrics: dict) -> bool:
+    """A scaled path among spheres that stopped short within its clearance (a moving person
     is no static scene)."""
-    if not scenario.trajectory.time_scaling or metrics.get("completed") or \
-            metrics["status"] != "ok" or scenario.person.enabled:
-        return None
-    return path_feasibility(scenario).blocked
+    return bool(scenario.trajectory.time_scaling and not metrics.get("completed")
+                and metrics["status"] == "ok" and not scenario.person.enabled)
+
+
+def path_blocked(scenario: Scenario, metrics: dict) -> bool | None:
+    """For a run that stopped short among spheres: whether a static IK check finds no
+    posture along the path that keeps d_s (studies/path_feasibility.py); None for every
+    other run (not checked)."""
+    return path_feasibility(scenario).blocked \
+        if _stopped_short_among_spheres(scenario, metrics) else None
+
+
+def path_passage_found(scenario: Scenario, metrics: dict) -> bool | None:
+    """For a run that stopped short among spheres: whether the posture graph finds a chain
+    of checked postures and edges to the path's end (simulation/posture_graph.py); None for
+    every other run (not checked)."""
+    return path_passage(scenario).passage \
+        if _stopped_short_among_spheres(scenario, metrics) else None
 
 
 def success_within_limits(metrics: dict) -> bool:
@@ -222,7 +235,7 @@ _ARROW_TYPES = {
                                  "contacts")},
     **{key: "bool" for key in ("success", "success_within_limits", "collided", "frozen",
                                "within_limits", "completed", "path_blocked",
-                               "bite_delivered")},
+                               "path_passage", "bite_delivered")},
     "obstacles": "int64",
 }
 

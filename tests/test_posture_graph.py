@@ -1,0 +1,93 @@
+"""The posture graph (simulation/posture_graph.py): a passage where the greedy chain stops, a
+block where a wall stands across the path, and every edge held to d_s by Drake's own query."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pydrake.systems.framework import DiagramBuilder
+
+from lwa4_drake.simulation.diagram import line_displacement
+from lwa4_drake.simulation.posture_graph import PostureGraph
+from lwa4_drake.simulation.posture_plan import plan_postures
+from lwa4_drake.simulation.posture_search import PostureSearch
+from lwa4_drake.simulation.scenario import load_scenario
+from lwa4_drake.simulation.scene import add_scene
+from lwa4_drake.studies.campaign.scenes import write_scene
+
+#: Scene 27 of the 200-scene campaign (seed 0): the greedy chain stops at a pinch before the
+#: path's end (at 0.26 of 0.39 m), though a posture keeps d_s at every point.
+DEADLOCK_SCENE = 27
+
+
+@pytest.fixture(scope="module")
+def deadlock(tmp_path_factory):
+    scenario = load_scenario(write_scene(0, DEADLOCK_SCENE, tmp_path_factory.mktemp("scene")))
+    search = PostureSearch(scenario)
+    tip0 = search.chain(scenario.q0, np.zeros(scenario.q0.size)).tip
+    displacement = line_displacement(scenario, tip0)
+    graph = PostureGraph(scenario, search)
+    return scenario, search, tip0, displacement, graph, graph.search_path(tip0, displacement)
+
+
+def test_the_graph_finds_the_passage_where_the_greedy_chain_stops(deadlock):
+    scenario, search, tip0, displacement, _, found = deadlock
+    assert not plan_postures(scenario, tip0, displacement, search).complete
+    assert found.passage and found.last_layer == found.layers
+    plan, length = found.plan, float(np.linalg.norm(displacement))
+    assert plan.arc[0] == 0.0 and plan.arc[-1] == pytest.approx(length)
+    assert np.all(np.diff(plan.arc) > 0.0)
+    assert np.array_equal(plan.postures[0], scenario.q0)
+    unit = displacement / length
+    for q in plan.postures:  # every posture: the tip on the line, in range, d_s kept
+        tip = search.chain(q, np.zeros(q.size)).tip - tip0
+        assert np.linalg.norm(tip - (tip @ unit) * unit) < 1e-3
+        assert np.all(q >= search.lower) and np.all(q <= search.upper)
+        assert search.margin(q) >= -1e-4
+
+
+def test_every_edge_keeps_d_s_at_its_resolution_by_drakes_own_query(deadlock):
+    """Each posture an edge check visits, asked again of a scene graph of its own: the
+    signed distance of every avoided link's capsule to every sphere (robot-obstacle pairs
+    only) is at least d_s."""
+    scenario, _, _, _, graph, found = deadlock
+    builder = DiagramBuilder()
+    scene = add_scene(builder, scenario)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = scene.plant.GetMyContextFromRoot(context)
+    graph_context = scene.scene_graph.GetMyContextFromRoot(context)
+    avoided = {scene.capsules[k].geometry_id for k in scenario.avoidance.links}
+    spheres = {o.geometry_id for o in scene.obstacles}
+    visited = 0
+    for a, b in zip(found.plan.postures[:-1], found.plan.postures[1:], strict=True):
+        for q in graph.edge_postures(a, b):
+            scene.plant.SetPositions(plant_context, q)
+            query = scene.scene_graph.get_query_output_port().Eval(graph_context)
+            distances = [pair.distance for pair in
+                         query.ComputeSignedDistancePairwiseClosestPoints()
+                         if {pair.id_A, pair.id_B} & avoided and {pair.id_A, pair.id_B} & spheres]
+            assert len(distances) == len(avoided) * len(spheres)
+            assert min(distances) >= scenario.safety.clearance - 1e-4
+            visited += 1
+    assert visited > len(found.plan.postures)  # postures between the nodes were checked
+
+
+def test_a_wall_across_the_path_is_reported_as_a_block():
+    """A wall of spheres across the benchmark's line, 0.2 m along it: no posture puts the
+    tip there, so the graph ends in the layer before the wall and finds no passage."""
+    free = load_scenario("benchmark", ["avoidance.links=[1, 2, 3, 4]"])
+    search = PostureSearch(free)
+    tip0 = search.chain(free.q0, np.zeros(free.q0.size)).tip
+    direction = line_displacement(free, tip0)
+    direction /= np.linalg.norm(direction)
+    across = np.linalg.svd(direction[None, :])[2][1:]  # two unit vectors across the line
+    centre = tip0 + 0.2 * direction
+    spheres = [centre + u * across[0] + v * across[1]
+               for u in np.arange(-0.3, 0.31, 0.06) for v in np.arange(-0.3, 0.31, 0.06)]
+    walled = load_scenario("benchmark", ["avoidance.links=[1, 2, 3, 4]", "obstacles=[" + ", ".join(
+        f"{{name: w{i}, position: [{p[0]}, {p[1]}, {p[2]}], radius: 0.04}}"
+        for i, p in enumerate(spheres)) + "]"])
+    found = PostureGraph(walled).search_path(tip0, line_displacement(walled, tip0))
+    assert not found.passage
+    assert found.plan.arc[-1] < 0.2 - 0.04 and found.postures_solved > found.layers
