@@ -27,7 +27,7 @@ from lwa4_drake.studies.campaign.methods import (
     check_methods,
     default_methods,
 )
-from lwa4_drake.studies.campaign.report import meal_section
+from lwa4_drake.studies.campaign.report import failure_kinds, meal_section
 from lwa4_drake.studies.campaign.scenes import GAP_M, START_CLEARANCE, scene_document
 from lwa4_drake.studies.campaign.table import (
     COLUMNS,
@@ -245,6 +245,25 @@ def test_a_served_person_is_not_put_to_the_static_ik_check():
     (a scaled path, a moving person) is not checked, rather than failing its row."""
     stopped = {"completed": False, "status": "ok"}
     assert path_blocked(load_scenario("serve_still"), stopped) is None
+
+
+def test_the_failures_count_against_the_scenes_with_a_passage():
+    """A scene has a passage when a run of any method arrived or the posture graph found a
+    chain; the scenes with neither are listed with what the graph tried."""
+    def row(scene, method, completed, passage=None):
+        return {"scene": scene, "method": method, "within_limits": "true",
+                "success_within_limits": completed, "completed": completed, "status": "ok",
+                "min_clearance_margin_m": "0", "max_path_error_m": "0",
+                "path_passage": passage or "", "path_graph": "3/40 layers, 9 postures"}
+    rows = [row("scene_0000", "a", "true"), row("scene_0001", "a", "false", "false"),
+            row("scene_0002", "a", "false", "true"), row("scene_0003", "a", "false", "false"),
+            row("scene_0000", "b", "true"), row("scene_0001", "b", "true"),
+            row("scene_0002", "b", "false", "true"), row("scene_0003", "b", "false", "false")]
+    text = "\n".join(failure_kinds(rows))
+    assert "- `a`: 1 of 4 succeed within limits; of the 3 scenes with a passage, 33" in text
+    assert "- `b`: 2 of 4 succeed within limits; of the 3 scenes with a passage, 67" in text
+    assert "Scenes without a passage (1;" in text
+    assert "- scene_0003: 3/40 layers, 9 postures" in text and "- scene_0001:" not in text
 
 
 def test_the_meal_section_counts_bites_and_contacts_by_cause(tmp_path):

@@ -152,6 +152,10 @@ FAILURE_KINDS = (
     ("beyond the joint limits", lambda r: r["within_limits"] != "true"),
     ("off the path (1 mm or more)",
      lambda r: not number(r["max_path_error_m"]) < TASK_ERROR_SUCCESS_M),
+    ("stopped short, no passage (the posture graph reached no chain to the path's end)",
+     lambda r: r["completed"] != "true" and r.get("path_passage") == "false"),
+    ("stopped short with a passage (the posture graph's chain; the arm did not take it)",
+     lambda r: r["completed"] != "true" and r.get("path_passage") == "true"),
     ("stopped short, geometrically blocked (no posture along the path keeps d_s)",
      lambda r: r["completed"] != "true" and r.get("path_blocked") == "true"),
     ("stopped short, not blocked (postures exist; the arm did not find its way there)",
@@ -172,17 +176,39 @@ def failure_kinds(rows: Sequence[dict]) -> list[str]:
         for row in failed:
             kind = next((k for k, test in FAILURE_KINDS if test(row)), "other")
             kinds.setdefault(kind, []).append(row["scene"])
-        blocked = sum(r.get("path_blocked") == "true" for r in group)
-        free = len(group) - blocked
         successes = len(group) - len(failed)
+        if any(r.get("path_passage") for r in group):
+            free, which = len(passages(rows) & {r["scene"] for r in group}), "with a passage"
+        else:
+            free = len(group) - sum(r.get("path_blocked") == "true" for r in group)
+            which = "not geometrically blocked"
         lines.append(f"- `{method}`: {successes} of {len(group)} succeed within limits; of the "
-                     f"{free} scenes not geometrically blocked, "
-                     f"{_pct(successes / free) if free else 'n/a'}.")
+                     f"{free} scenes {which}, {_pct(successes / free) if free else 'n/a'}.")
         lines += [f"  - {kind}: {len(scenes)} ({', '.join(scenes)})"
                   for kind, scenes in kinds.items()]
     if lines:
         lines = ["## Where the limits presets fail, by kind", "", *lines, ""]
+        lines += without_passage(rows)
     return lines
+
+
+def passages(rows: Sequence[dict]) -> set[str]:
+    """The scenes with a passage: a run of any method arrived, or the posture graph found a
+    chain for one that did not."""
+    return {r["scene"] for r in rows
+            if r.get("completed") == "true" or r.get("path_passage") == "true"}
+
+
+def without_passage(rows: Sequence[dict]) -> list[str]:
+    """The scenes with no passage, each with what the posture graph tried."""
+    open_scenes = passages(rows)
+    tried = {r["scene"]: r["path_graph"] for r in rows if r.get("path_passage") == "false"}
+    missing = sorted(scene for scene in tried if scene not in open_scenes)
+    if not missing:
+        return []
+    return [f"Scenes without a passage ({len(missing)}; no run arrived, and the posture "
+            "graph, `simulation/posture_graph.py`, reached no chain to the path's end):", "",
+            *(f"- {scene}: {tried[scene]}" for scene in missing), ""]
 
 
 #: Contacts listed per method in campaign.md at most (results.csv has them all).

@@ -51,7 +51,7 @@ COLUMNS = (
     "max_joint_speed_rad_s", "max_abs_torque_nm", "within_limits", "max_joint_speed_ratio",
     "min_position_limit_margin_rad", "min_clearance_margin_m", "max_path_error_m", "completed",
     "delay_s", "time_scaling_active_s", "max_back_off_m", "path_blocked",
-    "path_passage", *MEAL_COLUMNS, "tick_cost_us", "wall_time_s", "run_time_s", "error", "finished_utc",
+    "path_passage", "path_graph", *MEAL_COLUMNS, "tick_cost_us", "wall_time_s", "run_time_s", "error", "finished_utc",
 )
 
 
@@ -98,7 +98,7 @@ def row_from_folder(scene: str, method: str, folder: Path) -> dict:
             "min_clearance_margin_m", "max_path_error_m", "completed", "delay_s",
             "time_scaling_active_s", "max_back_off_m")},
         "path_blocked": path_blocked(scenario, metrics),
-        "path_passage": path_passage_found(scenario, metrics),
+        **path_graph_cells(scenario, metrics),
         **meal_cells(metrics.get("person")),
         "tick_cost_us": 1e6 * metrics["wall_time_s"] / steps if steps else None,
         "wall_time_s": metrics["wall_time_s"],
@@ -142,12 +142,17 @@ def path_blocked(scenario: Scenario, metrics: dict) -> bool | None:
         if _stopped_short_among_spheres(scenario, metrics) else None
 
 
-def path_passage_found(scenario: Scenario, metrics: dict) -> bool | None:
+def path_graph_cells(scenario: Scenario, metrics: dict) -> dict:
     """For a run that stopped short among spheres: whether the posture graph finds a chain
-    of checked postures and edges to the path's end (simulation/posture_graph.py); None for
-    every other run (not checked)."""
-    return path_passage(scenario).passage \
-        if _stopped_short_among_spheres(scenario, metrics) else None
+    of checked postures and edges to the path's end (simulation/posture_graph.py), and what
+    it tried; empty cells for every other run (not checked)."""
+    if not _stopped_short_among_spheres(scenario, metrics):
+        return {"path_passage": None, "path_graph": None}
+    found = path_passage(scenario)
+    return {"path_passage": found.passage,
+            "path_graph": f"{found.last_layer}/{found.layers} layers, {found.nodes} postures "
+                          f"kept of {found.postures_solved} solved, {found.edges_checked} "
+                          "edges checked"}
 
 
 def success_within_limits(metrics: dict) -> bool:
@@ -232,7 +237,7 @@ def read_rows(path: Path) -> list[dict[str, str]]:
 #: Parquet column types other than float64 (typed, so an all-empty column keeps its type).
 _ARROW_TYPES = {
     **{key: "string" for key in ("scene", "method", "status", "error", "finished_utc",
-                                 "contacts")},
+                                 "contacts", "path_graph")},
     **{key: "bool" for key in ("success", "success_within_limits", "collided", "frozen",
                                "within_limits", "completed", "path_blocked",
                                "path_passage", "bite_delivered")},
