@@ -248,22 +248,27 @@ def test_a_served_person_is_not_put_to_the_static_ik_check():
 
 
 def test_the_failures_count_against_the_scenes_with_a_passage():
-    """A scene has a passage when a run of any method arrived or the posture graph found a
-    chain; the scenes with neither are listed with what the graph tried."""
-    def row(scene, method, completed, passage=None):
+    """A scene has a passage when a run of any method succeeded within limits or the posture
+    graph found a chain; an arrival through an obstacle proves none. The scenes with
+    neither are listed with what the graph tried."""
+    def row(scene, method, completed, passage="", success=None, margin="0"):
         return {"scene": scene, "method": method, "within_limits": "true",
-                "success_within_limits": completed, "completed": completed, "status": "ok",
-                "min_clearance_margin_m": "0", "max_path_error_m": "0",
-                "path_passage": passage or "", "path_graph": "3/40 layers, 9 postures"}
+                "success_within_limits": completed if success is None else success,
+                "completed": completed, "status": "ok", "min_clearance_margin_m": margin,
+                "max_path_error_m": "0", "path_passage": passage,
+                "path_graph": "3/40 layers, plan 2.0 s"}
     rows = [row("scene_0000", "a", "true"), row("scene_0001", "a", "false", "false"),
             row("scene_0002", "a", "false", "true"), row("scene_0003", "a", "false", "false"),
+            row("scene_0004", "a", "false", "false"),
             row("scene_0000", "b", "true"), row("scene_0001", "b", "true"),
-            row("scene_0002", "b", "false", "true"), row("scene_0003", "b", "false", "false")]
+            row("scene_0002", "b", "false", "true"), row("scene_0003", "b", "false", "false"),
+            row("scene_0004", "b", "true", success="false", margin="-0.05")]
     text = "\n".join(failure_kinds(rows))
-    assert "- `a`: 1 of 4 succeed within limits; of the 3 scenes with a passage, 33" in text
-    assert "- `b`: 2 of 4 succeed within limits; of the 3 scenes with a passage, 67" in text
-    assert "Scenes without a passage (1;" in text
-    assert "- scene_0003: 3/40 layers, 9 postures" in text and "- scene_0001:" not in text
+    assert "- `a`: 1 of 5 succeed within limits; of the 3 scenes with a passage, 33" in text
+    assert "- `b`: 2 of 5 succeed within limits; of the 3 scenes with a passage, 67" in text
+    assert "Scenes without a passage (2;" in text
+    assert "- scene_0003: 3/40 layers" in text and "- scene_0004: 3/40 layers" in text
+    assert "- scene_0001:" not in text
 
 
 def test_the_meal_section_counts_bites_and_contacts_by_cause(tmp_path):

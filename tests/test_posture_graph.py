@@ -8,7 +8,7 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 
 from lwa4_drake.simulation.diagram import line_displacement
-from lwa4_drake.simulation.posture_graph import PostureGraph
+from lwa4_drake.simulation.posture_graph import LAYERS, MAX_STEP_RAD, PostureGraph
 from lwa4_drake.simulation.posture_plan import plan_postures
 from lwa4_drake.simulation.posture_search import PostureSearch
 from lwa4_drake.simulation.scenario import load_scenario
@@ -16,7 +16,8 @@ from lwa4_drake.simulation.scene import add_scene
 from lwa4_drake.studies.campaign.scenes import write_scene
 
 #: Scene 27 of the 200-scene campaign (seed 0): the greedy chain stops at a pinch before the
-#: path's end (at 0.26 of 0.39 m), though a posture keeps d_s at every point.
+#: path's end (at 0.25 of 0.46 m), though a posture keeps d_s at every point; q0's piece of
+#: the self-motion ends there, so the graph's chain reconfigures.
 DEADLOCK_SCENE = 27
 
 
@@ -33,15 +34,20 @@ def deadlock(tmp_path_factory):
 def test_the_graph_finds_the_passage_where_the_greedy_chain_stops(deadlock):
     scenario, search, tip0, displacement, _, found = deadlock
     assert not plan_postures(scenario, tip0, displacement, search).complete
-    assert found.passage and found.last_layer == found.layers
+    assert found.passage and found.last_layer == found.layers and found.walk_steps > 0
     plan, length = found.plan, float(np.linalg.norm(displacement))
     assert plan.arc[0] == 0.0 and plan.arc[-1] == pytest.approx(length)
     assert np.all(np.diff(plan.arc) > 0.0)
     assert np.array_equal(plan.postures[0], scenario.q0)
-    unit = displacement / length
-    for q in plan.postures:  # every posture: the tip on the line, in range, d_s kept
+    assert np.abs(np.diff(plan.postures, axis=0)).max() <= MAX_STEP_RAD
+    unit, step = displacement / length, length / LAYERS
+    for s, q in zip(plan.arc, plan.postures, strict=True):
+        # every posture: the tip on the line at its layer's point (a self-motion's postures
+        # keep their layer's point while their arc moves on by less than half a step), in
+        # range, d_s kept
         tip = search.chain(q, np.zeros(q.size)).tip - tip0
         assert np.linalg.norm(tip - (tip @ unit) * unit) < 1e-3
+        assert abs(tip @ unit - s) <= 0.5 * step + 1e-3
         assert np.all(q >= search.lower) and np.all(q <= search.upper)
         assert search.margin(q) >= -1e-4
 
@@ -75,7 +81,8 @@ def test_every_edge_keeps_d_s_at_its_resolution_by_drakes_own_query(deadlock):
 
 def test_a_wall_across_the_path_is_reported_as_a_block():
     """A wall of spheres across the benchmark's line, 0.2 m along it: no posture puts the
-    tip there, so the graph ends in the layer before the wall and finds no passage."""
+    tip there, so the graph ends in the layer before the wall and finds no passage (without
+    the wall it finds one)."""
     free = load_scenario("benchmark", ["avoidance.links=[1, 2, 3, 4]"])
     search = PostureSearch(free)
     tip0 = search.chain(free.q0, np.zeros(free.q0.size)).tip
@@ -88,6 +95,7 @@ def test_a_wall_across_the_path_is_reported_as_a_block():
     walled = load_scenario("benchmark", ["avoidance.links=[1, 2, 3, 4]", "obstacles=[" + ", ".join(
         f"{{name: w{i}, position: [{p[0]}, {p[1]}, {p[2]}], radius: 0.04}}"
         for i, p in enumerate(spheres)) + "]"])
+    assert PostureGraph(free).search_path(tip0, line_displacement(free, tip0)).passage
     found = PostureGraph(walled).search_path(tip0, line_displacement(walled, tip0))
     assert not found.passage
     assert found.plan.arc[-1] < 0.2 - 0.04 and found.postures_solved > found.layers

@@ -42,6 +42,7 @@ graph ended and the postures it tried reported (`GraphSearch`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -75,16 +76,23 @@ MAX_WALK_STEPS = 40
 WALK_ATTEMPTS = 2
 #: Uniform seeds of the last layer, from which the graph also grows backwards.
 END_SEEDS = 12
+#: Random generators tried before the graph reports no passage.
+GRAPH_SEEDS = 3
 
 
 @dataclass(frozen=True)
 class GraphSearch:
     """What the graph found: the plan (complete when a chain reaches the path's end), the
-    layer where it ended (the last reached; LAYERS when complete) and what it tried."""
+    layer where it ended (the last reached; LAYERS when complete), the plan's time within
+    the speeds (s, the edges' times summed), the steps of its self-motion (0: none), the
+    seeds tried, and what it solved and checked."""
 
     plan: PosturePlan
     last_layer: int
     layers: int
+    time: float
+    walk_steps: int
+    seeds: int
     postures_solved: int
     nodes: int
     edges_checked: int
@@ -94,9 +102,16 @@ class GraphSearch:
         """A chain of checked postures and edges reaches the path's end."""
         return self.plan.complete
 
+    def summary(self) -> str:
+        """One line: the verdict's evidence."""
+        return (f"{self.last_layer}/{self.layers} layers, plan {self.time:.1f} s, "
+                f"{self.nodes} postures kept of {self.postures_solved} solved, "
+                f"{self.edges_checked} edges checked, seeds {self.seeds}")
+
 
 class PostureGraph:
-    """The graph along the line from tip0 by `displacement` (module docstring)."""
+    """The graph of the scenario's arm among its spheres, grown from the random generator of
+    `seed` (module docstring); `search_path` builds it along one line."""
 
     def __init__(self, scenario: Scenario, search: PostureSearch | None = None,
                  seed: int = 0) -> None:
@@ -228,7 +243,7 @@ class PostureGraph:
         for k in range(LAYERS + 1):
             pairs = sorted((np.abs(layers[k][a] - layers[k][b]).max(), a, b)
                            for a in np.flatnonzero(np.isfinite(forward_costs[k]))
-                           for b in np.flatnonzero(np.isfinite(backward_costs[k])) if a != b)
+                           for b in np.flatnonzero(np.isfinite(backward_costs[k])))
             for _, a, b in pairs[:WALK_ATTEMPTS]:
                 walk = self.walk(points[k], layers[k][a], layers[k][b])
                 if walk is None:
@@ -248,7 +263,7 @@ class PostureGraph:
         if length == 0.0:
             plan = PosturePlan(np.zeros(1), q0[None, :], np.array([self.search.margin(q0)]),
                                True)
-            return GraphSearch(plan, 0, 0, 0, 1, 0)
+            return GraphSearch(plan, 0, 0, 0.0, 0, 1, 0, 1, 0)
         arc = np.linspace(0.0, length, LAYERS + 1)
         points = tip0 + (arc / length)[:, None] * displacement
         forward = self._grow(points, [q0])
@@ -274,15 +289,33 @@ class PostureGraph:
             last = max(k for k in range(LAYERS + 1) if np.isfinite(forward_costs[k]).any())
             chain = self._chain(layers, forward_parents, last,
                                 int(np.argmin(forward_costs[last])))
-        arc_of = [arc[k] for k, _ in chain]
-        # a self-motion's postures share their layer's point: spread over that layer's step
-        for i in range(1, len(chain)):
-            if chain[i][0] == chain[i - 1][0]:
-                arc_of[i] = arc_of[i - 1] + arc_step / (2 * MAX_WALK_STEPS)
         postures = np.array([q for _, q in chain])
+        arc_of = np.array([arc[k] for k, _ in chain])
+        held = np.flatnonzero(np.diff([k for k, _ in chain]) == 0)  # a self-motion's steps
+        if held.size:  # spread over half the next step's arc, each step by its time
+            times = np.array([self.edge_time(postures[i], postures[i + 1], 0.0) for i in held])
+            arc_of[held[0] + 1:held[-1] + 2] += 0.5 * arc_step * np.cumsum(times) / times.sum()
+        plan_time = sum(self.edge_time(postures[i], postures[i + 1], arc_of[i + 1] - arc_of[i])
+                        for i in range(len(chain) - 1))
         last = chain[-1][0]
         margins = np.array([self.search.margin(q0)] + [NODE_MARGIN_M] * (len(chain) - 1))
-        plan = PosturePlan(np.array(arc_of), postures, margins, last == LAYERS)
-        return GraphSearch(plan, last, LAYERS, self.postures_solved,
-                           sum(len(layer) for layer in layers), self.edges_checked)
+        plan = PosturePlan(arc_of, postures, margins, last == LAYERS)
+        return GraphSearch(plan, last, LAYERS, float(plan_time), int(held.size), 1,
+                           self.postures_solved, sum(len(layer) for layer in layers),
+                           self.edges_checked)
 
+
+def graph_plan(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray,
+               search: PostureSearch | None = None, seeds: int = GRAPH_SEEDS) -> GraphSearch:
+    """The graph along the line from tip0 by `displacement`, grown from seeds 0, 1, ... until
+    one finds a passage (at most `seeds`); else the one that reached furthest. `seeds` in
+    the result counts those tried."""
+    search = search or PostureSearch(scenario)
+    best = None
+    for seed in range(seeds):
+        found = PostureGraph(scenario, search, seed).search_path(tip0, displacement)
+        if best is None or found.last_layer > best.last_layer or found.passage:
+            best = found
+        if found.passage:
+            break
+    return dataclasses.replace(best, seeds=seed + 1)

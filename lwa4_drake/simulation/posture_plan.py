@@ -11,8 +11,9 @@ finds them), but on the far side of the pinch. The plan finds a continuous chain
 k = 1..K along the line, the margin m_k the largest of PLAN_MARGINS_M that allows a step of
 at most MAX_STEP_RAD on every joint (keeping the previous step's margin where a larger one
 is not found let the chain hug the spheres and end in the pinch it is made to avoid).
-Where no margin allows it the plan ends: `complete` is False, and such a plan is not
-followed (simulation/diagram.py): the run is the reactive one, its objective and the
+Where no margin allows it the chain ends, and `plan_along_path` asks the posture graph
+(simulation/posture_graph.py) instead. A plan that still ends short (`complete` False) is
+not followed (simulation/diagram.py): the run is the reactive one, its objective and the
 filter alone. A path of zero length (the tip held) is a plan of q0 alone, which pulls
 nowhere.
 
@@ -28,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from lwa4_drake.control.objective.guide import PosturePlan
-from lwa4_drake.simulation.posture_graph import PostureGraph
+from lwa4_drake.simulation.posture_graph import graph_plan
 from lwa4_drake.simulation.posture_search import PostureSearch
 from lwa4_drake.simulation.scenario import Scenario
 
@@ -69,10 +70,11 @@ def plan_postures(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray
 def plan_along_path(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray
                     ) -> PosturePlan:
     """The greedy chain, or where it stops before the path's end, the posture graph's
-    cheapest chain (simulation/posture_graph.py), complete where the graph finds a
-    passage."""
+    cheapest chain (simulation/posture_graph.py) where it finds a passage; else whichever
+    of the two reaches further."""
     search = PostureSearch(scenario)
     greedy = plan_postures(scenario, tip0, displacement, search)
     if greedy.complete:
         return greedy
-    return PostureGraph(scenario, search).search_path(tip0, displacement).plan
+    graph = graph_plan(scenario, tip0, displacement, search).plan
+    return graph if graph.complete or graph.arc[-1] > greedy.arc[-1] else greedy

@@ -1,8 +1,8 @@
 """Postures of the scenario's arm among its sphere obstacles: the tip at a point, every joint
 inside its position range and every (link, sphere) pair at least a clearance apart (exact
 capsule distances from Drake's query, their gradients J_cᵀû from the critical points),
-found by SLSQP from a seed. Used by the static IK check (studies/path_feasibility.py) and
-the posture plan (simulation/posture_plan.py).
+found by SLSQP from a seed. Used by the static IK check (studies/path_feasibility.py), the
+posture plan (simulation/posture_plan.py) and the posture graph (simulation/posture_graph.py).
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lwa4_drake.simulation.diagram import line_displacement
-from lwa4_drake.simulation.posture_graph import GraphSearch, PostureGraph
+from lwa4_drake.simulation.posture_graph import GraphSearch, graph_plan
 from lwa4_drake.simulation.posture_search import PostureSearch
 from lwa4_drake.simulation.scenario import Scenario
 
@@ -55,10 +55,9 @@ def path_feasibility(scenario: Scenario, points: int = 25, restarts: int = 10,
     return Feasibility(False, None, points)
 
 
-def path_passage(scenario: Scenario, seed: int = 0) -> GraphSearch:
-    """The posture graph along the scenario's line (the way out), from q0
+def path_passage(scenario: Scenario) -> GraphSearch:
+    """The posture graph along the scenario's line (the way out), from q0, over its seeds
     (simulation/posture_graph.py): a chain found proves a passage."""
     search = PostureSearch(scenario)
     tip0 = search.chain(scenario.q0, np.zeros(scenario.q0.size)).tip
-    return PostureGraph(scenario, search, seed).search_path(
-        tip0, line_displacement(scenario, tip0))
+    return graph_plan(scenario, tip0, line_displacement(scenario, tip0), search)

@@ -152,12 +152,14 @@ FAILURE_KINDS = (
     ("beyond the joint limits", lambda r: r["within_limits"] != "true"),
     ("off the path (1 mm or more)",
      lambda r: not number(r["max_path_error_m"]) < TASK_ERROR_SUCCESS_M),
-    ("stopped short, no passage (the posture graph reached no chain to the path's end)",
-     lambda r: r["completed"] != "true" and r.get("path_passage") == "false"),
-    ("stopped short with a passage (the posture graph's chain; the arm did not take it)",
-     lambda r: r["completed"] != "true" and r.get("path_passage") == "true"),
     ("stopped short, geometrically blocked (no posture along the path keeps d_s)",
      lambda r: r["completed"] != "true" and r.get("path_blocked") == "true"),
+    ("stopped short, no passage found (postures exist; the posture graph reached no chain "
+     "to the path's end)",
+     lambda r: r["completed"] != "true" and r.get("path_passage") == "false"),
+    ("stopped short with a passage (the posture graph's chain; the arm did not take it, or "
+     "not within the run)",
+     lambda r: r["completed"] != "true" and r.get("path_passage") == "true"),
     ("stopped short, not blocked (postures exist; the arm did not find its way there)",
      lambda r: r["completed"] != "true" and r.get("path_blocked") == "false"),
     ("stopped short, not checked", lambda r: r["completed"] != "true"),
@@ -166,8 +168,10 @@ FAILURE_KINDS = (
 
 def failure_kinds(rows: Sequence[dict]) -> list[str]:
     """Per method measured with the limit metrics: its failures within limits by kind, and
-    its success rate over the scenes that are not geometrically blocked."""
+    its success rate over the scenes with a passage (`passages`, where the table has the
+    posture graph's verdicts) or else over those not geometrically blocked."""
     lines = []
+    graphed, open_scenes = any(r.get("path_passage") for r in rows), passages(rows)
     for method, group in _by_method(rows).items():
         if not any(row.get("within_limits") for row in group):
             continue  # rows from before the limit metrics
@@ -177,8 +181,8 @@ def failure_kinds(rows: Sequence[dict]) -> list[str]:
             kind = next((k for k, test in FAILURE_KINDS if test(row)), "other")
             kinds.setdefault(kind, []).append(row["scene"])
         successes = len(group) - len(failed)
-        if any(r.get("path_passage") for r in group):
-            free, which = len(passages(rows) & {r["scene"] for r in group}), "with a passage"
+        if graphed:
+            free, which = len(open_scenes & {r["scene"] for r in group}), "with a passage"
         else:
             free = len(group) - sum(r.get("path_blocked") == "true" for r in group)
             which = "not geometrically blocked"
@@ -193,21 +197,24 @@ def failure_kinds(rows: Sequence[dict]) -> list[str]:
 
 
 def passages(rows: Sequence[dict]) -> set[str]:
-    """The scenes with a passage: a run of any method arrived, or the posture graph found a
-    chain for one that did not."""
+    """The scenes with a passage: a run of any method succeeded within limits (it arrived,
+    kept d_s and the URDF's limits), or the posture graph found a chain for one that did
+    not arrive."""
     return {r["scene"] for r in rows
-            if r.get("completed") == "true" or r.get("path_passage") == "true"}
+            if r.get("success_within_limits") == "true" or r.get("path_passage") == "true"}
 
 
 def without_passage(rows: Sequence[dict]) -> list[str]:
     """The scenes with no passage, each with what the posture graph tried."""
     open_scenes = passages(rows)
-    tried = {r["scene"]: r["path_graph"] for r in rows if r.get("path_passage") == "false"}
+    tried = {r["scene"]: r.get("path_graph", "") for r in rows
+             if r.get("path_passage") == "false"}
     missing = sorted(scene for scene in tried if scene not in open_scenes)
     if not missing:
         return []
     return [f"Scenes without a passage ({len(missing)}; no run arrived, and the posture "
-            "graph, `simulation/posture_graph.py`, reached no chain to the path's end):", "",
+            "graph, `simulation/posture_graph.py`, reached no chain to the path's end; what it "
+            "tried):", "",
             *(f"- {scene}: {tried[scene]}" for scene in missing), ""]
 
 

@@ -50,8 +50,9 @@ COLUMNS = (
     "effort_violation_max_nm", "position_violation_s", "position_violation_max_rad",
     "max_joint_speed_rad_s", "max_abs_torque_nm", "within_limits", "max_joint_speed_ratio",
     "min_position_limit_margin_rad", "min_clearance_margin_m", "max_path_error_m", "completed",
-    "delay_s", "time_scaling_active_s", "max_back_off_m", "path_blocked",
-    "path_passage", "path_graph", *MEAL_COLUMNS, "tick_cost_us", "wall_time_s", "run_time_s", "error", "finished_utc",
+    "delay_s", "time_scaling_active_s", "max_back_off_m", "path_blocked", "path_passage",
+    "path_graph", *MEAL_COLUMNS, "tick_cost_us", "wall_time_s", "run_time_s", "error",
+    "finished_utc",
 )
 
 
@@ -149,10 +150,7 @@ def path_graph_cells(scenario: Scenario, metrics: dict) -> dict:
     if not _stopped_short_among_spheres(scenario, metrics):
         return {"path_passage": None, "path_graph": None}
     found = path_passage(scenario)
-    return {"path_passage": found.passage,
-            "path_graph": f"{found.last_layer}/{found.layers} layers, {found.nodes} postures "
-                          f"kept of {found.postures_solved} solved, {found.edges_checked} "
-                          "edges checked"}
+    return {"path_passage": found.passage, "path_graph": found.summary()}
 
 
 def success_within_limits(metrics: dict) -> bool:
