@@ -48,6 +48,25 @@ def test_planned_postures_put_the_tip_on_the_path_clear_of_the_spheres(tmp_path)
         assert np.all(q >= search.lower) and np.all(q <= search.upper)
 
 
+def test_a_weighted_posture_is_the_nearest_in_its_own_metric(tmp_path):
+    """The plan's metric Σ w_j Δq_j², w_j = (min v / v_j)²: the weighted search's posture is
+    no farther from the seed in that metric than the unweighted one's, and the unweighted
+    one no farther in the plain metric; both put the tip at the point."""
+    scenario = pinch_scene(tmp_path, "plan+safety+limits")
+    search = PostureSearch(scenario)
+    q0 = scenario.q0
+    point = search.chain(q0, np.zeros(N)).tip + np.array([0.03, -0.02, 0.02])
+    weights = (search.joint_speeds.min() / search.joint_speeds) ** 2
+    plain, weighted = search.posture(point, q0), search.posture(point, q0, weights=weights)
+    assert plain is not None and weighted is not None
+    for q in (plain, weighted):
+        assert search.chain(q, np.zeros(N)).tip == pytest.approx(point, abs=1e-4)
+    assert (weighted - q0) @ (weights * (weighted - q0)) <= \
+        (plain - q0) @ (weights * (plain - q0)) + 1e-8
+    assert (plain - q0) @ (plain - q0) <= (weighted - q0) @ (weighted - q0) + 1e-8
+    assert not np.allclose(plain, weighted, atol=1e-3)  # the metric matters here
+
+
 def test_a_held_tip_is_a_plan_of_q0_alone_that_pulls_nowhere():
     scenario = load_scenario("benchmark", ["safety.enabled=true", "trajectory.time_scaling=true",
                                            "avoidance.posture_plan=true",

@@ -72,11 +72,13 @@ class PostureSearch:
         """J (3 × n) of the tip at q."""
         return self._at(q)[0].J
 
-    def posture(self, point: np.ndarray, seed: np.ndarray,
-                clearance: float | None = None) -> np.ndarray | None:
-        """A checked posture with the tip at `point` from `seed`, its pairs at least
-        `clearance` apart (the scenario's d_s if None), or None."""
+    def posture(self, point: np.ndarray, seed: np.ndarray, clearance: float | None = None,
+                weights: np.ndarray | None = None) -> np.ndarray | None:
+        """A checked posture with the tip at `point` nearest `seed` in the metric
+        Σ_j w_j (q_j − seed_j)² (w = 1 if `weights` is None), its pairs at least `clearance`
+        apart (the scenario's d_s if None), or None."""
         required = self.clearance if clearance is None else clearance
+        w = np.ones(seed.size) if weights is None else weights
 
         def tip_error(q):
             return self._at(q)[0].tip - point
@@ -93,8 +95,8 @@ class PostureSearch:
         constraints = [{"type": "eq", "fun": tip_error, "jac": tip_jacobian}]
         if self.table.num_pairs:
             constraints.append({"type": "ineq", "fun": clearance_left, "jac": clearance_jacobian})
-        result = minimize(lambda q: 0.5 * float((q - seed) @ (q - seed)), seed,
-                          jac=lambda q: q - seed, bounds=list(zip(self.lower, self.upper)),
+        result = minimize(lambda q: 0.5 * float((q - seed) @ (w * (q - seed))), seed,
+                          jac=lambda q: w * (q - seed), bounds=list(zip(self.lower, self.upper)),
                           constraints=constraints, method="SLSQP",
                           options={"maxiter": 200, "ftol": 1e-10})
         q = np.clip(result.x, self.lower, self.upper)
