@@ -15,7 +15,7 @@ from lwa4_drake.control.objective.guide import SPEED_FRACTION, PostureGuide, Pos
 from lwa4_drake.control.path_scaling import PATH_STATE_SIZE, ScaledPath, SpeedCap
 from lwa4_drake.robot.lwa4 import default_joint_limits
 from lwa4_drake.simulation.diagram import line_displacement
-from lwa4_drake.simulation.posture_plan import MAX_STEP_RAD, plan_postures
+from lwa4_drake.simulation.posture_plan import CHAINS, MAX_STEP_RAD, plan_postures
 from lwa4_drake.simulation.posture_search import PostureSearch
 from lwa4_drake.simulation.scenario import load_scenario
 from lwa4_drake.studies.campaign.methods import METHODS
@@ -37,7 +37,9 @@ def test_planned_postures_put_the_tip_on_the_path_clear_of_the_spheres(tmp_path)
     q0 = scenario.q0
     tip0 = search.chain(q0, np.zeros(N)).tip
     displacement = line_displacement(scenario, tip0)
-    plan = plan_postures(scenario, tip0, displacement, search)
+    # the quick chain hugs the spheres into the pinch; the clear one keeps away and passes
+    assert not plan_postures(scenario, tip0, displacement, search).complete
+    plan = plan_postures(scenario, tip0, displacement, search, *CHAINS[1])
     assert plan.complete and plan.arc[-1] == pytest.approx(np.linalg.norm(displacement))
     assert np.array_equal(plan.postures[0], q0)
     assert np.abs(np.diff(plan.postures, axis=0)).max() <= MAX_STEP_RAD
