@@ -15,8 +15,8 @@ avoid). Two chains are tried (CHAINS), then the posture graph:
 
 * the quick one: margins of 10 mm down, and the metric w_j = (min_i v_i / v_j)² (v_j the
   URDF's joint speeds), so that a step's time, not its length, is what it spares. On the
-  200-scene campaign it halved the median delay (1.40 s against 3.08 s) but ends in more
-  pinches;
+  200-scene campaign, tried first, it halved the median delay (1.59 s against 3.08 s); it
+  ends in more pinches;
 * where it does, the clear one: margins of 40 mm down and w = 1;
 * where that ends too, `plan_along_path` asks the posture graph
   (simulation/posture_graph.py).
