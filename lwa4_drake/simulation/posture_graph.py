@@ -80,6 +80,11 @@ END_SEEDS = 12
 GRAPH_SEEDS = 3
 
 
+def _duplicate(q: np.ndarray, kept) -> bool:
+    """q within DUPLICATE_RAD of one of `kept` on every joint."""
+    return any(np.abs(q - other).max() < DUPLICATE_RAD for other in kept)
+
+
 @dataclass(frozen=True)
 class GraphSearch:
     """What the graph found: the plan (complete when a chain reaches the path's end), the
@@ -118,9 +123,6 @@ class PostureGraph:
         self.scenario = scenario
         self.search = search or PostureSearch(scenario)
         self.rng = np.random.default_rng(seed)
-        lower, upper = self.search.lower, self.search.upper
-        self.seed_lower = np.where(np.isfinite(lower), lower, -np.pi)
-        self.seed_upper = np.where(np.isfinite(upper), upper, np.pi)
         self.path_speed = scenario.trajectory.peak_speed
         self.joint_speeds = self.search.joint_speeds
         self.edges_checked = 0
@@ -153,8 +155,9 @@ class PostureGraph:
         return [q, q + SPREAD_RAD * direction / np.linalg.norm(direction)]
 
     def _solve(self, point: np.ndarray, seed: np.ndarray) -> np.ndarray | None:
-        return self.search.posture(point, np.clip(seed, self.seed_lower, self.seed_upper),
-                                   self.search.clearance + NODE_MARGIN_M)
+        search = self.search
+        return search.posture(point, np.clip(seed, search.seed_lower, search.seed_upper),
+                              search.clearance + NODE_MARGIN_M)
 
     def _grow(self, points: np.ndarray, first: list[np.ndarray]) -> list[list[np.ndarray]]:
         """Nodes at `points` (the first layer `first`), each joined to the layer before by a
@@ -166,8 +169,7 @@ class PostureGraph:
             found: list[tuple[float, np.ndarray]] = []
 
             def add(q: np.ndarray | None) -> None:
-                if q is None or any(np.abs(q - kept).max() < DUPLICATE_RAD
-                                    for _, kept in found):
+                if q is None or _duplicate(q, (kept for _, kept in found)):
                     return
                 if any(self.edge_clear(p, q) for p in layers[-1]):
                     found.append((self.search.margin(q), q))
@@ -178,7 +180,7 @@ class PostureGraph:
                     add(self._solve(point, seed))
             for _ in range(RANDOM_SEEDS if len(found) < NODES_PER_LAYER else 0):
                 self.postures_solved += 1
-                add(self._solve(point, self.rng.uniform(self.seed_lower, self.seed_upper)))
+                add(self._solve(point, self.search.random_posture(self.rng)))
             if not found:
                 break
             found.sort(key=lambda node: -node[0])
@@ -267,12 +269,11 @@ class PostureGraph:
         arc = np.linspace(0.0, length, LAYERS + 1)
         points = tip0 + (arc / length)[:, None] * displacement
         forward = self._grow(points, [q0])
-        ends = [q for q in (self._solve(points[-1], self.rng.uniform(
-            self.seed_lower, self.seed_upper)) for _ in range(END_SEEDS)) if q is not None]
+        ends = [q for q in (self._solve(points[-1], self.search.random_posture(self.rng))
+                            for _ in range(END_SEEDS)) if q is not None]
         self.postures_solved += END_SEEDS
         backward = self._grow(points[::-1], ends)[::-1]
-        layers = [f + [q for q in b if not any(np.abs(q - kept).max() < DUPLICATE_RAD
-                                               for kept in f)]
+        layers = [f + [q for q in b if not _duplicate(q, f)]
                   for f, b in zip(forward, backward, strict=True)]
         arc_step = arc[1] - arc[0]
         forward_costs, forward_parents = self._costs(layers, arc_step, 1)  # from q0

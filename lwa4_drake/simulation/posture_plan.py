@@ -94,6 +94,5 @@ def plan_along_path(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarr
         plans.append(plan_postures(scenario, tip0, displacement, search, margins_m, timed))
         if plans[-1].complete:
             return plans[-1]
-    plans.append(graph_plan(scenario, tip0, displacement, search).plan)
-    return next((plan for plan in plans[::-1] if plan.complete),
-                max(plans, key=lambda plan: plan.arc[-1]))
+    graph = graph_plan(scenario, tip0, displacement, search).plan
+    return graph if graph.complete else max([*plans, graph], key=lambda plan: plan.arc[-1])

@@ -46,6 +46,10 @@ class PostureSearch:
             scene.robot.tool_frame, scene.model))
         limits = joint_limits(self.plant)
         self.lower, self.upper = limits.position_lower, limits.position_upper
+        #: The ranges random seeds are drawn in: the joint ranges, [−π, π] for a continuous
+        #: joint.
+        self.seed_lower = np.where(np.isfinite(self.lower), self.lower, -np.pi)
+        self.seed_upper = np.where(np.isfinite(self.upper), self.upper, np.pi)
         self.joint_speeds = limits.velocity
         self.clearance = scenario.safety.clearance
         self._last: tuple[bytes | None, tuple] = (None, ())
@@ -67,6 +71,10 @@ class PostureSearch:
         if not self.table.num_pairs:
             return float("inf")
         return float(self._at(q)[1].capsule_distance.min() - self.clearance)
+
+    def random_posture(self, rng: np.random.Generator) -> np.ndarray:
+        """A seed drawn uniformly in seed_lower..seed_upper."""
+        return rng.uniform(self.seed_lower, self.seed_upper)
 
     def tip_jacobian(self, q: np.ndarray) -> np.ndarray:
         """J (3 × n) of the tip at q."""

@@ -36,8 +36,6 @@ def path_feasibility(scenario: Scenario, points: int = 25, restarts: int = 10,
     same points), from q0."""
     search = PostureSearch(scenario)
     rng = np.random.default_rng(seed)
-    lower = np.where(np.isfinite(search.lower), search.lower, -np.pi)
-    upper = np.where(np.isfinite(search.upper), search.upper, np.pi)
     q = scenario.q0
     start = search.chain(q, np.zeros(q.size)).tip
     displacement = line_displacement(scenario, start)
@@ -46,7 +44,7 @@ def path_feasibility(scenario: Scenario, points: int = 25, restarts: int = 10,
         point = start + (s / length if length else 0.0) * displacement
         found = search.posture(point, q)
         for _ in range(restarts if found is None else 0):
-            found = search.posture(point, rng.uniform(lower, upper))
+            found = search.posture(point, search.random_posture(rng))
             if found is not None:
                 break
         if found is None:

@@ -192,7 +192,7 @@ def failure_kinds(rows: Sequence[dict]) -> list[str]:
                   for kind, scenes in kinds.items()]
     if lines:
         lines = ["## Where the limits presets fail, by kind", "", *lines, ""]
-        lines += without_passage(rows)
+        lines += without_passage(rows, open_scenes)
     return lines
 
 
@@ -204,9 +204,9 @@ def passages(rows: Sequence[dict]) -> set[str]:
             if r.get("success_within_limits") == "true" or r.get("path_passage") == "true"}
 
 
-def without_passage(rows: Sequence[dict]) -> list[str]:
-    """The scenes with no passage, each with what the posture graph tried."""
-    open_scenes = passages(rows)
+def without_passage(rows: Sequence[dict], open_scenes: set[str]) -> list[str]:
+    """The scenes not in `open_scenes` (`passages`) that the posture graph tried, each with
+    what it tried."""
     tried = {r["scene"]: r.get("path_graph", "") for r in rows
              if r.get("path_passage") == "false"}
     missing = sorted(scene for scene in tried if scene not in open_scenes)
