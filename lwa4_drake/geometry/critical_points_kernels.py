@@ -46,7 +46,7 @@ import math
 import numpy as np
 
 from lwa4_drake.common.jit import jit
-from lwa4_drake.robot.kinematics_kernels import cross3, dot3
+from lwa4_drake.robot.kinematics_kernels import dot3
 
 #: Below this centre-to-axis distance (m) the direction û is taken from the fallback.
 DIRECTION_EPSILON_M = 1e-9
@@ -60,13 +60,52 @@ SEGMENT_EPSILON = 1e-12
 PARALLEL_SIN2 = 1e-4
 
 
+# 3-vectors as tuples of floats: values on the stack, where arrays would be allocated a pair.
+
 @jit
-def perpendicular_unit(e: np.ndarray) -> np.ndarray:
+def _at(array, i, first):
+    """array[i, first:first + 3] as a 3-tuple."""
+    return array[i, first], array[i, first + 1], array[i, first + 2]
+
+
+@jit
+def _plus(a, s, b):
+    """a + s b."""
+    return a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]
+
+
+@jit
+def _minus(a, b):
+    return a[0] - b[0], a[1] - b[1], a[2] - b[2]
+
+
+@jit
+def _times(s, a):
+    return s * a[0], s * a[1], s * a[2]
+
+
+@jit
+def _over(a, s):
+    return a[0] / s, a[1] / s, a[2] / s
+
+
+@jit
+def _cross(a, b):
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+
+
+@jit
+def _add(a, b):
+    return a[0] + b[0], a[1] + b[1], a[2] + b[2]
+
+
+@jit
+def perpendicular_unit(e):
     """A fixed unit vector perpendicular to e (the direction fallback)."""
-    e_hat = e / math.sqrt(dot3(e, e))
-    helper = np.array([1.0, 0.0, 0.0]) if abs(e_hat[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    u = helper - dot3(helper, e_hat) * e_hat
-    return u / math.sqrt(dot3(u, u))
+    e_hat = _over(e, math.sqrt(dot3(e, e)))
+    helper = (1.0, 0.0, 0.0) if abs(e_hat[0]) < 0.9 else (0.0, 1.0, 0.0)
+    u = _minus(helper, _times(dot3(helper, e_hat), e_hat))
+    return _over(u, math.sqrt(dot3(u, u)))
 
 
 @jit
@@ -76,12 +115,12 @@ def closest_parameters(a, e, b, f, line_model):
     E = dot3(f, f)
     if E <= SEGMENT_EPSILON:  # a sphere (the only obstacle of the line model)
         A = dot3(e, e)
-        s = dot3(b - a, e) / A
+        s = dot3(_minus(b, a), e) / A
         if line_model:
             return s, 0.0, True, False
         s = min(max(s, 0.0), 1.0)
         return s, 0.0, 0.0 < s < 1.0, False
-    r = a - b
+    r = _minus(a, b)
     A, B, C, F = dot3(e, e), dot3(e, f), dot3(e, r), dot3(f, r)
     denominator = A * E - B * B
     s = min(max((B * F - C * E) / denominator, 0.0), 1.0) if denominator > SEGMENT_EPSILON * A * E \
@@ -103,8 +142,9 @@ def critical_points(capsule_distance, body, start, extent, link_radius, obstacle
     that an error in c and û can expose (p, 3): [|v_c − û(û·v_c)|, the link point's speed
     across û; |ω × ê| g and |ω × ê| L, how fast a shift of c along the link's axis ê changes
     v_c per metre the obstacle is off (g = 1 for a sphere, 1/sin φ for a segment at φ to ê)
-    and at most (L the link's segment length)]) in the chosen distance model; `motion` (m, 18) per obstacle, `obstacle_of_pair` indexes it;
-    `capsule_distance[k]` is Drake's where `from_drake[k]` (else unused)."""
+    and at most (L the link's segment length)]) in the chosen distance model; `motion` (m, 18)
+    per obstacle, `obstacle_of_pair` indexes it; `capsule_distance[k]` is Drake's where
+    `from_drake[k]` (else unused)."""
     p, n = capsule_distance.size, screws.shape[0]
     distance = np.empty(p)
     direction = np.empty((p, 3))
@@ -116,32 +156,38 @@ def critical_points(capsule_distance, body, start, extent, link_radius, obstacle
     obstacle_drift = np.empty(p)
     across = np.empty((p, 3))
     for k in range(p):
-        bd, row = body[k], motion[obstacle_of_pair[k]]
-        a = origins[bd] + start[k] * screws[bd, :3]
-        e = extent[k] * screws[bd, :3]
-        b, f = row[0:3], row[3:6] - row[0:3]
+        bd, j = body[k], obstacle_of_pair[k]
+        z = _at(screws, bd, 0)
+        a = _plus(_at(origins, bd, 0), start[k], z)
+        e = _times(extent[k], z)
+        b = _at(motion, j, 0)
+        f = _minus(_at(motion, j, 3), b)
         s, t, s_free, t_free = closest_parameters(a, e, b, f, line_model)
-        c = a + s * e
-        o = b + t * f
-        offset = c - o
+        c = _plus(a, s, e)
+        o = _plus(b, t, f)
+        offset = _minus(c, o)
         centre_distance = math.sqrt(dot3(offset, offset))
         if from_drake[k] and not line_model:
             distance[k] = capsule_distance[k]
         else:
-            distance[k] = centre_distance - link_radius[k] - obstacle_radius[obstacle_of_pair[k]]
-        u = offset / max(centre_distance, DIRECTION_EPSILON_M)
+            distance[k] = centre_distance - link_radius[k] - obstacle_radius[j]
+        u = _over(offset, max(centre_distance, DIRECTION_EPSILON_M))
         if centre_distance < DIRECTION_EPSILON_M or not abs(dot3(u, u) - 1.0) < 1e-6:
             u = perpendicular_unit(e)
-        direction[k] = u
-        surface[k] = c - link_radius[k] * u
+        surface_point = _minus(c, _times(link_radius[k], u))
+        for i in range(3):
+            direction[k, i] = u[i]
+            surface[k, i] = surface_point[i]
 
-        omega, v0 = twists[bd, :3], twists[bd, 3:]
-        c_rate = cross3(omega, c) + v0  # velocity of the material point at c
-        e_rate = cross3(omega, e)
-        b_rate, f_rate = row[6:9], row[9:12] - row[6:9]
-        o_rate = b_rate + t * f_rate  # velocity of the obstacle's material point at o
-        o_accel = row[12:15] + t * (row[15:18] - row[12:15])
-        relative = c_rate - o_rate
+        omega, v0 = _at(twists, bd, 0), _at(twists, bd, 3)
+        c_rate = _add(_cross(omega, c), v0)  # velocity of the material point at c
+        e_rate = _cross(omega, e)
+        b_rate = _at(motion, j, 6)
+        f_rate = _minus(_at(motion, j, 9), b_rate)
+        o_rate = _plus(b_rate, t, f_rate)  # velocity of the obstacle's material point at o
+        a_start = _at(motion, j, 12)
+        o_accel = _plus(a_start, t, _minus(_at(motion, j, 15), a_start))
+        relative = _minus(c_rate, o_rate)
         s_rate = t_rate = 0.0
         if s_free and t_free:
             A, B, E = dot3(e, e), dot3(e, f), dot3(f, f)
@@ -157,18 +203,20 @@ def critical_points(capsule_distance, body, start, extent, link_radius, obstacle
             s_rate = -(dot3(e_rate, offset) + dot3(e, relative)) / dot3(e, e)
         elif t_free:
             t_rate = (dot3(f_rate, offset) + dot3(f, relative)) / dot3(f, f)
-        c_full = c_rate + s_rate * e  # ċ, sliding included
-        w_rate = c_full - (o_rate + t_rate * f)  # ċ − ȯ
-        u_rate = (w_rate - u * dot3(u, w_rate)) / max(centre_distance, RATE_DISTANCE_FLOOR_M)
-        moment = cross3(c, u)
-        moment_rate = cross3(c_full, u) + cross3(c, u_rate)
-        for j in range(bd + 1):
-            JTu[k, j] = dot3(screws[j, :3], moment) + dot3(screws[j, 3:], u)
-            JTu_rate[k, j] = (dot3(screws[j, :3], moment_rate) + dot3(screws[j, 3:], u_rate)
-                              + dot3(rates[j, :3], moment) + dot3(rates[j, 3:], u))
+        c_full = _plus(c_rate, s_rate, e)  # ċ, sliding included
+        w_rate = _minus(c_full, _plus(o_rate, t_rate, f))  # ċ − ȯ
+        u_rate = _over(_minus(w_rate, _times(dot3(u, w_rate), u)),
+                       max(centre_distance, RATE_DISTANCE_FLOOR_M))
+        moment = _cross(c, u)
+        moment_rate = _add(_cross(c_full, u), _cross(c, u_rate))
+        for i in range(bd + 1):
+            z_i, m_i = _at(screws, i, 0), _at(screws, i, 3)
+            JTu[k, i] = dot3(z_i, moment) + dot3(m_i, u)
+            JTu_rate[k, i] = (dot3(z_i, moment_rate) + dot3(m_i, u_rate)
+                              + dot3(_at(rates, i, 0), moment) + dot3(_at(rates, i, 3), u))
         d_rate[k] = dot3(u, relative)
         obstacle_rate[k] = dot3(u, o_rate)
-        obstacle_drift[k] = -(dot3(u, o_accel + t_rate * f_rate) + dot3(u_rate, o_rate))
+        obstacle_drift[k] = -(dot3(u, _plus(o_accel, t_rate, f_rate)) + dot3(u_rate, o_rate))
         normal_speed = dot3(u, c_rate)
         across[k, 0] = math.sqrt(max(dot3(c_rate, c_rate) - normal_speed * normal_speed, 0.0))
         # a shift of c along ê by Δs changes v_c by Δs (ω × ê): Δs <= g·(the obstacle's
@@ -176,7 +224,7 @@ def critical_points(capsule_distance, body, start, extent, link_radius, obstacle
         spin = math.sqrt(dot3(e_rate, e_rate)) / max(extent[k], DIRECTION_EPSILON_M)
         gain = 1.0
         if dot3(f, f) > DIRECTION_EPSILON_M ** 2 and extent[k] > DIRECTION_EPSILON_M:
-            sine = cross3(e, f)
+            sine = _cross(e, f)
             sine_norm = math.sqrt(dot3(sine, sine) / (dot3(e, e) * dot3(f, f)))
             gain = 1.0 / max(sine_norm, 1e-9)
         across[k, 1] = spin * gain
