@@ -36,6 +36,7 @@ BAD_FILES = {
     "zero_duration.yaml": ("duration: 0\n", "duration: must be > 0"),
     "nan.yaml": ("avoidance: {escape_velocity: .nan}\n", "avoidance.escape_velocity: must be finite"),
     "bad_choice.yaml": ("avoidance: {objective: magnetic}\n", "avoidance.objective: must be one of"),
+    "bad_runtime.yaml": ("control: {runtime: jit}\n", "control.runtime: must be one of"),
     "short_vector.yaml": ("obstacles: [{name: a, position: [0, 1]}]\n",
                           "obstacles[0].position: must have 3 entries"),
     "not_a_mapping.yaml": ("- 1\n- 2\n", "must be a mapping"),

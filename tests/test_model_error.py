@@ -164,8 +164,8 @@ def test_the_load_observer_finds_the_payloads_mass_and_the_model_holds_its_inert
     filter reads) then holds the payload's inertia: M equals the loaded plant's."""
     scenario = load_scenario("benchmark", [*PAYLOAD, "control.disturbance_observer=0.005",
                                            "control.load_observer=0.2", "safety.enabled=true",
-                                           "duration=3.0"])
-    diagram, handles, root = _run_from_q0(scenario)
+                                           "duration=3.0", "control.runtime=blocks"])
+    diagram, handles, root = _run_from_q0(scenario)  # (the blocks: the model port)
     plant_context = handles.plant.GetMyMutableContextFromRoot(root)
     observer = diagram.GetSubsystemByName("disturbance_observer")
     observer_context = observer.GetMyContextFromRoot(root)

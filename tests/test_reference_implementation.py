@@ -11,14 +11,15 @@ from lwa4_drake.simulation.scenario import scenario_from_document
 from tests.reference_controller import reference_objective, reference_torque
 
 
+@pytest.mark.parametrize("runtime", ["blocks", "compiled"])
 @pytest.mark.parametrize("law", ["paper", "strict"])
 @pytest.mark.parametrize("distance_model", ["capsule", "line"])
-def test_fast_controller_matches_the_reference(law, distance_model, rng):
+def test_fast_controller_matches_the_reference(law, distance_model, runtime, rng):
     scenario = scenario_from_document({
         "obstacles": [{"name": "a", "position": [0.05, -0.06, 0.6], "radius": 0.0},
                       {"name": "b", "position": [0.3, 0.2, 0.4], "radius": 0.05}],
         "trajectory": {"displacement": [-0.3, 0.1, 0.0]},
-        "control": {"nonlinear_terms": "full", "null_space": law},
+        "control": {"nonlinear_terms": "full", "null_space": law, "runtime": runtime},
         "avoidance": {"distance_model": distance_model, "escape_velocity": 7.0},
     }, "test")
     diagram, h = build_diagram(scenario)
@@ -40,7 +41,8 @@ def test_fast_controller_matches_the_reference(law, distance_model, rng):
         result = h.objective.result(objective_context)
         if np.any(result.distance < 5e-3):
             continue  # keep away from the floors and the fallback direction
-        query_object = h.objective.query_port.Eval(objective_context)
+        query_object = h.scene_graph.get_query_output_port().Eval(
+            h.scene_graph.GetMyContextFromRoot(root))
         g, g_dot = reference_objective(plant, plant_context, model, query_object, h.pair_table,
                                        distance_model == "line", distance_weight(scenario), 7.0)
         np.testing.assert_allclose(result.g, g, rtol=1e-10, atol=1e-10)

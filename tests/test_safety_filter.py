@@ -155,7 +155,7 @@ def test_qp_reports_a_pinch_infeasible_instead_of_a_drifted_answer():
 
 
 
-#: safety_filter's arguments, in order (the stored tick's arrays).
+#: safety_filter's arguments (the stored tick's arrays).
 FILTER_ARGUMENTS = ("state", "model", "qddot_nom", "tau_nom", "clearance_terms", "clearances",
                     "gravity_only", "active", "task_rows", "gains", "task_may_yield", "effort",
                     "speed_limits", "use_speed_limits", "hard_limits", "position_lower",
@@ -171,9 +171,9 @@ def test_a_stiff_least_violation_is_solved_and_keeps_the_joint_speeds():
     from lwa4_drake.control.safety.kernels import LEAST_VIOLATION, safety_filter
 
     case = np.load(Path(__file__).parent / "data" / "stiff_least_violation.npz")
-    args = [case[k].item() if case[k].ndim == 0 else case[k] for k in FILTER_ARGUMENTS]
+    args = {k: case[k].item() if case[k].ndim == 0 else case[k] for k in FILTER_ARGUMENTS}
     exact = np.zeros(case["tau_nom"].size)  # (recorded before the filter measured an error)
-    tau, qddot, stage, *_ = safety_filter(*args, exact)
+    tau, qddot, stage, *_ = safety_filter(**args, acceleration_error=exact)
     assert stage == LEAST_VIOLATION
     n = tau.size
     qdot, gains = case["state"][n:], case["gains"]

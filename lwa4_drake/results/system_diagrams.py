@@ -41,7 +41,8 @@ def normalized_dot(dot: str) -> str:
 
 
 #: Diagrams beside the shipped scenarios': file name -> (scenario, --set overrides).
-VARIANTS = {"benchmark_with_safety_filter": ("benchmark", ("safety.enabled=true",))}
+VARIANTS = {"benchmark_with_safety_filter": ("benchmark", ("safety.enabled=true",)),
+            "benchmark_compiled": ("benchmark", ("control.runtime=compiled",))}
 
 
 def diagram_sources() -> dict[str, tuple[str, tuple[str, ...]]]:
@@ -50,7 +51,8 @@ def diagram_sources() -> dict[str, tuple[str, tuple[str, ...]]]:
 
 
 def scenario_dot(name: str, overrides: tuple[str, ...] = ()) -> str:
-    diagram, _ = build_diagram(load_scenario(name, list(overrides)))
+    """The diagram of the blocks runtime, the design's (unless `overrides` set another)."""
+    diagram, _ = build_diagram(load_scenario(name, ["control.runtime=blocks", *overrides]))
     return normalized_dot(diagram.GetGraphvizString(max_depth=1))
 
 

@@ -49,11 +49,13 @@ class ChainKinematics:
             translations.append(X_PF.translation())
         X_WB = joints[0].parent_body().body_frame().CalcPoseInWorld(context)
         last = joints[-1].child_body().body_frame()
-        self.base_rotation = X_WB.rotation().matrix()
-        self.base_translation = X_WB.translation()
+        # owned C-ordered copies of Drake's (F-ordered, read-only) arrays: numba's dispatch
+        # types those fastest
+        self.base_rotation = np.array(X_WB.rotation().matrix(), order="C")
+        self.base_translation = np.array(X_WB.translation())
         self.joint_rotations = np.array(rotations)
         self.joint_translations = np.array(translations)
-        self.tool_point = tool_frame.CalcPose(context, last).translation()
+        self.tool_point = np.array(tool_frame.CalcPose(context, last).translation())
         self.num_joints = len(joints)
         #: The joints' child bodies, base to tool.
         self.bodies = [joint.child_body() for joint in joints]

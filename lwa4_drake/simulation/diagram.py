@@ -66,6 +66,7 @@ from pydrake.systems.primitives import (
 )
 from pydrake.trajectories import PiecewisePolynomial
 
+from lwa4_drake.control.compiled.system import CompiledController
 from lwa4_drake.control.law.damping import Damping
 from lwa4_drake.control.law.disturbance_observer import DisturbanceObserver
 from lwa4_drake.control.law.system import (
@@ -95,7 +96,7 @@ from lwa4_drake.simulation.model_error import (
 )
 from lwa4_drake.simulation.perceived_scene import add_observer
 from lwa4_drake.simulation.posture_plan import plan_along_path
-from lwa4_drake.simulation.scenario import AXES, Scenario, TrajectoryTarget
+from lwa4_drake.simulation.scenario import AXES, Runtime, Scenario, TrajectoryTarget
 from lwa4_drake.simulation.scenario.model_error import MAX_PAYLOAD_KG
 from lwa4_drake.simulation.scene import Scene, add_scene
 
@@ -274,29 +275,41 @@ def add_controls(builder: DiagramBuilder, scenario: Scenario, scene: Scene, stat
             DistanceModel(scenario.avoidance.distance_model), scenario.avoidance.escape_velocity,
             with_clearance=with_clearance, look_ahead=scenario.avoidance.look_ahead_time))
 
-    objective = objective_block(f"{scenario.avoidance.objective}_objective (17)",
-                                replace(table, perceived=True) if perceived else table,
-                                scenario.safety.enabled)
-    controller = builder.AddNamedSystem(
-        "task_space_controller (11)",
-        TaskSpaceController(plant, chain, q0, controller_settings(scenario),
-                            scenario.control.period, objective.layout.size,
-                            with_model=scenario.safety.enabled,
-                            load=tool_load(scenario, plant, scene.model)),
-    )
-    builder.Connect(state, objective.state_port)
+    seen = replace(table, perceived=True) if perceived else table
+    filtered = scenario.safety.enabled
+    load = tool_load(scenario, plant, scene.model)
+    if scenario.control.runtime == Runtime.COMPILED.value:
+        objective = controller = builder.AddNamedSystem(
+            "compiled_controller (11), (17), CBF", CompiledController(
+                plant, chain, seen, q0, controller_settings(scenario), scenario.control.period,
+                distance_weight(scenario), DistanceModel(scenario.avoidance.distance_model),
+                scenario.avoidance.escape_velocity, scenario.avoidance.look_ahead_time,
+                safety_settings(scenario, plant, table) if filtered else None, load,
+                plan if followed else None, scenario.avoidance.posture_gain))
+        obstacle_motion = controller.obstacle_port
+    else:
+        objective = objective_block(f"{scenario.avoidance.objective}_objective (17)", seen,
+                                    filtered)
+        controller = builder.AddNamedSystem(
+            "task_space_controller (11)",
+            TaskSpaceController(plant, chain, q0, controller_settings(scenario),
+                                scenario.control.period, objective.layout.size,
+                                with_model=filtered, load=load),
+        )
+        builder.Connect(state, objective.state_port)
+        builder.Connect(scene_graph.get_query_output_port(), objective.query_port)
+        objective_port = objective.GetOutputPort("objective")
+        if followed:
+            guide = builder.AddNamedSystem("posture_guide", PostureGuide(
+                plan, scenario.avoidance.posture_gain, objective.layout.size))
+            builder.Connect(objective_port, guide.objective_port)
+            builder.Connect(state, guide.state_port)
+            builder.Connect(trajectory.GetOutputPort("path_state"), guide.path_port)
+            objective_port = guide.GetOutputPort("objective")
+        builder.Connect(objective_port, controller.objective_port)
+        obstacle_motion = objective.motion_port
     builder.Connect(state, controller.state_port)
-    builder.Connect(scene_graph.get_query_output_port(), objective.query_port)
     builder.Connect(motion_port, controller.motion_port)
-    objective_port = objective.GetOutputPort("objective")
-    if followed:
-        guide = builder.AddNamedSystem("posture_guide", PostureGuide(
-            plan, scenario.avoidance.posture_gain, objective.layout.size))
-        builder.Connect(objective_port, guide.objective_port)
-        builder.Connect(state, guide.state_port)
-        builder.Connect(trajectory.GetOutputPort("path_state"), guide.path_port)
-        objective_port = guide.GetOutputPort("objective")
-    builder.Connect(objective_port, controller.objective_port)
     logged = {"controller": controller.GetOutputPort("controller_log")}
     true_objective = observer = None
     if perceived or state is not truth:  # the control's distances are not the true ones
@@ -306,31 +319,38 @@ def add_controls(builder: DiagramBuilder, scenario: Scenario, scene: Scene, stat
         logged["truth"] = true_objective.GetOutputPort("objective")
     if perceived:
         observer = add_observer(builder, scenario, table, scene.person)
-        builder.Connect(observer.GetOutputPort("estimated_motion"), objective.motion_port)
+        builder.Connect(observer.GetOutputPort("estimated_motion"), obstacle_motion)
         logged |= {"perception": observer.GetOutputPort("perception_log"),
                    "margin": observer.GetOutputPort("pair_margin")}
         builder.Connect(observer.GetOutputPort("stale"), trajectory.stop_port)
-    if scene.person is not None:
-        fed = [true_objective] if perceived else [objective, true_objective]  # the truth's
-        for block in fed:
-            if block is not None:
-                builder.Connect(scene.person.GetOutputPort("body_motion"), block.motion_port)
+    if scene.person is not None:  # the true motion of the body parts
+        body_motion = scene.person.GetOutputPort("body_motion")
+        if not perceived:
+            builder.Connect(body_motion, obstacle_motion)
+        if true_objective is not None:
+            builder.Connect(body_motion, true_objective.motion_port)
     torque = controller.GetOutputPort("torque")
     safety = None
-    if scenario.safety.enabled:
-        safety = builder.AddNamedSystem("safety_filter (CBF)", SafetyFilter(
-            n, table.num_pairs, controller.settings, safety_settings(scenario, plant, table)))
-        builder.Connect(state, safety.state_port)
-        builder.Connect(torque, safety.torque_port)
-        builder.Connect(controller.GetOutputPort("acceleration"), safety.acceleration_port)
-        builder.Connect(controller.GetOutputPort("model"), safety.model_port)
-        builder.Connect(objective.GetOutputPort("clearance"), safety.clearance_port)
+    if filtered:
+        if scenario.control.runtime == Runtime.COMPILED.value:
+            safety = controller
+            margin_port, path_port = controller.margin_port, controller.path_port
+        else:
+            safety = builder.AddNamedSystem("safety_filter (CBF)", SafetyFilter(
+                n, table.num_pairs, controller.settings, safety_settings(scenario, plant,
+                                                                         table)))
+            builder.Connect(state, safety.state_port)
+            builder.Connect(torque, safety.torque_port)
+            builder.Connect(controller.GetOutputPort("acceleration"), safety.acceleration_port)
+            builder.Connect(controller.GetOutputPort("model"), safety.model_port)
+            builder.Connect(objective.GetOutputPort("clearance"), safety.clearance_port)
+            margin_port, path_port = safety.margin_port, safety.path_port
+            torque = safety.GetOutputPort("torque")
         if perceived:
-            builder.Connect(observer.GetOutputPort("pair_margin"), safety.margin_port)
-        torque = safety.GetOutputPort("torque")
+            builder.Connect(observer.GetOutputPort("pair_margin"), margin_port)
         logged["safety"] = safety.GetOutputPort("safety_log")
         if t.time_scaling:
-            builder.Connect(trajectory.GetOutputPort("path_state"), safety.path_port)
+            builder.Connect(trajectory.GetOutputPort("path_state"), path_port)
             builder.Connect(safety.GetOutputPort("path_acceleration"),
                             trajectory.acceleration_port)
             logged["path"] = trajectory.GetOutputPort("path_state")

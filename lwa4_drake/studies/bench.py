@@ -1,19 +1,20 @@
 """`lwa4-sim bench`: speed, measured honestly.
 
-* benchmark: the benchmark scenario (paper settings, 1 kHz control, avoidance
-  on) as `lwa4-sim run` builds it, against a reference run of the same plant,
-  integrator, control period and duration driven by Drake's C++
-  InverseDynamicsController tracking the joint trajectory our run produced;
-  both in this process, median of `repeats` runs after a warm-up.
-* tick: the controller's per-tick cost (objective with its SceneGraph query,
-  kinematics, the law; a fresh state each time) over states of that run,
-  median and p99, and its parts timed alone on the same states: the Drake calls
-  (M, N; the distance query), the compiled arithmetic, and the rest, which is
-  the systems framework's dispatch and the Python glue.
+* runtimes: each control.runtime (blocks, compiled) side by side. The benchmark scenario
+  (paper settings, 1 kHz control, avoidance on) as `lwa4-sim run` builds it, against a
+  reference run of the same plant, integrator, control period and duration driven by Drake's
+  C++ InverseDynamicsController tracking the joint trajectory our run produced; both in this
+  process, median of `repeats` runs after a warm-up. The controller's tick on states of the
+  blocks' run (median, p99), and the real-time factors of the serving scene (every filter row
+  on) without and with perception and of the Gen3's benchmark.
+* tick: the blocks' per-tick cost (objective with its SceneGraph query, kinematics, the law;
+  a fresh state each time) over those states, and its parts timed alone on the same states:
+  the compiled dynamics (M, N), Drake's distance query, the compiled arithmetic, and the rest,
+  which is the systems framework's dispatch and the Python glue.
 * compile: the first-run compile time of the numba kernels (a fresh process
   with an empty cache, against one with the cache warm); never in the tick.
-* scaling: the tick with 1 ... 32 sphere obstacles near the arm, and the slope
-  in µs per (link, obstacle) pair.
+* scaling: the default runtime's tick with 1 ... 32 sphere obstacles near the arm, and the
+  slope in µs per (link, obstacle) pair.
 * safety filter: the SafetyFilter block alone with k clearance rows active; then with the
   joint limit rows and the path variable as the limits presets run it, on states of a run
   within the limits, and at the benchmark's stiff clearance gains (a stress case).
@@ -55,7 +56,12 @@ from lwa4_drake.simulation.diagram import (
     safety_settings,
 )
 from lwa4_drake.simulation.posture_plan import plan_along_path
-from lwa4_drake.simulation.scenario import Scenario, load_scenario, scenario_from_document
+from lwa4_drake.simulation.scenario import (
+    Runtime,
+    Scenario,
+    load_scenario,
+    scenario_from_document,
+)
 from lwa4_drake.simulation.scenario.presets import preset_overrides
 from lwa4_drake.simulation.scene import add_scene
 from lwa4_drake.simulation.simulate import simulate
@@ -136,7 +142,10 @@ def _stats(samples: list[float]) -> dict:
 
 def tick_cost(scenario: Scenario, states: np.ndarray, times: np.ndarray,
               parts_too: bool = True) -> dict:
-    """The whole tick (a loop of its own), then its parts, on the given (q, q̇) states."""
+    """The whole tick (a loop of its own), then its parts (the blocks runtime's), on the given
+    (q, q̇) states."""
+    if parts_too and scenario.control.runtime != Runtime.BLOCKS.value:
+        raise ValueError("the tick's parts are the blocks': set control.runtime=blocks")
     diagram, h = build_diagram(scenario)
     root = diagram.CreateDefaultContext()
     plant = h.plant
@@ -286,11 +295,11 @@ def sweep_speedup(values: tuple[float, ...]) -> dict:
             "cores": cores, "speedup": times[1] / times[cores]}
 
 
-def scene_speed(name: str, repeats: int = 2) -> dict:
+def scene_speed(name: str, repeats: int = 2, overrides: tuple[str, ...] = ()) -> dict:
     """Wall time of a whole run of a shipped scene, over the simulated time it covers (the
     allowed delay included): a serving run (the person's 48 pairs, the filter on), or the
     second arm's benchmark."""
-    scenario = load_scenario(name)
+    scenario = load_scenario(name, list(overrides))
     series = simulate(scenario)
     wall = _median_time(lambda: simulate(scenario), repeats)
     return {"scenario": name, "robot": scenario.robot, "pairs": len(series.pair_keys),
@@ -328,10 +337,39 @@ def planning_time(scenes: int = PLAN_SCENES) -> dict:
             "run_tick_us": tick}
 
 
+#: The serving scene the runtimes are compared on, with every filter row on.
+SERVING_SCENE = "serve_raise_hand"
+
+
+def runtime_speed(runtime: str, repeats: int, states: np.ndarray, times: np.ndarray) -> dict:
+    """One runtime's figures (control.runtime): the benchmark against the C++ IDC, its tick
+    on the given states, the serving scene without and with perception, the Gen3 benchmark."""
+    chosen = (f"control.runtime={runtime}",)
+    scenario = load_scenario("benchmark", list(chosen))
+    benchmark, _ = benchmark_speed(scenario, repeats)
+    return {"benchmark": benchmark,
+            "tick": tick_cost(scenario, states, times, parts_too=False)["tick"],
+            "serving": scene_speed(SERVING_SCENE, overrides=chosen),
+            "serving_perceived": scene_speed(SERVING_SCENE,
+                                             overrides=(*chosen, "perception.enabled=true")),
+            "second_arm": scene_speed("gen3_benchmark", overrides=chosen)}
+
+
+def cpu_model() -> str:
+    """The CPU's model name (/proc/cpuinfo, as `lscpu` gives it), else the platform's."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
 def run_bench(repeats: int = 5, tick_samples: int = 2000,
               sweep_values: tuple[float, ...] = SWEEPS["escape"].values) -> dict:
-    scenario = load_scenario("benchmark")
-    benchmark, series = benchmark_speed(scenario, repeats)
+    scenario = load_scenario("benchmark", ["control.runtime=blocks"])  # the parts are blocks
+    series = simulate(scenario)
     pick = np.linspace(0, series.t.size - 1, tick_samples).astype(int)
     states, times = np.hstack([series.q, series.qdot])[pick], series.t[pick]
     # the limit rows on states a run within the limits reaches: the benchmark's own run
@@ -340,10 +378,10 @@ def run_bench(repeats: int = 5, tick_samples: int = 2000,
     limited_states = np.hstack([limited.q, limited.qdot])[
         np.linspace(0, limited.t.size - 1, tick_samples).astype(int)]
     return {
-        "machine": {"cpu_count": os.cpu_count(), "processor": platform.processor() or
-                    platform.machine(), "python": platform.python_version(),
-                    "drake": drake_version()},
-        "benchmark": benchmark,
+        "machine": {"cpu_count": os.cpu_count(), "cpu": cpu_model(),
+                    "python": platform.python_version(), "drake": drake_version()},
+        "runtimes": {runtime.value: runtime_speed(runtime.value, repeats, states, times)
+                     for runtime in Runtime},
         "tick": tick_cost(scenario, states, times),
         "compile": compile_time(),
         "safety_filter": safety_filter_cost(states),
@@ -352,23 +390,35 @@ def run_bench(repeats: int = 5, tick_samples: int = 2000,
                                                          overrides=LIMITS_FILTER_STIFF),
         "scaling": scaling("benchmark", states[::4], times[::4]),
         "sweep": sweep_speedup(sweep_values),
-        "person": scene_speed("serve_raise_hand"),
-        "second_arm": scene_speed("gen3_benchmark"),
         "planning": planning_time(),
     }
 
 
 def format_bench(result: dict) -> str:
-    b, tick, s, sw = result["benchmark"], result["tick"], result["scaling"], result["sweep"]
-    lines = [
-        f"benchmark scenario ({b['sim_time_s']:g} s simulated, {1e3 * b['control_period_s']:g} ms "
-        f"control, median of {b['repeats']}):",
-        f"  ours                 {b['wall_time_s']:8.3f} s   real-time factor "
-        f"{b['real_time_factor']:.2f}",
-        f"  C++ IDC reference    {b['reference_wall_time_s']:8.3f} s   ratio "
-        f"{b['ratio_to_cpp_idc']:.2f}",
-        "controller tick (µs):           median      p99",
-    ]
+    tick, s, sw = result["tick"], result["scaling"], result["sweep"]
+    lines = []
+    if "machine" in result:
+        lines.append(f"machine: {result['machine']['cpu']}, {result['machine']['cpu_count']} "
+                     "cores")
+    first = next(iter(result["runtimes"].values()))
+    b, serving = first["benchmark"], first["serving"]
+    lines += [
+        f"the runtimes (control.runtime): the benchmark scenario ({b['sim_time_s']:g} s "
+        f"simulated, {1e3 * b['control_period_s']:g} ms control, median of {b['repeats']}) "
+        "against the C++ IDC reference run beside it, its tick (µs), and real-time factors "
+        f"of {serving['scenario']} ({serving['sim_time_s']:g} s, every filter row on), without "
+        "and with perception, and of gen3_benchmark:",
+        f"  {'':9s} {'ours':>8s} {'C++ IDC':>8s} {'ratio':>6s} {'tick':>6s} {'p99':>6s} "
+        f"{'serving':>8s} {'seen':>6s} {'gen3':>6s}"]
+    for name, r in result["runtimes"].items():
+        b = r["benchmark"]
+        lines.append(
+            f"  {name:9s} {b['wall_time_s']:7.3f}s {b['reference_wall_time_s']:7.3f}s "
+            f"{b['ratio_to_cpp_idc']:6.2f} {r['tick']['median_us']:6.1f} "
+            f"{r['tick']['p99_us']:6.1f} {r['serving']['real_time_factor']:8.2f} "
+            f"{r['serving_perceived']['real_time_factor']:6.2f} "
+            f"{r['second_arm']['real_time_factor']:6.2f}")
+    lines.append("the blocks' controller tick and its parts (µs):  median      p99")
     lines += [f"  {name:26s} {v['median_us']:9.1f} {v['p99_us']:8.1f}" for name, v in tick.items()]
     if "compile" in result:
         c = result["compile"]
@@ -391,16 +441,6 @@ def format_bench(result: dict) -> str:
     lines += [f"  {r['obstacles']:3d} obstacles ({r['pairs']:3d} pairs) {r['median_us']:9.1f} "
               f"{r['p99_us']:8.1f}" for r in s["rows"]]
     lines.append(f"  slope {s['slope_us_per_pair']:.2f} µs per (link, obstacle) pair")
-    if "person" in result:
-        h = result["person"]
-        lines.append(f"person scene {h['scenario']} ({h['pairs']} pairs, filter on): "
-                     f"{h['wall_time_s']:.2f} s for {h['sim_time_s']:g} s, real-time factor "
-                     f"{h['real_time_factor']:.2f}")
-    if "second_arm" in result:
-        a = result["second_arm"]
-        lines.append(f"second arm {a['scenario']} ({a['robot']}, {a['pairs']} pairs, filter on): "
-                     f"{a['wall_time_s']:.2f} s for {a['sim_time_s']:g} s, real-time factor "
-                     f"{a['real_time_factor']:.2f}")
     if "planning" in result:
         p = result["planning"]
         lines.append(f"posture plan ({p['method']}, static scenes 0-{p['scenes'] - 1} of seed 0, "

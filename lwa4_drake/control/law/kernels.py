@@ -110,10 +110,18 @@ def controller_tick(q, qdot, M, N, motion, objective, q_hold, base_rotation, bas
     `objective`; log = [tip (3), e (3), ė_N (n), μ² (1), x_d (3), objective]; status is
     OK, NOT_FINITE (state or torque) or TOO_FAST (a joint above divergence_speed).
     """
-    n = q.size
     _, _, _, _, tip, J, J_dot = chain_kinematics(
         q, qdot, base_rotation, base_translation, joint_rotations, joint_translations,
         tool_point)
+    return law_tick(q, qdot, M, N, motion, objective, tip, J, J_dot, q_hold, gains, strict,
+                    damping, active, held, rows, divergence_speed)
+
+
+@jit
+def law_tick(q, qdot, M, N, motion, objective, tip, J, J_dot, q_hold, gains, strict, damping,
+             active, held, rows, divergence_speed):
+    """controller_tick at the tip, J and J̇ of chain_kinematics."""
+    n = q.size
     torque, qddot, e, e_null, mu_sq, _, _ = task_space_law(
         q, qdot, M, N, tip, J, J_dot, motion[:3], motion[3:6], motion[6:], objective[:n],
         objective[n:2 * n], q_hold, gains[0], gains[1], gains[2], strict, damping[0],

@@ -30,6 +30,7 @@ when the state or the torque stops being finite or a joint spins faster than
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
 from functools import cached_property
@@ -37,7 +38,7 @@ from typing import NamedTuple
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import DiscreteStateIndex, EventStatus, LeafSystem
 
 from lwa4_drake.common.caching import declare_result_cache
 from lwa4_drake.control.law.damping import Damping
@@ -86,11 +87,29 @@ class ControllerSettings:
     disturbance_input: bool = False
 
     @cached_property
+    def speed_limits(self) -> np.ndarray:
+        """The null-space target's bound |g| (rad/s) per joint, or empty: none."""
+        limits = self.null_space_speed_limits
+        return np.zeros(0) if limits is None else np.asarray(limits, dtype=float)
+
+    @cached_property
     def selection(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(active, held, rows) index arrays."""
         active = np.array(sorted(self.active_joints), dtype=np.int64)
         held = np.setdiff1d(np.arange(self.num_joints), active).astype(np.int64)
         return active, held, np.array(sorted(self.task_rows), dtype=np.int64)
+
+
+def law_constants(chain: ChainKinematics, q_hold: np.ndarray, settings: ControllerSettings
+                  ) -> tuple:
+    """controller_tick's arguments after q, q̇, M, N, the desired motion and the objective,
+    read once: q_hold, the chain's constants, the gains, the law, the damping, the joint and
+    row selection and the divergence speed (control/law/kernels.py)."""
+    return (np.asarray(q_hold, dtype=float), *chain.constants,
+            np.array([settings.kp, settings.kv, settings.kn]),
+            settings.null_space is NullSpaceLaw.STRICT,
+            np.array([settings.damping.threshold, settings.damping.max_damping]),
+            *settings.selection, settings.divergence_speed)
 
 
 class ControllerTick(NamedTuple):
@@ -132,40 +151,19 @@ class TaskSpaceController(LeafSystem):
             if settings.disturbance_input else None
         self.load_port = self.DeclareVectorInputPort("load_mass", 1) \
             if load is not None else None
-        dynamics = ChainDynamics(plant, chain)
-        unloaded = dynamics.constants  # the model without a load, read once
-        if load is not None:  # the load's point in the chain's last body
-            load_point = load.body.body_frame().CalcPose(
-                plant.CreateDefaultContext(), chain.bodies[-1].body_frame()) @ load.point
-        q_hold = np.asarray(q_hold, dtype=float)
+        dynamics_constants = model_constants(plant, chain, load)
         full = settings.nonlinear_terms is NonlinearTerms.FULL
-
-        gains = np.array([settings.kp, settings.kv, settings.kn])
-        damping = np.array([settings.damping.threshold, settings.damping.max_damping])
-        strict = settings.null_space is NullSpaceLaw.STRICT
-        selection = settings.selection
-
-        limits = (None if settings.null_space_speed_limits is None
-                  else np.asarray(settings.null_space_speed_limits, dtype=float))
+        #: controller_tick's constants (law_constants).
+        constants = self.constants = law_constants(chain, q_hold, settings)
+        limits = settings.speed_limits
 
         def arithmetic(state, M, N, motion, objective) -> tuple:
-            if limits is not None:
+            if limits.size:
                 objective = saturated_objective(objective, limits)
-            return controller_tick(state[:n], state[n:], M, N, motion, objective, q_hold,
-                                   *chain.constants, gains, strict, damping, *selection,
-                                   settings.divergence_speed)
+            return controller_tick(state[:n], state[n:], M, N, motion, objective, *constants)
 
-        integral = settings.ki > 0.0
-        if integral:  # z = ∫e dt: ẍ_d gains K_i z, clamped (anti-windup)
-            bound = settings.integral_limit / settings.ki
-            self.DeclareDiscreteState(3)
-
-            def integrate(context, discrete_state) -> None:
-                e = self._tick.Eval(context).log[3:6]
-                z = context.get_discrete_state_vector().value()
-                discrete_state.set_value(np.clip(z + e * period, -bound, bound))
-
-            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, integrate)
+        integral = declare_integral(self, settings, period, lambda c: self._tick.Eval(
+            c).log[3:6]) if settings.ki > 0.0 else None
 
         def compute(context) -> ControllerTick:
             state = self.state_port.Eval(context)
@@ -174,9 +172,9 @@ class TaskSpaceController(LeafSystem):
             if self.disturbance_port is not None:  # τ = (11) − τ̂: N as the plant has it
                 N = N - self.disturbance_port.Eval(context)
             motion = self.motion_port.Eval(context)
-            if integral:
+            if integral is not None:
                 motion = motion.copy()
-                motion[6:9] += settings.ki * context.get_discrete_state_vector().value()
+                motion[6:9] += settings.ki * context.get_discrete_state(integral).value()
             torque, qddot, log, J, status = arithmetic(
                 state, M, N, motion, self.objective_port.Eval(context))
             model = model_vector(M, bias, J) if with_model else None
@@ -184,9 +182,8 @@ class TaskSpaceController(LeafSystem):
 
         def model_terms(state: np.ndarray, load_mass: float | None = None
                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-            constants = unloaded if load_mass is None else dynamics.holding(load_mass,
-                                                                              load_point)
-            M, bias, gravity = chain_dynamics(state[:n], state[n:], *constants)
+            M, bias, gravity = chain_dynamics(state[:n], state[n:],
+                                              *dynamics_constants(load_mass))
             return M, (bias - gravity if full else -gravity), bias
 
         #: The model's part of a tick: the state (and the load m̂ held) -> (M, N, C(q, q̇)q̇),
@@ -210,15 +207,8 @@ class TaskSpaceController(LeafSystem):
         self.DeclarePeriodicPublishEvent(period, 0.0, self._check_divergence)
 
     def _check_divergence(self, context) -> EventStatus:
-        status = self._tick.Eval(context).status
-        if status == OK:
-            return EventStatus.DidNothing()
-        if status == NOT_FINITE:
-            return EventStatus.ReachedTermination(
-                self, f"non-finite state or torque at t = {context.get_time():.4f} s")
-        return EventStatus.ReachedTermination(
-            self, f"joint speed above {self.settings.divergence_speed} rad/s "
-                  f"at t = {context.get_time():.4f} s")
+        return divergence_event(self, self._tick.Eval(context).status, context.get_time(),
+                                self.settings.divergence_speed)
 
     def tick(self, context) -> ControllerTick:
         """The cached tick at `context`: τ, the commanded q̈, the log vector."""
@@ -227,6 +217,47 @@ class TaskSpaceController(LeafSystem):
     def log(self, context) -> dict[str, np.ndarray]:
         """The controller_log vector at `context`, unpacked."""
         return unpack_log(self._tick.Eval(context).log, self.settings.num_joints)
+
+
+def model_constants(plant: MultibodyPlant, chain: ChainKinematics, load: ToolLoad | None
+                    ) -> Callable[[float | None], tuple]:
+    """chain_dynamics's constants after q and q̇ for a load m̂ (kg) held at the tool (None:
+    the model without a load, read once; robot/dynamics.py)."""
+    dynamics = ChainDynamics(plant, chain)
+    unloaded = dynamics.constants
+    if load is None:
+        return lambda mass=None: unloaded
+    point = load.body.body_frame().CalcPose(  # the load's point in the chain's last body
+        plant.CreateDefaultContext(), chain.bodies[-1].body_frame()) @ load.point
+    return lambda mass=None: unloaded if mass is None else dynamics.holding(mass, point)
+
+
+def declare_integral(system: LeafSystem, settings: ControllerSettings, period: float,
+                     error: Callable) -> DiscreteStateIndex:
+    """z = ∫e dt as a discrete state of `system` (its index returned), `error(context)` the
+    task error e of the tick: ẍ_d gains K_i z, clamped (anti-windup)."""
+    bound = settings.integral_limit / settings.ki
+    index = system.DeclareDiscreteState(3)
+
+    def integrate(context, discrete_state) -> None:
+        z = context.get_discrete_state(index).value()
+        discrete_state.get_mutable_vector(index).set_value(
+            np.clip(z + error(context) * period, -bound, bound))
+
+    system.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, integrate)
+    return index
+
+
+def divergence_event(system: LeafSystem, status: int, t: float, divergence_speed: float
+                     ) -> EventStatus:
+    """The periodic check's verdict on a tick's status (control/law/kernels.py)."""
+    if status == OK:
+        return EventStatus.DidNothing()
+    if status == NOT_FINITE:
+        return EventStatus.ReachedTermination(system, f"non-finite state or torque at "
+                                                      f"t = {t:.4f} s")
+    return EventStatus.ReachedTermination(
+        system, f"joint speed above {divergence_speed} rad/s at t = {t:.4f} s")
 
 
 def model_vector(M: np.ndarray, bias: np.ndarray, J: np.ndarray) -> np.ndarray:

@@ -47,6 +47,18 @@ class PosturePlan:
         k = segment(self.arc, s)
         return self.postures[k] + (max(s, 0.0) - self.arc[k]) * self.rates[k], self.rates[k]
 
+    def pull(self, state: np.ndarray, path: np.ndarray, gain: float) -> np.ndarray:
+        """[g_plan, ġ_plan] (2n) at the state [q; q̇] and the path_state, gain K_q (1/s); empty
+        past the plan's end (module docstring)."""
+        target = self.at(path[0])
+        if target is None:
+            return np.zeros(0)
+        n = state.size // 2
+        s_dot, s_ddot = path[1], path[2]
+        q_star, rate = target
+        return np.concatenate((rate * s_dot + gain * (q_star - state[:n]),
+                               rate * s_ddot + gain * (rate * s_dot - state[n:])))
+
     def speed_cap(self, joint_speeds: np.ndarray) -> np.ndarray:
         """ṡ's cap on each segment (m/s): SPEED_FRACTION of the joint speeds over |dq*/ds|."""
         rates = np.maximum(np.abs(self.rates), 1e-12)
@@ -68,13 +80,9 @@ class PostureGuide(LeafSystem):
 
         def calc(context, out) -> None:
             values = self.objective_port.Eval(context).copy()
-            s, s_dot, s_ddot = self.path_port.Eval(context)[:3]
-            target = plan.at(s)
-            if target is not None:
-                state = self.state_port.Eval(context)
-                q_star, rate = target
-                values[:n] = rate * s_dot + gain * (q_star - state[:n])
-                values[n:2 * n] = rate * s_ddot + gain * (rate * s_dot - state[n:])
+            pull = plan.pull(self.state_port.Eval(context), self.path_port.Eval(context), gain)
+            if pull.size:
+                values[:2 * n] = pull
             out.SetFromVector(values)
 
         self.DeclareVectorOutputPort("objective", objective_size, calc)

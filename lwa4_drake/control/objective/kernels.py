@@ -72,10 +72,10 @@ def objective_vector(kind, gain, decay_length, floor, look_ahead, distance, JTu,
 
 
 @jit
-def objective_tick(q, qdot, base_rotation, base_translation, joint_rotations, joint_translations,
-                   tool_point, capsule_distance, body, start, extent, link_radius, obstacle_of_pair,
-                   obstacle_radius, motion, from_drake, line_model, kind, gain, decay_length,
-                   floor, look_ahead, with_clearance):
+def objective_tick(q, qdot, capsule_distance, motion, gain, base_rotation, base_translation,
+                   joint_rotations, joint_translations, tool_point, body, start, extent,
+                   link_radius, obstacle_of_pair, obstacle_radius, from_drake, line_model, kind,
+                   decay_length, floor, look_ahead, with_clearance):
     """One tick of the objective block, fused: the block's two output vectors.
 
     objective = [g, ġ, d, d_capsule, surface points (3p), û (3p), ḋ (p), û·v_o (p)];
@@ -86,13 +86,24 @@ def objective_tick(q, qdot, base_rotation, base_translation, joint_rotations, jo
     origins, screws, rates, twists, _, _, _ = chain_kinematics(
         q, qdot, base_rotation, base_translation, joint_rotations, joint_translations,
         tool_point)
+    return objective_from(qdot, origins, screws, rates, twists, capsule_distance, motion, gain,
+                          body, start, extent, link_radius, obstacle_of_pair, obstacle_radius,
+                          from_drake, line_model, kind, decay_length, floor, look_ahead,
+                          with_clearance)
+
+
+@jit
+def objective_from(qdot, origins, screws, rates, twists, capsule_distance, motion, gain, body,
+                   start, extent, link_radius, obstacle_of_pair, obstacle_radius, from_drake,
+                   line_model, kind, decay_length, floor, look_ahead, with_clearance):
+    """objective_tick at the origins, screws, their rates and the twists of chain_kinematics."""
     pairs = (capsule_distance, body, start, extent, link_radius, obstacle_of_pair,
              obstacle_radius, motion, from_drake)
     distance, direction, surface, JTu, JTu_rate, d_rate, obstacle_rate, obstacle_drift, \
         across = critical_points(*pairs, line_model, origins, screws, rates, twists)
     g, g_dot = objective_vector(kind, gain, decay_length, floor, look_ahead, distance, JTu,
                                 JTu_rate, d_rate, obstacle_rate, obstacle_drift)
-    n, p = q.size, capsule_distance.size
+    n, p = qdot.size, capsule_distance.size
     objective = np.empty(2 * n + 10 * p)
     objective[:n], objective[n:2 * n] = g, g_dot
     objective[2 * n:2 * n + p] = distance

@@ -78,6 +78,25 @@ class ObjectiveLayout:
                 "directions": direction.reshape(lead + (p, 3)),
                 "distance_rates": d_rate, "obstacle_rates": obstacle_rate}
 
+    def result(self, values: np.ndarray) -> ObjectiveResult:
+        """One objective vector, unpacked."""
+        u = self.unpack(values)
+        return ObjectiveResult(u["g"], u["g_dot"], u["distances"], u["capsule_distances"],
+                               u["critical_points"], u["directions"], u["distance_rates"],
+                               u["obstacle_rates"])
+
+
+def objective_constants(chain: ChainKinematics, table: PairTable, weight: DistanceWeight,
+                        model: DistanceModel, look_ahead: float, with_clearance: bool) -> tuple:
+    """objective_tick's arguments after q, q̇, the exact distances, the motion rows and the
+    gain, read once: the chain's constants, the pairs' geometry and the options
+    (control/objective/kernels.py)."""
+    geo = table.geometry
+    return (*chain.constants, geo["body"], geo["start"], geo["extent"], geo["link_radius"],
+            geo["obstacle"], geo["obstacle_radius"], geo["from_drake"],
+            model is DistanceModel.LINE, weight.objective.code, weight.decay_length,
+            weight.floor, look_ahead, with_clearance)
+
 
 class NullSpaceObjective(LeafSystem):
     def __init__(
@@ -103,19 +122,16 @@ class NullSpaceObjective(LeafSystem):
             "obstacle_motion", MOTION_SIZE * table.num_motion_rows) \
             if table.num_motion_rows else None
         self._gain = self.DeclareNumericParameter(BasicVector([gain]))
-        query, geo = PairQuery(table), table.geometry
-        pairs = (geo["body"], geo["start"], geo["extent"], geo["link_radius"], geo["obstacle"],
-                 geo["obstacle_radius"])
+        query = PairQuery(table)
         no_distances = np.full(p, np.nan)
         static_motion = table.static_motion
-        options = (model is DistanceModel.LINE, weight.objective.code)
         nothing = (np.zeros(self.layout.size), np.zeros(p * (n + CLEARANCE_FIELDS)))
+        #: objective_tick's constants (objective_constants).
+        constants = self.constants = objective_constants(chain, table, weight, model, look_ahead,
+                                             with_clearance)
 
         def arithmetic(state, distance, gain, motion) -> tuple[np.ndarray, np.ndarray]:
-            return objective_tick(state[:n], state[n:], *chain.constants, distance, *pairs,
-                                  motion, geo["from_drake"], *options, gain,
-                                  weight.decay_length, weight.floor,
-                                  look_ahead, with_clearance)
+            return objective_tick(state[:n], state[n:], distance, motion, gain, *constants)
 
         def compute(context) -> tuple[np.ndarray, np.ndarray]:
             if p == 0:
@@ -149,7 +165,4 @@ class NullSpaceObjective(LeafSystem):
 
     def result(self, context) -> ObjectiveResult:
         """The "objective" vector at `context`, unpacked."""
-        u = self.layout.unpack(self._objective_port.Eval(context))
-        return ObjectiveResult(u["g"], u["g_dot"], u["distances"], u["capsule_distances"],
-                               u["critical_points"], u["directions"], u["distance_rates"],
-                               u["obstacle_rates"])
+        return self.layout.result(self._objective_port.Eval(context))

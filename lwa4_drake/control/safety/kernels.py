@@ -170,10 +170,10 @@ def _least_violation(H, C, d, soft, scale):
 
 
 @jit
-def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances, gravity_only,
-                  active, task_rows, gains, task_may_yield, effort, speed_limits,
-                  use_speed_limits, hard_limits, position_lower, position_upper, path, pfl,
-                  margins, pair_radii, acceleration_error):
+def safety_filter(state, model, qddot_nom, tau_nom, clearance_terms, clearances, path, margins,
+                  acceleration_error, gravity_only, active, task_rows, gains, task_may_yield,
+                  effort, speed_limits, use_speed_limits, hard_limits, position_lower,
+                  position_upper, pfl, pair_radii):
     """(τ, the q̈ the plant has on the model at τ, stage, clearance rows, |J Δ| (the task's
     change, the path's own excluded), least h = d − d_s over the pairs, unreachable rows:
     violated clearance rows that no joint can change, limit rows that made the filter act,

@@ -31,6 +31,7 @@ acceleration fell from the one it commanded, and its joint limit rows hold again
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
@@ -95,6 +96,70 @@ class SafetySettings:
     limit_error_time_constant: float = 0.0
 
 
+class FilterConstants(NamedTuple):
+    """The filter's settings as safety_filter takes them, read once (control/safety/kernels.py)."""
+
+    clearances: np.ndarray  # (p,) d_s of each pair, before the tracker's margin
+    arguments: tuple  # safety_filter's arguments after acceleration_error
+    extended: bool  # the log has the limits' three entries (LIMITS_LOG_SIZE)
+    error_gain: float  # h/T of the measured acceleration error (0: none measured)
+
+
+def filter_constants(num_joints: int, num_pairs: int, control: ControllerSettings,
+                     safety: SafetySettings) -> FilterConstants:
+    """The filter's constants from its settings, for n joints and p pairs (a joint range or a
+    region table of the wrong size is refused)."""
+    n, p, s = num_joints, num_pairs, safety
+    active, _, rows = control.selection
+    gravity_only = control.nonlinear_terms is NonlinearTerms.GRAVITY
+    gains = np.array([s.activation_distance, s.k0, s.k1, s.yield_weight, s.speed_gain,
+                      s.inertia_floor, s.position_k0, s.position_k1, s.path_weight,
+                      s.control_period, s.speed_target, s.pfl_speed_target])
+    clearances = np.broadcast_to(np.asarray(s.clearances, dtype=float), (p,)).copy()
+    lower, upper = (np.asarray(s.position_lower, dtype=float),
+                    np.asarray(s.position_upper, dtype=float))
+    if s.hard_limits and not (lower.shape == upper.shape == (n,)):
+        raise ValueError(f"hard joint limits need the {n} joints' position range, got "
+                         f"{lower.shape} and {upper.shape}")
+    regions = np.asarray(s.contact_regions, dtype=float).reshape(-1, REGION_FIELDS)
+    if regions.shape[0] not in (0, p):
+        raise ValueError(f"contact_regions needs a row for each of the {p} pairs, got "
+                         f"{regions.shape[0]}")
+    radii = np.asarray(s.pair_radii, dtype=float)
+    radii = np.zeros(p) if radii.size == 0 else np.broadcast_to(radii, (p,)).copy()
+    T = s.limit_error_time_constant
+    return FilterConstants(
+        clearances, (gravity_only, active, rows, gains, s.task_may_yield, s.effort,
+                     s.speed_limits, s.joint_speed_limits, s.hard_limits, lower, upper,
+                     regions, radii),
+        s.hard_limits or s.scaled_path or regions.shape[0] > 0,
+        min(s.control_period / T, 1.0) if T > 0 else 0.0)
+
+
+def filter_outputs(result: tuple, path: np.ndarray, extended: bool
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(τ, safety_log, [s̈ = s̈_nom + δs], the q̈ at τ) of safety_filter's `result`."""
+    tau, qddot, stage, count, task_change, min_h, unreachable, limit_rows, delta_s, \
+        contact_rows = result
+    log = [stage, count, task_change, min_h, unreachable]
+    if extended:
+        log += [limit_rows, delta_s, contact_rows]
+    s_ddot = path[2] + delta_s if path.size else 0.0
+    return tau, np.array(log), np.array([s_ddot]), qddot
+
+
+def error_memory(memory: np.ndarray, qdot: np.ndarray, qddot: np.ndarray, t: float,
+                 gain: float) -> np.ndarray:
+    """The measured acceleration error's state one update on: [q̇, the q̈ commanded now, ε̂,
+    1 (an update was made), t] (acceleration_error.py)."""
+    n = qdot.size
+    error = memory[2 * n:3 * n]
+    if memory[3 * n] > 0.0 and t > memory[3 * n + 1]:  # (the hardware path skips late ticks)
+        error = measured_error(error, qdot, memory[:n], memory[n:2 * n], t - memory[3 * n + 1],
+                               gain)
+    return np.concatenate([qdot, qddot, error, [1.0, t]])
+
+
 class SafetyFilter(LeafSystem):
     def __init__(self, num_joints: int, num_pairs: int, control: ControllerSettings,
                  safety: SafetySettings) -> None:
@@ -110,27 +175,8 @@ class SafetyFilter(LeafSystem):
                           if s.scaled_path else None)
         self.margin_port = (self.DeclareVectorInputPort("clearance_margin", p)
                             if s.margin_input else None)
-        active, _, rows = control.selection
-        gravity_only = control.nonlinear_terms is NonlinearTerms.GRAVITY
-        gains = np.array([s.activation_distance, s.k0, s.k1, s.yield_weight, s.speed_gain,
-                          s.inertia_floor, s.position_k0, s.position_k1, s.path_weight,
-                          s.control_period, s.speed_target, s.pfl_speed_target])
-        clearances = np.broadcast_to(np.asarray(s.clearances, dtype=float), (p,)).copy()
-        lower, upper = (np.asarray(s.position_lower, dtype=float),
-                        np.asarray(s.position_upper, dtype=float))
-        if s.hard_limits and not (lower.shape == upper.shape == (n,)):
-            raise ValueError(f"hard joint limits need the {n} joints' position range, got "
-                             f"{lower.shape} and {upper.shape}")
-        regions = np.asarray(s.contact_regions, dtype=float).reshape(-1, REGION_FIELDS)
-        if regions.shape[0] not in (0, p):
-            raise ValueError(f"contact_regions needs a row for each of the {p} pairs, got "
-                             f"{regions.shape[0]}")
+        clearances, arguments, extended, error_gain = filter_constants(n, p, control, s)
         no_path, no_margin = np.zeros(0), np.zeros(p)
-        radii = np.asarray(s.pair_radii, dtype=float)
-        radii = np.zeros(p) if radii.size == 0 else np.broadcast_to(radii, (p,)).copy()
-        extended = s.hard_limits or s.scaled_path or regions.shape[0] > 0
-        T = s.limit_error_time_constant
-        error_gain = min(s.control_period / T, 1.0) if T > 0 else 0.0
         # state: [q̇ and the q̈ commanded at the last update, ε̂, whether there was one, its
         # time]
         memory = self.DeclareDiscreteState(3 * n + 2) if error_gain else None
@@ -141,31 +187,18 @@ class SafetyFilter(LeafSystem):
                 context.get_discrete_state(memory).value()[2 * n:3 * n]
             path = no_path if self.path_port is None else self.path_port.Eval(context)
             margin = no_margin if self.margin_port is None else self.margin_port.Eval(context)
-            held = clearances + margin
-            tau, qddot, stage, count, task_change, min_h, unreachable, limit_rows, delta_s, \
-                contact_rows = safety_filter(
-                    self.state_port.Eval(context), self.model_port.Eval(context),
-                    self.acceleration_port.Eval(context), self.torque_port.Eval(context),
-                    self.clearance_port.Eval(context), held, gravity_only, active, rows,
-                    gains, s.task_may_yield, s.effort, s.speed_limits, s.joint_speed_limits,
-                    s.hard_limits, lower, upper, path, regions, margin, radii, error)
-            log = [stage, count, task_change, min_h, unreachable]
-            if extended:
-                log += [limit_rows, delta_s, contact_rows]
-            s_ddot = path[2] + delta_s if path.size else 0.0
-            return tau, np.array(log), np.array([s_ddot]), qddot
+            return filter_outputs(safety_filter(
+                self.state_port.Eval(context), self.model_port.Eval(context),
+                self.acceleration_port.Eval(context), self.torque_port.Eval(context),
+                self.clearance_port.Eval(context), clearances + margin, path, margin, error,
+                *arguments), path, extended)
 
         self._result = declare_result_cache(self, "filtered", compute)
 
         def measure(context, discrete_state) -> None:
-            x = context.get_discrete_state(memory).value()
-            qdot, t = self.state_port.Eval(context)[n:], context.get_time()
-            error = x[2 * n:3 * n]
-            if x[3 * n] > 0.0 and t > x[3 * n + 1]:  # (the hardware path skips late ticks)
-                error = measured_error(error, qdot, x[:n], x[n:2 * n], t - x[3 * n + 1],
-                                       error_gain)
-            discrete_state.get_mutable_vector(memory).set_value(
-                np.concatenate([qdot, self._result.Eval(context)[3], error, [1.0, t]]))
+            discrete_state.get_mutable_vector(memory).set_value(error_memory(
+                context.get_discrete_state(memory).value(), self.state_port.Eval(context)[n:],
+                self._result.Eval(context)[3], context.get_time(), error_gain))
 
         if memory is not None:
             self.DeclarePeriodicDiscreteUpdateEvent(s.control_period, 0.0, measure)

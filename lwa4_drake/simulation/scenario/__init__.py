@@ -2,7 +2,7 @@
 
 schema.py composes the sections (task.py: obstacles and trajectory; control.py: law,
            "ModelErrorSpec", "MonitorSpec", "ObstacleSpec", "PerceptionSpec", "PersonSpec",
-           "SafetySpec", "Scenario", "StationSpec", "TrajectorySpec", "TrajectoryTarget",
+           "Runtime", "SafetySpec", "Scenario", "StationSpec", "TrajectorySpec", "TrajectoryTarget",
            "YAML_TAG_KEY", "load_scenario", "resolve", "scenario_from_document",
            "scenario_yaml", "shipped_scenarios"]
 range checks (checks.py); loading.py reads a file or document into them. The names below
@@ -17,6 +17,7 @@ from lwa4_drake.simulation.scenario.control import (
     ControlSpec,
     DiffIkSpec,
     GainSpec,
+    Runtime,
     SafetySpec,
 )
 from lwa4_drake.simulation.scenario.loading import (
@@ -40,6 +41,6 @@ from lwa4_drake.simulation.scenario.task import (
 
 __all__ = ["AXES", "AvoidanceSpec", "ControlSpec", "ControllerKind", "DiffIkSpec", "GainSpec",
            "ModelErrorSpec", "MonitorSpec", "ObstacleSpec", "PerceptionSpec", "PersonSpec",
-           "SafetySpec", "Scenario", "StationSpec", "TrajectorySpec", "TrajectoryTarget",
+           "Runtime", "SafetySpec", "Scenario", "StationSpec", "TrajectorySpec", "TrajectoryTarget",
            "YAML_TAG_KEY", "load_scenario", "resolve", "scenario_from_document",
            "scenario_yaml", "shipped_scenarios"]

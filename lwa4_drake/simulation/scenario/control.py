@@ -115,6 +115,15 @@ class ControlSpec:
     #: Where the load observer places the estimated mass (m, in the tool frame: a spoon's
     #: bowl).
     load_point: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.05])
+    #: How the controller runs: compiled (the objective, the law and the safety filter as one
+    #: block and one compiled call a tick: control/compiled/system.py) or blocks (each a Drake
+    #: block, as the design's diagram draws them); the two agree to rounding.
+    runtime: str = "compiled"
+
+
+class Runtime(str, Enum):
+    BLOCKS = "blocks"
+    COMPILED = "compiled"
 
 
 class ControllerKind(str, Enum):
@@ -246,6 +255,7 @@ def check_control(c: ControlSpec, check: RangeCheck) -> None:
     check.positive("control.gains.integral_limit", c.gains.integral_limit)
     check.choice("control.nonlinear_terms", c.nonlinear_terms, NonlinearTerms)
     check.choice("control.null_space", c.null_space, NullSpaceLaw)
+    check.choice("control.runtime", c.runtime, Runtime)
     check.positive("control.period", c.period)
     if c.period < MIN_CONTROL_PERIOD_S:
         check.fail("control.period", f"must be >= {MIN_CONTROL_PERIOD_S:g} s, got {c.period}")
