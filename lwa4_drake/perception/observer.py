@@ -100,6 +100,9 @@ class ObservedScene(LeafSystem):
                                for a in bounds], c)
         groups = [(designs[a], a, np.flatnonzero(moving & (bounds == a))) for a in designs]
         frame_horizon = sensor.latency + 1.0 / sensor.rate
+        # each group's margin at the horizon held while the frames come, computed once
+        at_frame_horizon = [design.margin(frame_horizon, sensor.sigmas, bound)
+                            for design, bound, _ in groups]
         pair_obstacle = np.asarray(pair_obstacle, dtype=np.int64)
         slots = int(np.ceil(sensor.latency * sensor.rate)) + 2  # frames in flight, at most
         horizon_cap = sensor.stale_after + sensor.latency + 1.0 / sensor.rate
@@ -119,10 +122,15 @@ class ObservedScene(LeafSystem):
                     x[tracks + clock:].reshape(slots, slot))
 
         def update(context, discrete_state) -> None:
-            x = context.get_discrete_state_vector().value().copy()
-            position, velocity, times, queue = split(x)
             t = context.get_time()
+            x = context.get_discrete_state_vector().value()
+            _, _, times, queue = split(x)
             frame = int(times[2])
+            if frame / sensor.rate > t + TIME_TOLERANCE_S and not (
+                    queue[:, 0] + sensor.latency <= t + TIME_TOLERANCE_S).any():
+                return  # no capture and no arrival at this tick: the state stays
+            x = x.copy()
+            position, velocity, times, queue = split(x)
             if frame / sensor.rate <= t + TIME_TOLERANCE_S:  # capture frame k
                 generator = np.random.default_rng(
                     [sensor.seed, frame] + ([sensor.stream] if sensor.stream else []))
@@ -168,8 +176,10 @@ class ObservedScene(LeafSystem):
                 rows[:, c:2 * c] = velocity.reshape(m, c)
                 held = min(max(tau, frame_horizon), horizon_cap)
                 margin[:] = static_margin(int(times[4]), sensor.noise, sensor.sigmas)
-                for design, bound, obstacles in groups:
-                    margin[obstacles] = design.margin(held, sensor.sigmas, bound)
+                for (design, bound, obstacles), fixed in zip(groups, at_frame_horizon,
+                                                             strict=True):
+                    margin[obstacles] = fixed if held == frame_horizon else design.margin(
+                        held, sensor.sigmas, bound)
             age = t - times[1] if not np.isnan(times[1]) else np.inf
             stale = float(not age <= sensor.stale_after)
             log = np.array([stale, age, tau, times[2], times[3], margin.max(initial=0.0)])
