@@ -12,7 +12,8 @@ from lwa4_drake.simulation.simulate import simulate
 
 #: name -> (scenario, overrides): the benchmark; serve_lean with every filter row (clearance,
 #: contact speed, joint limits, path); the same seen through the camera; with the observers and
-#: the load estimate on an arm whose model is wrong; the Gen3; a posture plan followed.
+#: the load estimate on an arm whose model is wrong; the Gen3; a posture plan followed; the
+#: paper's line model seen through the camera; integral action.
 SCENES = {
     "benchmark": ("benchmark", []),
     "serve_lean": ("serve_lean", []),
@@ -24,6 +25,10 @@ SCENES = {
     "gen3": ("gen3_benchmark", []),
     "posture_plan": ("benchmark", ["safety.enabled=true", "trajectory.time_scaling=true",
                                    "avoidance.posture_plan=true", "control.null_space=strict"]),
+    "line_model_seen": ("benchmark", ["avoidance.distance_model=line", "perception.enabled=true",
+                                      "safety.enabled=true", "trajectory.time_scaling=true",
+                                      "duration=1.0", "trajectory.allowed_delay=0.0"]),
+    "integral": ("two_obstacles", ["control.gains.ki=100.0", "duration=2.0"]),
 }
 
 
@@ -40,6 +45,11 @@ def test_the_runtimes_run_the_same_law(case):
         1.0, np.abs(blocks.torque).max())
     np.testing.assert_allclose(compiled.safety, blocks.safety, rtol=0, atol=1e-9)
     np.testing.assert_allclose(compiled.path, blocks.path, rtol=0, atol=1e-12)
+    for field in ("g", "distances", "capsule_distances", "task_error", "perceived_distances",
+                  "perception_margin"):  # what the control used, and what the logs judge
+        if hasattr(blocks, field):
+            np.testing.assert_allclose(getattr(compiled, field), getattr(blocks, field),
+                                       rtol=0, atol=1e-9, err_msg=field)
     if case == "posture_plan":  # the plan reaches the end, so the runs followed it
         _, handles = build_diagram(load_scenario(name, overrides))
         assert handles.posture_plan is not None and handles.posture_plan.complete

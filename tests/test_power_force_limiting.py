@@ -83,7 +83,8 @@ def test_the_effective_mass_is_the_plants_impulse_response_at_a_critical_point(l
     plant_context = plant.CreateDefaultContext()
     plant.SetPositions(plant_context, Q)
     M = plant.CalcMassMatrix(plant_context)
-    assert robot_effective_mass(M, J.T @ n) == pytest.approx(1.0 / response, rel=2e-3)
+    assert robot_effective_mass(np.linalg.cholesky(M), J.T @ n) == pytest.approx(
+        1.0 / response, rel=2e-3)
 
 
 def _region_rows(part: str, distance: float, clearance: float = 0.03, margin: float = 0.0,

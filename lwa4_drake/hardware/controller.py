@@ -8,10 +8,12 @@ would: the subscribers take the newest messages (their forced update; the skelet
 the loop decodes anyway for its utime, is fixed on the diagram's `skeleton` input), the
 command is computed with the context at the status's time (its utime) and published, and
 then, while the next status is awaited, the periodic discrete update (the scaled path's,
-the filter's measured error) is applied at that tick's inputs. So a lockstep run reproduces
-the in-process one bit for bit, the update is not in the status-to-command time, and no
-block is computed twice a tick (the context's time is set once a tick: setting it
-invalidates every cache). A repeated status (the station sends it again when an answer is
+the filter's measured error) is applied at that tick's inputs, and the next tick's path,
+which depends on its state and the time alone, is computed at the next tick's time. So a
+lockstep run reproduces the in-process one bit for bit, neither the update nor the path is
+in the status-to-command time, and no block is computed twice a tick (the context's time is
+set once a tick: setting it invalidates every cache; a real-time tick that skips ahead sets
+it again). A repeated status (the station sends it again when an answer is
 lost: LCM drops some messages sent back to back) is answered with the very same bytes.
 Real time: the newest status is answered and the skipped ones are counted; a skipped tick
 makes no update, so the scaled path holds for it (the schedule gives way). Made at the
@@ -108,6 +110,8 @@ def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> Control
     position = systems["position"]
     position_context = position.get_system().GetMyContextFromRoot(root)
     torque_context = controls.torque.get_system().GetMyContextFromRoot(root)
+    path = controls.trajectory.get_output_port(0)  # the desired motion (and the path state)
+    path_context = controls.trajectory.GetMyContextFromRoot(root)
     command = link[bus.COMMAND_CHANNEL]
     discrete = root.num_discrete_state_groups() > 0
     heard: list[int] = []  # the statuses' utimes
@@ -157,7 +161,8 @@ def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> Control
         status.ExecuteForcedEvents(status_context)
         if tracked and skeletons:
             skeleton_input.FixValue(root, skeletons[max(skeletons)])
-        root.SetTime(times[j])
+        if root.get_time() != times[j]:  # (else set after the last tick, the path computed)
+            root.SetTime(times[j])
         if last is None:
             log.gain = resolve_gain(scenario, controls.objective, root)
             controls.objective.set_gain(controls.objective.GetMyContextFromRoot(root), log.gain)
@@ -175,6 +180,9 @@ def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> Control
         if discrete:  # this tick's update, at its inputs, before the next status
             root.SetDiscreteState(diagram.EvalUniquePeriodicDiscreteUpdate(root))
         last = j
+        if j + 1 < len(times):  # the next tick's path, from its state and time alone
+            root.SetTime(times[j + 1])
+            path.Eval(path_context)
         skeletons = {u: value for u, value in skeletons.items() if u >= newest - 1}
     return log
 

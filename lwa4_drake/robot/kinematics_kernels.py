@@ -45,6 +45,10 @@ def dot3(a: np.ndarray, b: np.ndarray) -> float:
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
+#: How many constant arrays chain_kinematics takes after q and q̇ (ChainKinematics.constants).
+CHAIN_CONSTANTS = 5
+
+
 @jit
 def chain_kinematics(q, qdot, base_rotation, base_translation, joint_rotations,
                      joint_translations, tool_point):

@@ -107,12 +107,12 @@ class Handles:
 
     plant: MultibodyPlant
     scene_graph: SceneGraph
-    controller: TaskSpaceController
-    objective: NullSpaceObjective
+    controller: TaskSpaceController | CompiledController  # (the compiled block is all three)
+    objective: NullSpaceObjective | CompiledController
     trajectory: TrajectorySource | PathScaling  # the latter with trajectory.time_scaling
     desired_path: PiecewisePolynomial  # the nominal [x_d, ẋ_d, ẍ_d]: what `trajectory` plays
     hold: ZeroOrderHold
-    safety: SafetyFilter | None
+    safety: SafetyFilter | CompiledController | None
     pair_table: PairTable
     chain: ChainKinematics
     loggers: dict[str, VectorLogSink]
@@ -228,9 +228,9 @@ class Controls:
 
     trajectory: TrajectorySource | PathScaling
     desired_path: PiecewisePolynomial
-    objective: NullSpaceObjective
-    controller: TaskSpaceController
-    safety: SafetyFilter | None
+    objective: NullSpaceObjective | CompiledController
+    controller: TaskSpaceController | CompiledController
+    safety: SafetyFilter | CompiledController | None
     torque: OutputPort
     logged: dict[str, OutputPort]  # the controller's logs, in build_diagram's order
     posture_plan: PosturePlan | None

@@ -11,8 +11,9 @@ and the perception tracker stay the blocks they are and feed it.
 Inputs: plant_state [q; q̇], desired_motion [x_d, ẋ_d, ẍ_d]; with moving or perceived obstacles
 obstacle_motion (the objective block's); with the disturbance observer disturbance and
 load_mass (the controller's); with the filter on a scaled path path_state, and perceived
-clearance_margin (the filter's). Outputs: torque, objective (the objective block's vector),
-controller_log (the controller's); with the filter safety_log and, on a scaled path,
+clearance_margin (the filter's). Outputs: torque, objective (the objective block's vector: the
+escape velocity's g, before a plan's pull and the bound on g), controller_log (the
+controller's, with the vector the law took); with the filter safety_log and, on a scaled path,
 path_acceleration (the filter's). Discrete state: the integral of the task error (K_i > 0) and
 the measured acceleration error (safety.limit_error_time_constant), as in the blocks.
 """
@@ -42,6 +43,7 @@ from lwa4_drake.control.law.tool_load import ToolLoad
 from lwa4_drake.control.objective.guide import PosturePlan
 from lwa4_drake.control.objective.system import (
     ObjectiveLayout,
+    FROM_DRAKE,
     ObjectiveResult,
     objective_constants,
 )
@@ -92,6 +94,9 @@ class CompiledController(LeafSystem):
             if settings.disturbance_input else None
         self.load_port = self.DeclareVectorInputPort("load_mass", 1) if load else None
         filtered = safety is not None
+        if plan is not None and not (filtered and safety.scaled_path):
+            raise ValueError("a posture plan is followed along the scaled path: it needs the "
+                             "filter's scaled path")
         self.path_port = self.DeclareVectorInputPort("path_state", PATH_STATE_SIZE) \
             if filtered and safety.scaled_path else None
         self.margin_port = self.DeclareVectorInputPort("clearance_margin", p) \
@@ -101,8 +106,9 @@ class CompiledController(LeafSystem):
         dynamics = model_constants(plant, chain, load)
         full = settings.nonlinear_terms is NonlinearTerms.FULL
         objective = objective_constants(chain, table, weight, model, look_ahead, filtered)
-        if model is DistanceModel.CAPSULE:  # every distance the closed form (no Drake query)
-            objective = (*objective[:11], np.zeros(p, dtype=bool), *objective[12:])
+        # every distance the closed form: no pair's is Drake's
+        objective = (*objective[:FROM_DRAKE], np.zeros(p, dtype=bool),
+                     *objective[FROM_DRAKE + 1:])
         speed_limits, law = settings.speed_limits, law_constants(chain, q_hold, settings)
         if filtered:
             clearances, arguments, extended, error_gain = filter_constants(n, p, settings,
@@ -134,7 +140,8 @@ class CompiledController(LeafSystem):
                 return CompiledTick(torque, vector, log, no_path, no_path, qddot, status)
             margin = no_margin if self.margin_port is None else self.margin_port.Eval(context)
             error = no_error if memory is None else \
-                context.get_discrete_state(memory).value()[2 * n:3 * n]
+                context.get_discrete_state(memory).value()[2 * n:3 * n].copy()  # (writable:
+            # the kernel's one signature)
             nominal, result = filtered_tick(
                 state, motion, obstacles, gain, disturbance, pull, constants, full, objective,
                 speed_limits, law, clearances, path, margin, error, arguments)
@@ -174,7 +181,8 @@ class CompiledController(LeafSystem):
         context.get_mutable_numeric_parameter(self._gain).SetAtIndex(0, gain)
 
     def tick(self, context) -> ControllerTick:
-        """The cached tick at `context`, as the controller block gives it."""
+        """The cached tick at `context`: the torque the block outputs (the filter's, with the
+        filter), its q̈, the controller's log and the law's status; no model vector."""
         tick = self._tick.Eval(context)
         return ControllerTick(tick.torque, tick.qddot, tick.controller_log, None, tick.status)
 

@@ -28,6 +28,12 @@ OK, NOT_FINITE, TOO_FAST = 0, 1, 2
 
 
 @jit
+def model_vector(M, bias, J):
+    """The "model" port's layout: [M (n²), C(q, q̇)q̇ (n), J (3n)]."""
+    return np.concatenate((M.ravel(), bias, J.ravel()))
+
+
+@jit
 def saturated_objective(objective: np.ndarray, limits: np.ndarray) -> np.ndarray:
     """The objective vector with g clipped to ±limits and ġ zero where g is clipped (or not
     finite); a NaN g stays NaN. Compiled: it runs every tick of the limits presets."""

@@ -46,6 +46,7 @@ from lwa4_drake.control.law.kernels import (
     NOT_FINITE,
     OK,
     controller_tick,
+    model_vector,
     saturated_objective,
 )
 from lwa4_drake.control.law.tool_load import ToolLoad
@@ -154,7 +155,7 @@ class TaskSpaceController(LeafSystem):
         dynamics_constants = model_constants(plant, chain, load)
         full = settings.nonlinear_terms is NonlinearTerms.FULL
         #: controller_tick's constants (law_constants).
-        constants = self.constants = law_constants(chain, q_hold, settings)
+        constants = law_constants(chain, q_hold, settings)
         limits = settings.speed_limits
 
         def arithmetic(state, M, N, motion, objective) -> tuple:
@@ -258,11 +259,6 @@ def divergence_event(system: LeafSystem, status: int, t: float, divergence_speed
                                                       f"t = {t:.4f} s")
     return EventStatus.ReachedTermination(
         system, f"joint speed above {divergence_speed} rad/s at t = {t:.4f} s")
-
-
-def model_vector(M: np.ndarray, bias: np.ndarray, J: np.ndarray) -> np.ndarray:
-    """The "model" port's layout: [M (n²), C(q, q̇)q̇ (n), J (3n)]."""
-    return np.concatenate((M.ravel(), bias, J.ravel()))
 
 
 def unpack_log(values: np.ndarray, n: int) -> dict[str, np.ndarray]:

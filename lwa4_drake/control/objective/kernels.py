@@ -66,8 +66,9 @@ def objective_vector(kind, gain, decay_length, floor, look_ahead, distance, JTu,
             d -= look_ahead * obstacle_rate[k]
             rate += look_ahead * obstacle_drift[k]
         phi, dphi = weight(kind, d, gain, decay_length, floor)
-        g += phi * JTu[k]
-        g_dot += (dphi * rate) * JTu[k] + phi * JTu_rate[k]
+        for i in range(n):  # (in scalars: array expressions would allocate a pair)
+            g[i] += phi * JTu[k, i]
+            g_dot[i] += (dphi * rate) * JTu[k, i] + phi * JTu_rate[k, i]
     return g, g_dot
 
 
@@ -104,28 +105,29 @@ def objective_from(qdot, origins, screws, rates, twists, capsule_distance, motio
     g, g_dot = objective_vector(kind, gain, decay_length, floor, look_ahead, distance, JTu,
                                 JTu_rate, d_rate, obstacle_rate, obstacle_drift)
     n, p = qdot.size, capsule_distance.size
+    # the exact capsules' terms: this model's, or for the line model the capsule model's (a
+    # static sphere's distance Drake's, the others' the closed form)
+    exact, JTu_x, JTu_rate_x, d_rate_x, drift_x, across_x = (
+        distance, JTu, JTu_rate, d_rate, obstacle_drift, across)
+    if line_model:
+        exact, _, _, JTu_x, JTu_rate_x, d_rate_x, _, drift_x, across_x = critical_points(
+            *pairs, False, origins, screws, rates, twists)
     objective = np.empty(2 * n + 10 * p)
     objective[:n], objective[n:2 * n] = g, g_dot
     objective[2 * n:2 * n + p] = distance
-    # the exact capsule distance: this model's for capsule obstacles (the line model has
-    # spheres only, where Drake's is exact)
-    objective[2 * n + p:2 * n + 2 * p] = capsule_distance if line_model else distance
+    objective[2 * n + p:2 * n + 2 * p] = exact
     objective[2 * n + 2 * p:2 * n + 5 * p] = surface.ravel()
     objective[2 * n + 5 * p:2 * n + 8 * p] = direction.ravel()
     objective[2 * n + 8 * p:2 * n + 9 * p] = d_rate
     objective[2 * n + 9 * p:] = obstacle_rate
     if not with_clearance:
         return objective, np.empty(0)
-    exact = distance
-    if line_model:  # spheres only: Drake's distance is the capsule model's
-        exact, _, _, JTu, JTu_rate, d_rate, _, obstacle_drift, across = critical_points(
-            *pairs, False, origins, screws, rates, twists)
     clearance = np.empty(p * (n + CLEARANCE_FIELDS))
-    clearance[:p], clearance[p:2 * p] = exact, d_rate
-    clearance[2 * p:2 * p + p * n] = JTu.ravel()
+    clearance[:p], clearance[p:2 * p] = exact, d_rate_x
+    clearance[2 * p:2 * p + p * n] = JTu_x.ravel()
     for k in range(p):
-        robot_drift = dot(JTu_rate[k], qdot)  # d/dt(J_cᵀn̂)·q̇: the robot's own part of ḧ
-        clearance[2 * p + p * n + k] = robot_drift + obstacle_drift[k]
+        robot_drift = dot(JTu_rate_x[k], qdot)  # d/dt(J_cᵀn̂)·q̇: the robot's own part of ḧ
+        clearance[2 * p + p * n + k] = robot_drift + drift_x[k]
         clearance[3 * p + p * n + k] = robot_drift
-    clearance[4 * p + p * n:] = across.ravel()
+    clearance[4 * p + p * n:] = across_x.ravel()
     return objective, clearance

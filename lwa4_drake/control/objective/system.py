@@ -40,6 +40,7 @@ from lwa4_drake.geometry.critical_points import (
     PairTable,
 )
 from lwa4_drake.robot.kinematics import ChainKinematics
+from lwa4_drake.robot.kinematics_kernels import CHAIN_CONSTANTS
 
 
 class ObjectiveResult(NamedTuple):
@@ -86,6 +87,10 @@ class ObjectiveLayout:
                                u["obstacle_rates"])
 
 
+#: objective_constants's entry from_drake (after the chain's constants and six pair arrays).
+FROM_DRAKE = CHAIN_CONSTANTS + 6
+
+
 def objective_constants(chain: ChainKinematics, table: PairTable, weight: DistanceWeight,
                         model: DistanceModel, look_ahead: float, with_clearance: bool) -> tuple:
     """objective_tick's arguments after q, q̇, the exact distances, the motion rows and the
@@ -126,8 +131,7 @@ class NullSpaceObjective(LeafSystem):
         no_distances = np.full(p, np.nan)
         static_motion = table.static_motion
         nothing = (np.zeros(self.layout.size), np.zeros(p * (n + CLEARANCE_FIELDS)))
-        #: objective_tick's constants (objective_constants).
-        constants = self.constants = objective_constants(chain, table, weight, model, look_ahead,
+        constants = objective_constants(chain, table, weight, model, look_ahead,
                                              with_clearance)
 
         def arithmetic(state, distance, gain, motion) -> tuple[np.ndarray, np.ndarray]:

@@ -77,9 +77,18 @@ def permissible_contact_speed(force, spring, body_mass, cap, robot_mass):
 
 
 @jit
-def robot_effective_mass(M, JTu):
-    """m_R = 1 / (n̂ᵀ J_c M⁻¹ J_cᵀ n̂) (kg) of J_cᵀn̂ = JTu; inf where no joint moves it."""
-    mobility = dot(JTu, np.linalg.solve(M, JTu))
+def robot_effective_mass(factor, JTu):
+    """m_R = 1 / (n̂ᵀ J_c M⁻¹ J_cᵀ n̂) = 1 / |L⁻¹ J_cᵀn̂|² (kg) of J_cᵀn̂ = JTu, `factor` the
+    Cholesky factor L of M = L Lᵀ (one a tick for all pairs); inf where no joint moves it."""
+    n = JTu.size
+    y = np.empty(n)
+    mobility = 0.0
+    for i in range(n):  # forward substitution L y = J_cᵀn̂
+        value = JTu[i]
+        for j in range(i):
+            value -= factor[i, j] * y[j]
+        y[i] = value / factor[i, i]
+        mobility += y[i] * y[i]
     return 1.0 / mobility if mobility > 0.0 else np.inf
 
 
@@ -93,6 +102,7 @@ def contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift, distance
     `touching` the rows of pairs in contact (d < 0); returns the next free row. `margins`, `radii` and `across`
     (p × 3, geometry/critical_points_kernels.py) make the rows hold on the truth (module
     docstring)."""
+    factor = np.zeros((0, 0))  # M's Cholesky factor, at the first pair that needs it
     for k in range(regions.shape[0]):
         # the least true distance (margins[k] of the held clearances[k] is the tracker's)
         nearest = distance[k] - margins[k]
@@ -101,9 +111,11 @@ def contact_speed_rows(C, d, r, M, acc, qdot, active, JTu, robot_drift, distance
             continue
         bound, bound_rate = 0.0, 0.0
         if distance[k] >= clearances[k]:
+            if factor.size == 0:
+                factor = np.linalg.cholesky(M)
             bound = target * permissible_contact_speed(
                 regions[k, 0], regions[k, 1], regions[k, 2], regions[k, 3],
-                robot_effective_mass(M, JTu[k]))
+                robot_effective_mass(factor, JTu[k]))
             near = CLEARANCE_SLOPE * (distance[k] - clearances[k])
             if near < bound:
                 bound, bound_rate = near, CLEARANCE_SLOPE * distance_rate[k]

@@ -184,7 +184,8 @@ class SafetyFilter(LeafSystem):
 
         def compute(context):
             error = no_error if memory is None else \
-                context.get_discrete_state(memory).value()[2 * n:3 * n]
+                context.get_discrete_state(memory).value()[2 * n:3 * n].copy()  # (writable:
+            # the kernel's one signature)
             path = no_path if self.path_port is None else self.path_port.Eval(context)
             margin = no_margin if self.margin_port is None else self.margin_port.Eval(context)
             return filter_outputs(safety_filter(
