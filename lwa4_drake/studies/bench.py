@@ -74,14 +74,23 @@ from lwa4_drake.studies.experiments import SWEEPS, run_sweep
 OBSTACLE_COUNTS = (1, 2, 4, 8, 16, 32)
 
 
-def _median_time(run: Callable[[], object], repeats: int) -> float:
-    run()  # warm-up
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
+def _wall_time(run: Callable[[], object]) -> float:
+    start = time.perf_counter()
+    run()
+    return time.perf_counter() - start
+
+
+def _interleaved_times(runs: dict[str, Callable[[], object]], repeats: int
+                       ) -> dict[str, list[float]]:
+    """Each run's wall times (s), after a warm-up of each: a round runs every one once, so
+    that a slow stretch of a shared machine lands on all of them alike."""
+    for run in runs.values():
         run()
-        times.append(time.perf_counter() - start)
-    return float(np.median(times))
+    times: dict[str, list[float]] = {name: [] for name in runs}
+    for _ in range(repeats):
+        for name, run in runs.items():
+            times[name].append(_wall_time(run))
+    return times
 
 
 def reference_run(scenario: Scenario, series: TimeSeries) -> Callable[[], np.ndarray]:
@@ -118,9 +127,12 @@ def reference_run(scenario: Scenario, series: TimeSeries) -> Callable[[], np.nda
 
 
 def benchmark_speed(scenario: Scenario, repeats: int) -> tuple[dict, TimeSeries]:
+    """Our run against the C++ IDC reference, interleaved: the medians, and the median of the
+    rounds' ratios."""
     series = simulate(scenario)
-    ours = _median_time(lambda: simulate(scenario), repeats)
-    reference = _median_time(reference_run(scenario, series), repeats)
+    times = _interleaved_times({"ours": lambda: simulate(scenario),
+                                "reference": reference_run(scenario, series)}, repeats)
+    ours, reference = float(np.median(times["ours"])), float(np.median(times["reference"]))
     return {
         "scenario": scenario.name,
         "sim_time_s": scenario.duration,
@@ -131,7 +143,7 @@ def benchmark_speed(scenario: Scenario, repeats: int) -> tuple[dict, TimeSeries]
         "reference_wall_time_s": reference,
         "reference": "Drake C++ InverseDynamicsController tracking our q(t), same plant, "
                      "RK3 step, zero-order hold and duration",
-        "ratio_to_cpp_idc": ours / reference,
+        "ratio_to_cpp_idc": float(np.median(np.divide(times["ours"], times["reference"]))),
     }, series
 
 
@@ -299,12 +311,24 @@ def scene_speed(name: str, repeats: int = 2, overrides: tuple[str, ...] = ()) ->
     """Wall time of a whole run of a shipped scene, over the simulated time it covers (the
     allowed delay included): a serving run (the person's 48 pairs, the filter on), or the
     second arm's benchmark."""
-    scenario = load_scenario(name, list(overrides))
-    series = simulate(scenario)
-    wall = _median_time(lambda: simulate(scenario), repeats)
-    return {"scenario": name, "robot": scenario.robot, "pairs": len(series.pair_keys),
-            "sim_time_s": scenario.run_duration, "wall_time_s": wall,
-            "real_time_factor": scenario.run_duration / wall}
+    return scenes_speed({"run": (name, overrides)}, repeats)["run"]
+
+
+def scenes_speed(scenes: dict[str, tuple[str, tuple[str, ...]]], repeats: int) -> dict:
+    """scene_speed of each (scene, overrides), interleaved round by round."""
+    scenarios = {key: load_scenario(name, list(overrides))
+                 for key, (name, overrides) in scenes.items()}
+    pairs = {key: build_diagram(scenario)[1].pair_table.num_pairs
+             for key, scenario in scenarios.items()}
+    times = _interleaved_times({key: lambda s=scenario: simulate(s)
+                                for key, scenario in scenarios.items()}, repeats)
+    rows = {}
+    for key, scenario in scenarios.items():
+        wall = float(np.median(times[key]))
+        rows[key] = {"scenario": scenes[key][0], "robot": scenario.robot, "pairs": pairs[key],
+                     "sim_time_s": scenario.run_duration, "wall_time_s": wall,
+                     "real_time_factor": scenario.run_duration / wall}
+    return rows
 
 
 #: Static campaign scenes (seed 0) whose posture plan the bench times, and the preset.
@@ -337,22 +361,29 @@ def planning_time(scenes: int = PLAN_SCENES) -> dict:
             "run_tick_us": tick}
 
 
-#: The serving scene the runtimes are compared on, with every filter row on.
-SERVING_SCENE = "serve_raise_hand"
+#: The scenes the runtimes are compared on: the serving scene with every filter row on,
+#: without and with perception, and the Gen3's benchmark; each run this many times.
+RUNTIME_SCENES = {"serving": ("serve_raise_hand", ()),
+                  "serving_perceived": ("serve_raise_hand", ("perception.enabled=true",)),
+                  "second_arm": ("gen3_benchmark", ())}
+SCENE_REPEATS = 2
 
 
-def runtime_speed(runtime: str, repeats: int, states: np.ndarray, times: np.ndarray) -> dict:
-    """One runtime's figures (control.runtime): the benchmark against the C++ IDC, its tick
-    on the given states, the serving scene without and with perception, the Gen3 benchmark."""
-    chosen = (f"control.runtime={runtime}",)
-    scenario = load_scenario("benchmark", list(chosen))
-    benchmark, _ = benchmark_speed(scenario, repeats)
-    return {"benchmark": benchmark,
-            "tick": tick_cost(scenario, states, times, parts_too=False)["tick"],
-            "serving": scene_speed(SERVING_SCENE, overrides=chosen),
-            "serving_perceived": scene_speed(SERVING_SCENE,
-                                             overrides=(*chosen, "perception.enabled=true")),
-            "second_arm": scene_speed("gen3_benchmark", overrides=chosen)}
+def runtimes_speed(repeats: int, states: np.ndarray, times: np.ndarray) -> dict:
+    """Each control.runtime's figures: the benchmark against the C++ IDC, its tick on the
+    given states, the serving scene without and with perception and the Gen3 benchmark, the
+    scenes interleaved across the runtimes."""
+    rows = {}
+    for runtime in Runtime:
+        scenario = load_scenario("benchmark", [f"control.runtime={runtime.value}"])
+        rows[runtime.value] = {
+            "benchmark": benchmark_speed(scenario, repeats)[0],
+            "tick": tick_cost(scenario, states, times, parts_too=False)["tick"]}
+    scenes = {(runtime.value, key): (name, (f"control.runtime={runtime.value}", *extra))
+              for key, (name, extra) in RUNTIME_SCENES.items() for runtime in Runtime}
+    for (runtime, key), row in scenes_speed(scenes, SCENE_REPEATS).items():
+        rows[runtime][key] = row
+    return rows
 
 
 def cpu_model() -> str:
@@ -380,8 +411,7 @@ def run_bench(repeats: int = 5, tick_samples: int = 2000,
     return {
         "machine": {"cpu_count": os.cpu_count(), "cpu": cpu_model(),
                     "python": platform.python_version(), "drake": drake_version()},
-        "runtimes": {runtime.value: runtime_speed(runtime.value, repeats, states, times)
-                     for runtime in Runtime},
+        "runtimes": runtimes_speed(repeats, states, times),
         "tick": tick_cost(scenario, states, times),
         "compile": compile_time(),
         "safety_filter": safety_filter_cost(states),
