@@ -278,7 +278,8 @@ def add_controls(builder: DiagramBuilder, scenario: Scenario, scene: Scene, stat
     seen = replace(table, perceived=True) if perceived else table
     filtered = scenario.safety.enabled
     load = tool_load(scenario, plant, scene.model)
-    if scenario.control.runtime == Runtime.COMPILED.value:
+    compiled = scenario.control.runtime == Runtime.COMPILED.value
+    if compiled:
         objective = controller = builder.AddNamedSystem(
             "compiled_controller (11), (17), CBF", CompiledController(
                 plant, chain, seen, q0, controller_settings(scenario), scenario.control.period,
@@ -332,7 +333,7 @@ def add_controls(builder: DiagramBuilder, scenario: Scenario, scene: Scene, stat
     torque = controller.GetOutputPort("torque")
     safety = None
     if filtered:
-        if scenario.control.runtime == Runtime.COMPILED.value:
+        if compiled:
             safety = controller
             margin_port, path_port = controller.margin_port, controller.path_port
         else:

@@ -53,7 +53,7 @@ from lwa4_drake.control.safety.system import (
     LIMITS_LOG_SIZE,
     LOG_SIZE,
     SafetySettings,
-    error_memory,
+    declare_error_memory,
     filter_constants,
     filter_outputs,
 )
@@ -113,21 +113,20 @@ class CompiledController(LeafSystem):
         if filtered:
             clearances, arguments, extended, error_gain = filter_constants(n, p, settings,
                                                                            safety)
-            memory = self.DeclareDiscreteState(3 * n + 2) if error_gain else None
-        no_motion, no_error, no_path, no_margin = (table.static_motion, np.zeros(n),
-                                                   np.zeros(0), np.zeros(p))
-        integral = declare_integral(self, settings, period, lambda c: self._tick.Eval(
-            c).controller_log[3:6]) if settings.ki > 0.0 else None
+            measured = declare_error_memory(self, n, period, error_gain,
+                                            lambda c: self.state_port.Eval(c)[n:],
+                                            lambda c: self._tick.Eval(c).qddot)
+        no_motion, no_disturbance, no_path, no_margin = (
+            table.static_motion, np.zeros(n), np.zeros(0), np.zeros(p))
+        with_integral = declare_integral(self, settings, period,
+                                         lambda c: self._tick.Eval(c).controller_log[3:6])
 
         def compute(context) -> CompiledTick:
             state = self.state_port.Eval(context)
-            motion = self.motion_port.Eval(context)
-            if integral is not None:
-                motion = motion.copy()
-                motion[6:9] += settings.ki * context.get_discrete_state(integral).value()
+            motion = with_integral(context, self.motion_port.Eval(context))
             obstacles = no_motion if self.obstacle_port is None else table.obstacle_motion(
                 self.obstacle_port.Eval(context))
-            disturbance = no_error if self.disturbance_port is None else \
+            disturbance = no_disturbance if self.disturbance_port is None else \
                 self.disturbance_port.Eval(context)
             constants = dynamics(None if load is None else float(self.load_port.Eval(context)[0]))
             gain = context.get_numeric_parameter(self._gain).GetAtIndex(0)
@@ -139,25 +138,14 @@ class CompiledController(LeafSystem):
                     objective, speed_limits, law)
                 return CompiledTick(torque, vector, log, no_path, no_path, qddot, status)
             margin = no_margin if self.margin_port is None else self.margin_port.Eval(context)
-            error = no_error if memory is None else \
-                context.get_discrete_state(memory).value()[2 * n:3 * n].copy()  # (writable:
-            # the kernel's one signature)
             nominal, result = filtered_tick(
                 state, motion, obstacles, gain, disturbance, pull, constants, full, objective,
-                speed_limits, law, clearances, path, margin, error, arguments)
+                speed_limits, law, clearances, path, margin, measured(context), arguments)
             torque, safety_log, s_ddot, qddot = filter_outputs(result, path, extended)
             return CompiledTick(torque, nominal[3], nominal[2], safety_log, s_ddot, qddot,
                                 nominal[8])
 
         self._tick = declare_result_cache(self, "compiled_tick", compute)
-        if filtered and memory is not None:
-            def measure(context, discrete_state) -> None:
-                discrete_state.get_mutable_vector(memory).set_value(error_memory(
-                    context.get_discrete_state(memory).value(),
-                    self.state_port.Eval(context)[n:], self._tick.Eval(context).qddot,
-                    context.get_time(), error_gain))
-
-            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, measure)
 
         def output(name: str, size: int) -> None:
             self.DeclareVectorOutputPort(

@@ -38,7 +38,7 @@ from typing import NamedTuple
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import DiscreteStateIndex, EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus, LeafSystem
 
 from lwa4_drake.common.caching import declare_result_cache
 from lwa4_drake.control.law.damping import Damping
@@ -154,7 +154,6 @@ class TaskSpaceController(LeafSystem):
             if load is not None else None
         dynamics_constants = model_constants(plant, chain, load)
         full = settings.nonlinear_terms is NonlinearTerms.FULL
-        #: controller_tick's constants (law_constants).
         constants = law_constants(chain, q_hold, settings)
         limits = settings.speed_limits
 
@@ -163,8 +162,8 @@ class TaskSpaceController(LeafSystem):
                 objective = saturated_objective(objective, limits)
             return controller_tick(state[:n], state[n:], M, N, motion, objective, *constants)
 
-        integral = declare_integral(self, settings, period, lambda c: self._tick.Eval(
-            c).log[3:6]) if settings.ki > 0.0 else None
+        with_integral = declare_integral(self, settings, period,
+                                         lambda c: self._tick.Eval(c).log[3:6])
 
         def compute(context) -> ControllerTick:
             state = self.state_port.Eval(context)
@@ -172,10 +171,7 @@ class TaskSpaceController(LeafSystem):
             M, N, bias = self.model_terms(state, load_mass)
             if self.disturbance_port is not None:  # τ = (11) − τ̂: N as the plant has it
                 N = N - self.disturbance_port.Eval(context)
-            motion = self.motion_port.Eval(context)
-            if integral is not None:
-                motion = motion.copy()
-                motion[6:9] += settings.ki * context.get_discrete_state(integral).value()
+            motion = with_integral(context, self.motion_port.Eval(context))
             torque, qddot, log, J, status = arithmetic(
                 state, M, N, motion, self.objective_port.Eval(context))
             model = model_vector(M, bias, J) if with_model else None
@@ -234,9 +230,12 @@ def model_constants(plant: MultibodyPlant, chain: ChainKinematics, load: ToolLoa
 
 
 def declare_integral(system: LeafSystem, settings: ControllerSettings, period: float,
-                     error: Callable) -> DiscreteStateIndex:
-    """z = ∫e dt as a discrete state of `system` (its index returned), `error(context)` the
-    task error e of the tick: ẍ_d gains K_i z, clamped (anti-windup)."""
+                     error: Callable) -> Callable:
+    """With K_i > 0, z = ∫e dt as a discrete state of `system`, `error(context)` the task
+    error e of the tick, clamped (anti-windup); returns `feed(context, motion)`: the desired
+    motion [x_d, ẋ_d, ẍ_d] with ẍ_d + K_i z (the motion itself without integral action)."""
+    if not settings.ki > 0.0:
+        return lambda context, motion: motion
     bound = settings.integral_limit / settings.ki
     index = system.DeclareDiscreteState(3)
 
@@ -245,8 +244,13 @@ def declare_integral(system: LeafSystem, settings: ControllerSettings, period: f
         discrete_state.get_mutable_vector(index).set_value(
             np.clip(z + error(context) * period, -bound, bound))
 
+    def feed(context, motion: np.ndarray) -> np.ndarray:
+        motion = motion.copy()
+        motion[6:9] += settings.ki * context.get_discrete_state(index).value()
+        return motion
+
     system.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, integrate)
-    return index
+    return feed
 
 
 def divergence_event(system: LeafSystem, status: int, t: float, divergence_speed: float

@@ -132,7 +132,7 @@ class NullSpaceObjective(LeafSystem):
         static_motion = table.static_motion
         nothing = (np.zeros(self.layout.size), np.zeros(p * (n + CLEARANCE_FIELDS)))
         constants = objective_constants(chain, table, weight, model, look_ahead,
-                                             with_clearance)
+                                        with_clearance)
 
         def arithmetic(state, distance, gain, motion) -> tuple[np.ndarray, np.ndarray]:
             return objective_tick(state[:n], state[n:], distance, motion, gain, *constants)

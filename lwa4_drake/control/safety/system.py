@@ -30,6 +30,7 @@ acceleration fell from the one it commanded, and its joint limit rows hold again
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -148,16 +149,29 @@ def filter_outputs(result: tuple, path: np.ndarray, extended: bool
     return tau, np.array(log), np.array([s_ddot]), qddot
 
 
-def error_memory(memory: np.ndarray, qdot: np.ndarray, qddot: np.ndarray, t: float,
-                 gain: float) -> np.ndarray:
-    """The measured acceleration error's state one update on: [q̇, the q̈ commanded now, ε̂,
-    1 (an update was made), t] (acceleration_error.py)."""
-    n = qdot.size
-    error = memory[2 * n:3 * n]
-    if memory[3 * n] > 0.0 and t > memory[3 * n + 1]:  # (the hardware path skips late ticks)
-        error = measured_error(error, qdot, memory[:n], memory[n:2 * n], t - memory[3 * n + 1],
-                               gain)
-    return np.concatenate([qdot, qddot, error, [1.0, t]])
+def declare_error_memory(system: LeafSystem, num_joints: int, period: float, gain: float,
+                         qdot: Callable, qddot: Callable) -> Callable:
+    """With a gain h/T > 0, the measured acceleration error as a discrete state of `system`:
+    [q̇ and the q̈ commanded at the last update, ε̂, whether there was one, its time], updated
+    every `period` from `qdot(context)` and the tick's commanded `qddot(context)`
+    (acceleration_error.py). Returns `estimate(context)`: ε̂, a writable copy (the kernel's one
+    signature), zeros without one."""
+    n = num_joints
+    if not gain > 0.0:
+        nothing = np.zeros(n)
+        return lambda context: nothing
+    memory = system.DeclareDiscreteState(3 * n + 2)
+
+    def measure(context, discrete_state) -> None:
+        x, t, v = context.get_discrete_state(memory).value(), context.get_time(), qdot(context)
+        error = x[2 * n:3 * n]
+        if x[3 * n] > 0.0 and t > x[3 * n + 1]:  # (the hardware path skips late ticks)
+            error = measured_error(error, v, x[:n], x[n:2 * n], t - x[3 * n + 1], gain)
+        discrete_state.get_mutable_vector(memory).set_value(
+            np.concatenate([v, qddot(context), error, [1.0, t]]))
+
+    system.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, measure)
+    return lambda context: context.get_discrete_state(memory).value()[2 * n:3 * n].copy()
 
 
 class SafetyFilter(LeafSystem):
@@ -177,15 +191,12 @@ class SafetyFilter(LeafSystem):
                             if s.margin_input else None)
         clearances, arguments, extended, error_gain = filter_constants(n, p, control, s)
         no_path, no_margin = np.zeros(0), np.zeros(p)
-        # state: [q̇ and the q̈ commanded at the last update, ε̂, whether there was one, its
-        # time]
-        memory = self.DeclareDiscreteState(3 * n + 2) if error_gain else None
-        no_error = np.zeros(n)
+        measured = declare_error_memory(self, n, s.control_period, error_gain,
+                                        lambda c: self.state_port.Eval(c)[n:],
+                                        lambda c: self._result.Eval(c)[3])
 
         def compute(context):
-            error = no_error if memory is None else \
-                context.get_discrete_state(memory).value()[2 * n:3 * n].copy()  # (writable:
-            # the kernel's one signature)
+            error = measured(context)
             path = no_path if self.path_port is None else self.path_port.Eval(context)
             margin = no_margin if self.margin_port is None else self.margin_port.Eval(context)
             return filter_outputs(safety_filter(
@@ -195,14 +206,6 @@ class SafetyFilter(LeafSystem):
                 *arguments), path, extended)
 
         self._result = declare_result_cache(self, "filtered", compute)
-
-        def measure(context, discrete_state) -> None:
-            discrete_state.get_mutable_vector(memory).set_value(error_memory(
-                context.get_discrete_state(memory).value(), self.state_port.Eval(context)[n:],
-                self._result.Eval(context)[3], context.get_time(), error_gain))
-
-        if memory is not None:
-            self.DeclarePeriodicDiscreteUpdateEvent(s.control_period, 0.0, measure)
         self.DeclareVectorOutputPort(
             "torque", n, lambda c, out: out.SetFromVector(self._result.Eval(c)[0]))
         self.DeclareVectorOutputPort(
