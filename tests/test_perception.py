@@ -12,7 +12,8 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from lwa4_drake.common.errors import ScenarioError
 from lwa4_drake.geometry.critical_points import MOTION_SIZE
-from lwa4_drake.perception.observer import STALE, ObservedScene, SensorSettings
+from lwa4_drake.perception.camera import Camera, SensorSettings
+from lwa4_drake.perception.observer import STALE, ObservedScene
 from lwa4_drake.perception.tracker import TrackerDesign, alpha_beta_correct
 from lwa4_drake.results.figures import perception_figure
 from lwa4_drake.results.metrics import compute_metrics
@@ -39,13 +40,23 @@ class SwayingPoint(LeafSystem):
         self.DeclareVectorOutputPort("true_motion", MOTION_SIZE, calc)
 
 
+def _tracked(builder: DiagramBuilder, sensor: SensorSettings, truth, static: np.ndarray,
+             pair_obstacle: np.ndarray) -> ObservedScene:
+    """A camera on `truth` (an output port) and the tracker of its frames, at 1 kHz."""
+    camera = builder.AddSystem(Camera(sensor, static.size, 1e-3))
+    observer = builder.AddSystem(ObservedScene(sensor, static, pair_obstacle, 1e-3))
+    builder.Connect(truth, camera.true_motion_port)
+    builder.Connect(camera.get_output_port(), observer.frames_port)
+    return observer
+
+
 def _observe(noise: float, rate: float = 30.0, latency: float = 0.05, duration: float = 4.0):
     """(observer, t, the x estimate's error, horizon τ) of a swaying point, logged at 1 kHz."""
     builder = DiagramBuilder()
     truth = builder.AddSystem(SwayingPoint())
     sensor = SensorSettings(rate, latency, noise, 0.0, 0.2, 3.0, 3.0, seed=4)
-    observer = builder.AddSystem(ObservedScene(sensor, np.array([False]), np.array([0]), 1e-3))
-    builder.Connect(truth.get_output_port(), observer.true_motion_port)
+    observer = _tracked(builder, sensor, truth.get_output_port(), np.array([False]),
+                        np.array([0]))
     estimate = LogVectorOutput(observer.GetOutputPort("estimated_motion"), builder, 1e-3)
     log = LogVectorOutput(observer.GetOutputPort("perception_log"), builder, 1e-3)
     simulator = Simulator(builder.Build())
@@ -108,9 +119,8 @@ def test_a_point_known_at_rest_is_the_mean_of_its_frames():
         builder = DiagramBuilder()
         source = builder.AddSystem(ConstantVectorSource(rows.ravel()))
         sensor = SensorSettings(30.0, 0.05, noise, 0.0, 0.2, 3.0, 3.0, seed=seed)
-        observer = builder.AddSystem(ObservedScene(sensor, np.ones(m, dtype=bool),
-                                                   np.arange(m), 1e-3))
-        builder.Connect(source.get_output_port(), observer.true_motion_port)
+        observer = _tracked(builder, sensor, source.get_output_port(), np.ones(m, dtype=bool),
+                            np.arange(m))
         simulator = Simulator(builder.Build())
         simulator.AdvanceTo(0.05 + (frames - 1) / 30.0 + 0.01)  # the 30th frame has arrived
         context = observer.GetMyContextFromRoot(simulator.get_context())
