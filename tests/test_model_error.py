@@ -234,3 +234,13 @@ def test_the_coulomb_level_turns_with_the_joint_at_once():
 def test_the_observer_s_parts_need_the_disturbance_observer(key):
     with pytest.raises(ScenarioError, match=f"control.{key}: needs control.disturbance"):
         load_scenario("benchmark", [f"control.{key}=0.005"])
+
+
+def test_torque_noise_is_the_same_in_every_run_of_a_process():
+    """Seeded per period, not per instance: a second diagram built in the same process (a
+    campaign's worker, the station beside the in-process run) draws the same noise."""
+    noisy = load_scenario("benchmark", ["duration=0.2", "model_error.torque_noise=0.5"])
+    first, second = simulate(noisy), simulate(noisy)
+    assert np.array_equal(first.q, second.q)
+    quiet = simulate(load_scenario("benchmark", ["duration=0.2"]))
+    assert np.abs(first.q - quiet.q).max() > 1e-6  # the noise moves the arm

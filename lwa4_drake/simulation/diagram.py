@@ -94,7 +94,7 @@ from lwa4_drake.simulation.model_error import (
     delayed,
     measured_state,
 )
-from lwa4_drake.simulation.perceived_scene import add_observer
+from lwa4_drake.simulation.perceived_scene import add_cameras, add_view
 from lwa4_drake.simulation.posture_plan import plan_along_path
 from lwa4_drake.simulation.scenario import AXES, Runtime, Scenario, TrajectoryTarget
 from lwa4_drake.simulation.scenario.model_error import MAX_PAYLOAD_KG
@@ -239,11 +239,14 @@ class Controls:
 
 
 def add_controls(builder: DiagramBuilder, scenario: Scenario, scene: Scene, state: OutputPort,
-                 truth: OutputPort, table: PairTable, chain: ChainKinematics, q0: np.ndarray,
-                 tip0: np.ndarray) -> Controls:
+                 truth: OutputPort | None, table: PairTable, chain: ChainKinematics,
+                 q0: np.ndarray, tip0: np.ndarray,
+                 frames: dict[str, OutputPort] | None = None) -> Controls:
     """Add the scenario's controller, fed by the measured `state` [q; q̇] and the `scene`'s
-    query and body motion (`truth`: the true state, for perception's true distances): the
-    half of build_diagram a controller process runs (hardware/)."""
+    query and body motion: the half of build_diagram a controller process runs (hardware/).
+    `truth`: the true state, for the logged true distances where the control's are not
+    (None: not the controller's to know); `frames`: with perception, the cameras' frames by
+    camera name (None: cameras on the scene's truth, in process)."""
     plant, scene_graph, n = scene.plant, scene.scene_graph, chain.num_joints
     t = scenario.trajectory
     plan = plan_along_path(scenario, tip0, line_displacement(scenario, tip0)) \
@@ -269,12 +272,6 @@ def add_controls(builder: DiagramBuilder, scenario: Scenario, scene: Scene, stat
             "trapezoidal_trajectory", TrajectorySource(path, output_derivative_order=2))
         motion_port = trajectory.get_output_port()
 
-    def objective_block(name: str, pairs: PairTable, with_clearance: bool) -> NullSpaceObjective:
-        return builder.AddNamedSystem(name, NullSpaceObjective(
-            chain, pairs, distance_weight(scenario),
-            DistanceModel(scenario.avoidance.distance_model), scenario.avoidance.escape_velocity,
-            with_clearance=with_clearance, look_ahead=scenario.avoidance.look_ahead_time))
-
     seen = replace(table, perceived=True) if perceived else table
     filtered = scenario.safety.enabled
     load = tool_load(scenario, plant, scene.model)
@@ -289,7 +286,8 @@ def add_controls(builder: DiagramBuilder, scenario: Scenario, scene: Scene, stat
                 plan if followed else None, scenario.avoidance.posture_gain))
         obstacle_motion = controller.obstacle_port
     else:
-        objective = objective_block(f"{scenario.avoidance.objective}_objective (17)", seen,
+        objective = objective_block(builder, scenario, chain,
+                                    f"{scenario.avoidance.objective}_objective (17)", seen,
                                     filtered)
         controller = builder.AddNamedSystem(
             "task_space_controller (11)",
@@ -313,23 +311,18 @@ def add_controls(builder: DiagramBuilder, scenario: Scenario, scene: Scene, stat
     builder.Connect(motion_port, controller.motion_port)
     logged = {"controller": controller.GetOutputPort("controller_log")}
     true_objective = observer = None
-    if perceived or state is not truth:  # the control's distances are not the true ones
-        true_objective = objective_block("true_distances", table, False)
-        builder.Connect(truth, true_objective.state_port)
-        builder.Connect(scene_graph.get_query_output_port(), true_objective.query_port)
+    if truth is not None and logs_true_distances(scenario):
+        true_objective = add_true_distances(builder, scenario, scene, table, chain, truth)
         logged["truth"] = true_objective.GetOutputPort("objective")
     if perceived:
-        observer = add_observer(builder, scenario, table, scene.person)
+        observer = add_view(builder, scenario, table, frames if frames is not None else
+                            add_cameras(builder, scenario, table, scene.person))
         builder.Connect(observer.GetOutputPort("estimated_motion"), obstacle_motion)
         logged |= {"perception": observer.GetOutputPort("perception_log"),
                    "margin": observer.GetOutputPort("pair_margin")}
         builder.Connect(observer.GetOutputPort("stale"), trajectory.stop_port)
-    if scene.person is not None:  # the true motion of the body parts
-        body_motion = scene.person.GetOutputPort("body_motion")
-        if not perceived:
-            builder.Connect(body_motion, obstacle_motion)
-        if true_objective is not None:
-            builder.Connect(body_motion, true_objective.motion_port)
+    elif scene.person is not None:  # the control knows the body parts' motion
+        builder.Connect(scene.person.GetOutputPort("body_motion"), obstacle_motion)
     torque = controller.GetOutputPort("torque")
     safety = None
     if filtered:
@@ -357,6 +350,54 @@ def add_controls(builder: DiagramBuilder, scenario: Scenario, scene: Scene, stat
             logged["path"] = trajectory.GetOutputPort("path_state")
     return Controls(trajectory, path, objective, controller, safety, torque, logged, plan,
                     true_objective, observer)
+
+
+def objective_block(builder: DiagramBuilder, scenario: Scenario, chain: ChainKinematics,
+                    name: str, pairs: PairTable, with_clearance: bool) -> NullSpaceObjective:
+    """The scenario's NullSpaceObjective (17) of `pairs`, named `name`."""
+    return builder.AddNamedSystem(name, NullSpaceObjective(
+        chain, pairs, distance_weight(scenario), DistanceModel(scenario.avoidance.distance_model),
+        scenario.avoidance.escape_velocity, with_clearance=with_clearance,
+        look_ahead=scenario.avoidance.look_ahead_time))
+
+
+def add_true_distances(builder: DiagramBuilder, scenario: Scenario, scene: Scene,
+                       table: PairTable, chain: ChainKinematics, truth: OutputPort
+                       ) -> NullSpaceObjective:
+    """An objective block on the true state, the scene's query and the body parts' true
+    motion, which drives nothing: its `objective` is what the logs judge where the control's
+    distances are not the true ones (perception, encoders)."""
+    true_objective = objective_block(builder, scenario, chain, "true_distances", table, False)
+    builder.Connect(truth, true_objective.state_port)
+    builder.Connect(scene.scene_graph.get_query_output_port(), true_objective.query_port)
+    if scene.person is not None:
+        builder.Connect(scene.person.GetOutputPort("body_motion"), true_objective.motion_port)
+    return true_objective
+
+
+def logs_true_distances(scenario: Scenario) -> bool:
+    """Whether the control's distances are not the true ones (perception, encoders), so a
+    run logs the true ones beside them."""
+    return scenario.perception.enabled or scenario.model_error.encoder_resolution > 0
+
+
+def add_disturbance_observer(builder: DiagramBuilder, scenario: Scenario,
+                             plant: MultibodyPlant, controls: Controls, state: OutputPort,
+                             torque_held: OutputPort) -> None:
+    """The controller's disturbance (and load) observer, if it has one, on the measured
+    `state` and the torque the arm is given (`torque_held`: the hold's, or the status's)."""
+    controller = controls.controller
+    if controller.disturbance_port is None:
+        return
+    observer = builder.AddNamedSystem("disturbance_observer", DisturbanceObserver(
+        plant, scenario.control.period, scenario.control.disturbance_observer,
+        joint_limits(plant).effort, scenario.control.coulomb_observer,
+        controller.load, scenario.control.load_observer, MAX_PAYLOAD_KG))
+    builder.Connect(state, observer.state_port)
+    builder.Connect(torque_held, observer.torque_port)
+    builder.Connect(observer.GetOutputPort("disturbance"), controller.disturbance_port)
+    if controller.load_port is not None:
+        builder.Connect(observer.GetOutputPort("load_mass"), controller.load_port)
 
 
 def scene_model(scenario: Scenario, scene: Scene) -> tuple[PairTable, ChainKinematics,
@@ -396,19 +437,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[D
         "zero_order_hold", ZeroOrderHold(scenario.control.period, plant.num_actuators())
     )
     builder.Connect(delayed(builder, controls.torque, n, scenario), hold.get_input_port())
-    if controls.controller.disturbance_port is not None:  # it reads the torque held
-        limits = joint_limits(plant)
-        observer_block = builder.AddNamedSystem("disturbance_observer", DisturbanceObserver(
-            plant, scenario.control.period, scenario.control.disturbance_observer,
-            limits.effort, scenario.control.coulomb_observer,
-            controls.controller.load, scenario.control.load_observer, MAX_PAYLOAD_KG))
-        builder.Connect(state, observer_block.state_port)
-        builder.Connect(hold.get_output_port(), observer_block.torque_port)
-        builder.Connect(observer_block.GetOutputPort("disturbance"),
-                        controls.controller.disturbance_port)
-        if controls.controller.load_port is not None:
-            builder.Connect(observer_block.GetOutputPort("load_mass"),
-                            controls.controller.load_port)
+    add_disturbance_observer(builder, scenario, plant, controls, state, hold.get_output_port())
     builder.Connect(hold.get_output_port(), plant.get_actuation_input_port(model))
     logged = {"state": truth, "torque": hold.get_output_port()} | controls.logged
     if scene.person is not None:

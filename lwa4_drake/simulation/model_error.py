@@ -6,8 +6,10 @@ them from it.
 * A payload at the tool (a point mass at payload_com in the tool frame) and a scale on every
   link's mass and inertia: parameters of the simulated plant's context (set_plant_errors).
 * Viscous and Coulomb friction at every joint (JointFriction), and Gaussian torque noise held
-  over each control period (Drake's RandomSource, its default seed: a run is
-  reproducible): generalized forces applied to the plant (add_joint_disturbances).
+  over each control period (TorqueNoise: period k's from the generator seeded (NOISE_SEED,
+  k), so a run is reproducible in any process, as a station's is beside the in-process
+  run; Drake's RandomSource takes each instance's seed from a process-wide counter):
+  generalized forces applied to the plant (add_joint_disturbances).
 * Encoders of finite resolution: the controller, the objective and the filter read
   q rounded to it (the logs keep the truth; measured_state).
 * A control delay of whole periods: the torque passes a DiscreteTimeDelay before the hold.
@@ -18,7 +20,6 @@ them from it.
 from __future__ import annotations
 
 import numpy as np
-from pydrake.common import RandomDistribution
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex, SpatialInertia
 from pydrake.systems.framework import (
@@ -27,11 +28,14 @@ from pydrake.systems.framework import (
     LeafSystem,
     OutputPort,
 )
-from pydrake.systems.primitives import Adder, DiscreteTimeDelay, Gain, RandomSource
+from pydrake.systems.primitives import Adder, DiscreteTimeDelay
 
 from lwa4_drake.common.caching import declare_scratch_plant_context
 from lwa4_drake.control.law.tool_load import ToolLoad
 from lwa4_drake.simulation.scenario import Scenario
+
+#: The torque noise's seed (TorqueNoise).
+NOISE_SEED = 15066
 
 
 def set_plant_errors(plant: MultibodyPlant, plant_context, model: ModelInstanceIndex,
@@ -78,6 +82,22 @@ class JointFriction(LeafSystem):
         self.DeclareStateOutputPort("friction_torque", held)
 
 
+class TorqueNoise(LeafSystem):
+    """Gaussian noise of σ = `sigma` (N·m) at each of n joints, drawn every `period` and
+    held: period k's from the generator seeded (NOISE_SEED, k)."""
+
+    def __init__(self, n: int, sigma: float, period: float) -> None:
+        super().__init__()
+        held = self.DeclareDiscreteState(n)
+
+        def update(context, discrete_state) -> None:
+            k = round(context.get_time() / period)
+            discrete_state.set_value(np.random.default_rng([NOISE_SEED, k]).normal(0.0, sigma, n))
+
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, update)
+        self.DeclareStateOutputPort("torque_noise", held)
+
+
 class QuantizedState(LeafSystem):
     """[round(q / r) r; q̇] of the plant's state: what encoders of resolution r report."""
 
@@ -104,11 +124,8 @@ def add_joint_disturbances(builder: DiagramBuilder, plant: MultibodyPlant, state
         builder.Connect(state, friction.get_input_port())
         forces.append(friction.get_output_port())
     if e.torque_noise > 0:
-        noise = builder.AddNamedSystem("torque_noise_source", RandomSource(
-            RandomDistribution.kGaussian, n, scenario.control.period))
-        scale = builder.AddNamedSystem("torque_noise", Gain(e.torque_noise, n))
-        builder.Connect(noise.get_output_port(), scale.get_input_port())
-        forces.append(scale.get_output_port())
+        forces.append(builder.AddNamedSystem("torque_noise", TorqueNoise(
+            n, e.torque_noise, scenario.control.period)).get_output_port())
     if not forces:
         return
     total = builder.AddNamedSystem("joint_disturbance", Adder(len(forces), n))

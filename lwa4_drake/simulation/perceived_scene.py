@@ -104,10 +104,3 @@ def add_view(builder: DiagramBuilder, scenario: Scenario, table: PairTable,
                             view.GetInputPort(f"{camera}_{suffix}"))
     builder.Connect(observers[0].GetOutputPort("perception_log"), view.GetInputPort("body_log"))
     return view
-
-
-def add_observer(builder: DiagramBuilder, scenario: Scenario, table: PairTable,
-                 person: PersonMotion | None) -> LeafSystem:
-    """The view the control has of the scene, its cameras looking at the truth (in process:
-    over LCM the station has the cameras and the controller the view)."""
-    return add_view(builder, scenario, table, add_cameras(builder, scenario, table, person))
