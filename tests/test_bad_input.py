@@ -275,11 +275,7 @@ def test_overrides_leave_the_callers_document_as_it_was():
 
 
 @pytest.mark.parametrize("name, overrides, expected", [
-    ("serve_lean", ["perception.enabled=true"], "perception.enabled: not over LCM yet"),
-    ("benchmark", ["model_error.payload_mass=0.3"],
-     "model_error: only control_delay runs over LCM yet"),
-    ("benchmark", ["model_error.control_delay=1", "model_error.friction=true"],
-     "model_error: only control_delay runs over LCM yet"),
+    ("benchmark", ["controller=drake_diffik"], "controller: only task_space runs over LCM"),
     ("benchmark", ["log_period=0.0015"],
      "log_period: must be a multiple of control.period over LCM"),
 ])

@@ -20,10 +20,12 @@ from lwa4_drake.hardware.over_lcm import process_command, run_over_lcm
 from lwa4_drake.results.run_folder import load_metrics, load_series
 from lwa4_drake.simulation.scenario import load_scenario, scenario_yaml
 from lwa4_drake.simulation.simulate import simulate
+from lwa4_drake.studies.campaign.faults import level_overrides
 
 WHY = namespace_unavailable()
 pytestmark = pytest.mark.skipif(WHY is not None, reason=f"no network namespace: {WHY}")
 FIELDS = ("q", "qdot", "torque", "tip_position", "distances", "safety", "path", "person_pose")
+PERCEIVED_FIELDS = ("perception", "perception_margin", "perceived_distances")
 
 
 @pytest.mark.parametrize("name, overrides", [
@@ -31,12 +33,23 @@ FIELDS = ("q", "qdot", "torque", "tip_position", "distances", "safety", "path", 
     ("serve_lean", ["duration=0.3", "trajectory.allowed_delay=0.1"]),  # filter, person, path
     ("serve_lean", ["duration=0.3", "trajectory.allowed_delay=0.1",
                     "model_error.control_delay=1"]),  # a real arm's bus: a cycle late
+    # the cameras' frames on the bus, the tracker and the observers in the controller, the
+    # arm as it really is in the station (the fault campaigns' default+identified)
+    ("serve_lean", ["duration=0.5", "trajectory.allowed_delay=0.1",
+                    "model_error.control_delay=1", *level_overrides("default+identified")]),
+    # a frame that arrives as it is captured, lost frames; encoders, torque noise, masses
+    ("serve_raise_hand", ["duration=0.3", "trajectory.allowed_delay=0.1",
+                          "perception.enabled=true", "perception.latency=0.0",
+                          "perception.dropout=0.3", "model_error.encoder_resolution=1.0e-4",
+                          "model_error.torque_noise=0.2", "model_error.mass_scale=1.1",
+                          "control.disturbance_observer=0.005"]),
 ])
 def test_lockstep_over_lcm_is_the_in_process_run_bit_for_bit(tmp_path, name, overrides):
     """Every logged array equal, not close: the doubles travel unchanged in lcmt_iiwa_status
     and lcmt_scope, the command of t_k is applied over [t_k+d, t_k+d+1) as the in-process
-    delay and hold apply it, and the controller's discrete update runs at the tick's
-    inputs, as the simulator's."""
+    delay and hold apply it, the frames that arrive at t_k reach the controller's tracker
+    at t_k, and the controller's discrete update runs at the tick's inputs, as the
+    simulator's."""
     scenario = load_scenario(name, overrides)
     metrics = run_over_lcm(scenario, tmp_path / "run", lockstep=True, netns=True,
                            replay=False, figures=False)
@@ -44,8 +57,9 @@ def test_lockstep_over_lcm_is_the_in_process_run_bit_for_bit(tmp_path, name, ove
     assert metrics["station"]["refused_commands"] == {}
     over, inside = load_series(tmp_path / "run"), simulate(scenario)
     assert np.array_equal(over.t, inside.t)
-    for field in FIELDS:
-        assert np.array_equal(getattr(over, field), getattr(inside, field)), field
+    for field in FIELDS + (PERCEIVED_FIELDS if scenario.perception.enabled else ()):
+        assert np.array_equal(getattr(over, field), getattr(inside, field), equal_nan=True), \
+            field
     # a command a status; a status LCM lost is sent again, and answered again
     assert (tmp_path / "run" / "traffic.csv").read_text().count("COMMAND") >= len(over.t)
 

@@ -30,8 +30,11 @@ DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0"
 STATUS_CHANNEL = "LWA4_STATUS"
 COMMAND_CHANNEL = "LWA4_COMMAND"
 SKELETON_CHANNEL = "LWA4_SKELETON"
+#: Each camera's frames (perception/camera.py), by camera name.
+CAMERA_CHANNELS = {"body": "LWA4_BODY_CAMERA", "face": "LWA4_FACE_CAMERA"}
 #: Each channel's port, after the URL's own (the status's).
-PORT_OFFSETS = {STATUS_CHANNEL: 0, COMMAND_CHANNEL: 1, SKELETON_CHANNEL: 2}
+PORT_OFFSETS = {STATUS_CHANNEL: 0, COMMAND_CHANNEL: 1, SKELETON_CHANNEL: 2,
+                CAMERA_CHANNELS["body"]: 3, CAMERA_CHANNELS["face"]: 4}
 PROBE_CHANNEL = "LWA4_PROBE"
 #: LCM waits in whole milliseconds; below one, a wait polls, sleeping this long between
 #: polls (s): a process at real-time priority leaves its core to the kernel's network work

@@ -36,15 +36,27 @@ from drake import lcmt_iiwa_command, lcmt_iiwa_status, lcmt_scope
 from pydrake.manipulation import IiwaStatusReceiver
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.lcm import LcmSubscriberSystem
-from pydrake.systems.primitives import Multiplexer, PassThrough
+from pydrake.systems.primitives import ConstantVectorSource, Multiplexer, PassThrough
 
 from lwa4_drake.control.law.kernels import OK
 from lwa4_drake.hardware import bus
 from lwa4_drake.hardware.collector import collector_paused
 from lwa4_drake.hardware.logfile import save_log
 from lwa4_drake.hardware.station import check_over_lcm, tick_times
+from lwa4_drake.perception.camera import (
+    FRAME_COUNTS,
+    SensorSettings,
+    arrived_frames,
+    frames_size,
+)
 from lwa4_drake.person.body import POSE_NAMES
-from lwa4_drake.simulation.diagram import Controls, add_controls, scene_model
+from lwa4_drake.simulation.diagram import (
+    Controls,
+    add_controls,
+    add_disturbance_observer,
+    scene_model,
+)
+from lwa4_drake.simulation.perceived_scene import camera_settings
 from lwa4_drake.simulation.scenario import Scenario
 from lwa4_drake.simulation.scene import add_model_scene
 from lwa4_drake.simulation.simulate import resolve_gain
@@ -65,7 +77,9 @@ class ControllerLog:
 
 def build_controller(scenario: Scenario, link: bus.Bus) -> tuple[Diagram, Controls, dict]:
     """The controller's diagram: the status subscriber, the scene's model (its person posed
-    by the exported `skeleton` input), the controls; and the ports the loop reads."""
+    by the exported `skeleton` input, or with perception seen through the cameras' frames,
+    the exported inputs `NAME_frames`), the controls and their disturbance observer (on the
+    torque the status reports applied); and the ports the loop reads."""
     builder = DiagramBuilder()
     status = builder.AddNamedSystem("status_subscriber", LcmSubscriberSystem.Make(
         bus.STATUS_CHANNEL, lcmt_iiwa_status, link[bus.STATUS_CHANNEL], use_cpp_serializer=True))
@@ -75,19 +89,89 @@ def build_controller(scenario: Scenario, link: bus.Bus) -> tuple[Diagram, Contro
     state = builder.AddNamedSystem("measured_state", Multiplexer([n, n]))
     builder.Connect(receiver.GetOutputPort("position_measured"), state.get_input_port(0))
     builder.Connect(receiver.GetOutputPort("velocity_estimated"), state.get_input_port(1))
+    perceived = scenario.perception.enabled
     skeleton = None
     if scenario.person.enabled:
-        tracker = builder.AddNamedSystem("skeleton", PassThrough(3 * len(POSE_NAMES)))
-        builder.ExportInput(tracker.get_input_port(), "skeleton")
-        skeleton = tracker.get_output_port()
-    scene = add_model_scene(builder, scenario, state.get_output_port(), skeleton)
+        size = 3 * len(POSE_NAMES)
+        if perceived:  # the model's person at rest, which nothing reads: the frames carry him
+            skeleton = builder.AddNamedSystem("person_unseen", ConstantVectorSource(
+                np.zeros(size))).get_output_port()
+        else:
+            tracker = builder.AddNamedSystem("skeleton", PassThrough(size))
+            builder.ExportInput(tracker.get_input_port(), "skeleton")
+            skeleton = tracker.get_output_port()
     measured = state.get_output_port()  # the truth is not the controller's to know
-    controls = add_controls(builder, scenario, scene, measured, measured,
-                            *scene_model(scenario, scene))
+    scene = add_model_scene(builder, scenario, measured, skeleton)
+    table, chain, q0, tip0 = scene_model(scenario, scene)
+    frames = None
+    if perceived:
+        frames = {}
+        for name, sensor in camera_settings(scenario, table).items():
+            inlet = builder.AddNamedSystem(f"{name}_frames", PassThrough(
+                frames_size(sensor, len(table.obstacles))))
+            builder.ExportInput(inlet.get_input_port(), f"{name}_frames")
+            frames[name] = inlet.get_output_port()
+    controls = add_controls(builder, scenario, scene, measured, None, table, chain, q0, tip0,
+                            frames)
+    add_disturbance_observer(builder, scenario, scene.plant, controls, measured,
+                             receiver.GetOutputPort("torque_commanded"))
     diagram = builder.Build()
     diagram.set_name(f"{scenario.name}_controller")
     return diagram, controls, {"status_subscriber": status,
-                               "position": receiver.GetOutputPort("position_measured")}
+                               "position": receiver.GetOutputPort("position_measured"),
+                               "cameras": {name: camera_settings(scenario, table)[name]
+                                           for name in frames or {}},
+                               "obstacles": len(table.obstacles)}
+
+
+class CameraInlet:
+    """One camera's frames as the controller hears them (lcmt_scope of perception/camera.py's
+    `frames` vectors, stamped with their arrival tick) and fixes them on the diagram's
+    input: at each tick answered, every frame heard for it or before and not yet given, in
+    the order of capture, with the camera's newest counts; else none."""
+
+    def __init__(self, sensor: SensorSettings, obstacles: int, port, root) -> None:
+        self.sensor, self.obstacles, self.port, self.root = sensor, obstacles, port, root
+        self.heard: dict[int, np.ndarray] = {}  # by utime
+        self.given = -2  # the utime given last: a repeat of a tick given is not heard
+        self.counts = np.zeros(FRAME_COUNTS)
+        self.empty = True  # the input holds no frame
+        self.fix([])
+
+    def hear(self, data: bytes) -> None:
+        message = lcmt_scope.decode(data)
+        if message.utime > self.given + 1:  # (the station repeats a tick's messages)
+            self.heard[message.utime] = np.asarray(message.value)
+
+    def has(self, t: float) -> bool:
+        return any(bus.matches(u, t) for u in self.heard)
+
+    def give(self, t: float) -> None:
+        """Fix the frames heard for t or before."""
+        self.given = bus.utime(t)
+        due = sorted(u for u in self.heard if u <= self.given + 1)
+        if not due and self.empty:
+            return
+        messages = [self.heard.pop(u) for u in due]
+        if messages:
+            self.counts = messages[-1][:FRAME_COUNTS]
+        self.fix(messages)
+
+    def fix(self, messages: list[np.ndarray]) -> None:
+        captures, points = [], []
+        for message in messages:
+            c, p = arrived_frames(message, self.sensor, self.obstacles)
+            captures.append(c)
+            points.append(p)
+        vector = np.full(frames_size(self.sensor, self.obstacles), np.nan)
+        vector[:FRAME_COUNTS] = self.counts
+        if messages:
+            captures, points = np.concatenate(captures), np.concatenate(points)
+            order = np.argsort(captures)[:self.sensor.slots]
+            slots = vector[FRAME_COUNTS:].reshape(self.sensor.slots, -1)
+            slots[:order.size, 0], slots[:order.size, 1:] = captures[order], points[order]
+        self.empty = not messages or np.isnan(vector[FRAME_COUNTS])
+        self.port.FixValue(self.root, vector)
 
 
 def command_bytes(t: float, position: np.ndarray, torque: np.ndarray) -> bytes:
@@ -118,7 +202,7 @@ def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> Control
     skeletons: dict[int, list[float]] = {}  # the skeletons heard, by utime
     link[bus.STATUS_CHANNEL].Subscribe(bus.STATUS_CHANNEL,
                   lambda data: heard.append(lcmt_iiwa_status.decode(data).utime))
-    tracked = scenario.person.enabled
+    tracked = scenario.person.enabled and not scenario.perception.enabled
     if tracked:
         def hear_skeleton(data: bytes) -> None:
             message = lcmt_scope.decode(data)
@@ -126,8 +210,14 @@ def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> Control
 
         link[bus.SKELETON_CHANNEL].Subscribe(bus.SKELETON_CHANNEL, hear_skeleton)
         skeleton_input = diagram.GetInputPort("skeleton")
+    cameras = {name: CameraInlet(sensor, systems["obstacles"],
+                                 diagram.GetInputPort(f"{name}_frames"), root)
+               for name, sensor in systems["cameras"].items()}
+    for name, inlet in cameras.items():
+        link[bus.CAMERA_CHANNELS[name]].Subscribe(bus.CAMERA_CHANNELS[name], inlet.hear)
     log, spec = ControllerLog(), scenario.station
-    channels = [bus.STATUS_CHANNEL] + ([bus.SKELETON_CHANNEL] if tracked else [])
+    channels = [bus.STATUS_CHANNEL] + ([bus.SKELETON_CHANNEL] if tracked else []) + [
+        bus.CAMERA_CHANNELS[name] for name in cameras]
     times = tick_times(scenario)
     last, answer = None, b""  # the tick answered last (its update applied), its command
     while (k := 0 if last is None else last + 1) < len(times):
@@ -143,9 +233,10 @@ def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> Control
             heard[:] = [u for u in heard if u >= times[k] * 1e6 - 1]
             if lockstep:
                 skeleton = any(bus.matches(u, times[k]) for u in skeletons)
+                frames = all(inlet.has(times[k]) for inlet in cameras.values())
             else:
-                skeleton = last is not None or bool(skeletons)
-            return bool(heard) and (not tracked or skeleton)
+                skeleton, frames = last is not None or bool(skeletons), True
+            return bool(heard) and (not tracked or skeleton) and frames
 
         if not link.wait_until(channels, ready, timeout):
             log.status, log.message = "stale", (
@@ -161,6 +252,8 @@ def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> Control
         status.ExecuteForcedEvents(status_context)
         if tracked and skeletons:
             skeleton_input.FixValue(root, skeletons[max(skeletons)])
+        for inlet in cameras.values():
+            inlet.give(times[j])
         if root.get_time() != times[j]:  # (else set after the last tick, the path computed)
             root.SetTime(times[j])
         if last is None:

@@ -4,7 +4,7 @@ own), then the usual run folder from their logs, with the message traffic (traff
 and the timing (timing.json; its percentiles in metrics.json, real time only).
 
 The series is the in-process one's (simulation/simulate.collect): the station's state,
-torque and person, the controller's logs at the same ticks (a tick it did not answer
+torque, person and true distances, the controller's logs at the same ticks (a tick it did not answer
 repeats its last answer); a run the station stopped has
 status "stopped" and the cause, and metrics.json's "station" says how the arm came to rest.
 """
@@ -122,6 +122,10 @@ def run_pair(scenario: Scenario, work: Path, lockstep: bool, netns: bool | Names
     return logs[0], logs[1], "; ".join(errors), policies
 
 
+#: What the station logs, and the series takes from it: the truth.
+STATION_LOGS = ("state", "torque", "person", "truth")
+
+
 def series_of(scenario: Scenario, station: dict, controller: dict, gain: float) -> TimeSeries:
     """The run's TimeSeries: the station's samples with the controller's rows of the same
     ticks. A tick the controller did not answer (real time: skipped; a controller lost)
@@ -130,9 +134,7 @@ def series_of(scenario: Scenario, station: dict, controller: dict, gain: float) 
     period = scenario.control.period
     ticks = np.rint(controller["t"] / period).astype(int)
     rows = np.searchsorted(ticks, np.rint(station["t"] / period).astype(int), side="right") - 1
-    data = {"state": station["state"], "torque": station["torque"]}
-    if scenario.person.enabled:
-        data["person"] = station["person"]
+    data = {key: station[key] for key in STATION_LOGS if key in station}
     for key in handles.loggers.keys() - data.keys():
         size = handles.loggers[key].get_input_port().size()
         data[key] = controller[key][np.maximum(rows, 0)] if ticks.size else \

@@ -1,7 +1,12 @@
-"""The simulated LWA4 station (`lwa4-sim station`): the plant, the scene and the person,
-publishing the arm's status (Drake's lcmt_iiwa_status: 7 joints' positions, velocities,
-torques) and the person's skeleton (lcmt_scope: [θ, θ̇, θ̈], what a skeleton tracker would
-publish) every control period, and applying the torque commands it receives.
+"""The simulated LWA4 station (`lwa4-sim station`): the plant as it really is (the
+model_error section's payload, masses, friction and torque noise; the encoders' resolution
+in the status), the scene and the person, publishing the arm's status (Drake's
+lcmt_iiwa_status: 7 joints' positions, velocities, the torques applied) every control period
+and applying the torque commands it receives. The person goes on the bus as a sensor would
+see him: without perception, his skeleton every period (lcmt_scope: [θ, θ̇, θ̈], what an
+ideal skeleton tracker would publish); with it, each camera's frames (perception/camera.py,
+lcmt_scope: its `frames` vector) at the tick they arrive, the camera's rate and latency, as a
+camera driver publishes them. The controller tracks them.
 
 The command answering t_k is applied over [t_k+d, t_k+d+1), d = model_error.control_delay
 periods (the in-process DiscreteTimeDelay before the hold; no torque before the first).
@@ -28,20 +33,21 @@ from __future__ import annotations
 import math
 import time
 from collections import Counter
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from drake import lcmt_iiwa_status, lcmt_scope
 from pydrake.manipulation import IiwaStatusSender
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import Diagram, DiagramBuilder, TriggerType
+from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort, TriggerType
 from pydrake.systems.lcm import LcmPublisherSystem, LcmScopeSystem
 from pydrake.systems.primitives import Demultiplexer
 
 from lwa4_drake.common.errors import ScenarioError
 from lwa4_drake.hardware.actuation import StationActuation
 from lwa4_drake.hardware.bus import (
+    CAMERA_CHANNELS,
     COMMAND_CHANNEL,
     SKELETON_CHANNEL,
     STATUS_CHANNEL,
@@ -53,8 +59,20 @@ from lwa4_drake.hardware.collector import collector_paused
 from lwa4_drake.hardware.logfile import save_log
 from lwa4_drake.hardware.messages import Command, read_command
 from lwa4_drake.robot.limits import joint_limits
-from lwa4_drake.simulation.diagram import log_ports
-from lwa4_drake.simulation.scenario import ControllerKind, ModelErrorSpec, Scenario
+from lwa4_drake.perception.camera import FRAME_COUNTS
+from lwa4_drake.simulation.diagram import (
+    add_true_distances,
+    log_ports,
+    logs_true_distances,
+    scene_model,
+)
+from lwa4_drake.simulation.model_error import (
+    add_joint_disturbances,
+    measured_state,
+    set_plant_errors,
+)
+from lwa4_drake.simulation.perceived_scene import add_cameras
+from lwa4_drake.simulation.scenario import ControllerKind, Scenario
 from lwa4_drake.simulation.scene import add_scene
 from lwa4_drake.simulation.stepping import simulator_config
 
@@ -68,20 +86,7 @@ STEP_RESERVE_DECAY = 0.99
 
 
 def check_over_lcm(scenario: Scenario) -> None:
-    """What the hardware path does not run yet, refused in one line: perception (the
-    station would publish the tracker's estimates), model errors other than the command's
-    delay (the station's plant and encoders) and the disturbance observer (the torque
-    held)."""
-    if scenario.perception.enabled:
-        raise ScenarioError("perception.enabled: not over LCM yet (the station would own "
-                            "the tracker); run it in process")
-    if replace(scenario.model_error, control_delay=0) != ModelErrorSpec():
-        raise ScenarioError("model_error: only control_delay runs over LCM yet (the "
-                            "station would own the plant's errors and the encoders); run "
-                            "the others in process")
-    if scenario.control.disturbance_observer > 0:
-        raise ScenarioError("control.disturbance_observer: not over LCM yet (it reads the "
-                            "torque the station holds); run it in process")
+    """What the hardware path does not run, refused in one line."""
     if scenario.controller != ControllerKind.TASK_SPACE.value:
         raise ScenarioError("controller: only task_space runs over LCM")
     ratio = scenario.log_period / scenario.control.period
@@ -106,6 +111,7 @@ class StationLog:
     state: np.ndarray
     torque: np.ndarray
     person: np.ndarray
+    truth: np.ndarray | None = None  # the true distances' objective, where it is logged
     stop_time: float | None = None  # when the protective stop began (s)
     stop_cause: str = ""
     refused: Counter = field(default_factory=Counter)
@@ -120,14 +126,17 @@ class StationLog:
 
 
 def build_station(scenario: Scenario, link: Bus) -> tuple[Diagram, dict]:
-    """The station's diagram: the scene, its actuation (command or protective stop, the
-    exported inputs "command" and "stop"), the status and skeleton publishers and the
-    loggers; and its systems by name."""
+    """The station's diagram: the scene with the plant's errors (friction, torque noise;
+    the payload and masses are set on its context, set_plant_errors), its actuation (command
+    or protective stop, the exported inputs "command" and "stop"), the status (the encoders'
+    positions), the skeleton's or, with perception, the cameras' publishers, the true
+    distances where the control's are not, and the loggers; and its systems by name."""
     builder = DiagramBuilder()
     scene = add_scene(builder, scenario)
     plant, model = scene.plant, scene.model
     n = plant.num_velocities()
     state = plant.get_state_output_port(model)
+    add_joint_disturbances(builder, plant, state, scenario)
     actuation = builder.AddNamedSystem("station_actuation", StationActuation(plant))
     builder.Connect(state, actuation.state_port)
     torque = actuation.get_output_port()
@@ -135,33 +144,50 @@ def build_station(scenario: Scenario, link: Bus) -> tuple[Diagram, dict]:
     builder.ExportInput(actuation.command_port, "command")
     builder.ExportInput(actuation.stop_port, "stop")
     split = builder.AddNamedSystem("state_split", Demultiplexer([n, n]))
-    builder.Connect(state, split.get_input_port())
+    builder.Connect(measured_state(builder, state, n, scenario), split.get_input_port())
     sender = builder.AddNamedSystem("status_sender", IiwaStatusSender(n))
     for name, port in (("position_commanded", split.get_output_port(0)),
                        ("position_measured", split.get_output_port(0)),
                        ("velocity_estimated", split.get_output_port(1)),
                        ("torque_commanded", torque), ("torque_measured", torque)):
         builder.Connect(port, sender.GetInputPort(name))
-    forced = {TriggerType.kForced}
-    publishers = {"status": builder.AddNamedSystem("status_publisher", LcmPublisherSystem.Make(
-        STATUS_CHANNEL, lcmt_iiwa_status, link[STATUS_CHANNEL], use_cpp_serializer=True,
-        publish_triggers=forced))}
-    builder.Connect(sender.get_output_port(), publishers["status"].get_input_port())
+    publishers = {"status": scope_publisher(builder, link, STATUS_CHANNEL,
+                                            sender.get_output_port(), lcmt_iiwa_status)}
     logged = {"state": state, "torque": torque}
+    table, chain, _, _ = scene_model(scenario, scene)
+    cameras = {}
+    if scenario.perception.enabled:  # the cameras' frames, not the skeleton
+        for name, frames in add_cameras(builder, scenario, table, scene.person).items():
+            publishers[name] = scope_publisher(builder, link, CAMERA_CHANNELS[name], frames)
+            cameras[name] = frames
+    elif scene.person is not None:
+        publishers["skeleton"] = scope_publisher(builder, link, SKELETON_CHANNEL,
+                                                 scene.person.GetOutputPort("skeleton"))
     if scene.person is not None:
-        skeleton = scene.person.GetOutputPort("skeleton")
-        scope = builder.AddNamedSystem("skeleton_scope", LcmScopeSystem(skeleton.size()))
-        builder.Connect(skeleton, scope.get_input_port())
-        publishers["skeleton"] = builder.AddNamedSystem(
-            "skeleton_publisher", LcmPublisherSystem.Make(
-                SKELETON_CHANNEL, lcmt_scope, link[SKELETON_CHANNEL], use_cpp_serializer=True,
-                publish_triggers=forced))
-        builder.Connect(scope.get_output_port(), publishers["skeleton"].get_input_port())
         logged["person"] = scene.person.GetOutputPort("pose")
+    if logs_true_distances(scenario):
+        logged["truth"] = add_true_distances(builder, scenario, scene, table, chain,
+                                             state).GetOutputPort("objective")
     loggers = log_ports(builder, logged, scenario.log_period)
     diagram = builder.Build()
     diagram.set_name(f"{scenario.name}_station")
-    return diagram, {"plant": plant, "publishers": publishers, "loggers": loggers}
+    return diagram, {"plant": plant, "model": model, "publishers": publishers,
+                     "cameras": cameras, "loggers": loggers}
+
+
+def scope_publisher(builder: DiagramBuilder, link: Bus, channel: str, port: OutputPort,
+                    message_type=None) -> LcmPublisherSystem:
+    """A publisher of `port` on `channel` when forced: its message (`message_type`), or the
+    vector as an lcmt_scope (utime: the context's time)."""
+    if message_type is None:
+        scope = builder.AddNamedSystem(f"{channel.lower()}_scope", LcmScopeSystem(port.size()))
+        builder.Connect(port, scope.get_input_port())
+        port, message_type = scope.get_output_port(), lcmt_scope
+    publisher = builder.AddNamedSystem(f"{channel.lower()}_publisher", LcmPublisherSystem.Make(
+        channel, message_type, link[channel], use_cpp_serializer=True,
+        publish_triggers={TriggerType.kForced}))
+    builder.Connect(port, publisher.get_input_port())
+    return publisher
 
 
 def run_station(scenario: Scenario, link: Bus, lockstep: bool) -> StationLog:
@@ -173,7 +199,9 @@ def run_station(scenario: Scenario, link: Bus, lockstep: bool) -> StationLog:
     simulator = Simulator(diagram)
     ApplySimulatorConfig(simulator_config(scenario), simulator)
     root = simulator.get_mutable_context()
-    plant.SetPositions(plant.GetMyContextFromRoot(root), scenario.q0)
+    plant_context = plant.GetMyContextFromRoot(root)
+    plant.SetPositions(plant_context, scenario.q0)
+    set_plant_errors(plant, plant_context, systems["model"], scenario)
     command_port, stop_port = diagram.GetInputPort("command"), diagram.GetInputPort("stop")
     command_port.FixValue(root, np.zeros(len(effort)))
     stop_port.FixValue(root, [0.0])
@@ -200,9 +228,19 @@ def run_station(scenario: Scenario, link: Bus, lockstep: bool) -> StationLog:
 
     commands = [COMMAND_CHANNEL]
     link[COMMAND_CHANNEL].Subscribe(COMMAND_CHANNEL, receive)
-    # the skeleton before the status: the controller answers the status, the skeleton in hand
-    publish = [(p, p.GetMyContextFromRoot(root)) for _, p in sorted(
+    # the skeleton or the frames before the status: the controller answers the status, them
+    # in hand; a camera's frames only on a frame's arrival (in lockstep every tick, so that
+    # the controller knows when none comes)
+    cameras = systems["cameras"]
+    publish = [(p, p.GetMyContextFromRoot(root), cameras.get(name)) for name, p in sorted(
         systems["publishers"].items(), key=lambda item: item[0] == "status")]
+
+    def publish_tick() -> None:
+        for system, context, frames in publish:
+            if frames is None or lockstep or not np.isnan(frames.Eval(
+                    frames.get_system().GetMyContextFromRoot(root))[FRAME_COUNTS]):
+                system.ForcedPublish(context)
+
     spec, period = scenario.station, scenario.control.period
     delay = scenario.model_error.control_delay
     applied, lost = -1, False  # the utime of the command applied last
@@ -210,21 +248,21 @@ def run_station(scenario: Scenario, link: Bus, lockstep: bool) -> StationLog:
     ticks = tick_times(scenario)
     sent, deadline = np.zeros(len(ticks)), np.full(len(ticks), np.nan)  # perf_counter s
     for k, t in enumerate(ticks):
-        if lockstep or k == 0:
+        if k == 0:  # Initialize left the context at t = 0 before the tick's updates, as the
+            pass    # in-process logs see it (AdvanceTo(0) would make them)
+        elif lockstep:
             simulator.AdvanceTo(t)
         elif delay == 0:  # simulated within the last period: the status goes out on its tick
             time.sleep(max(0.0, start + t - time.perf_counter()))
         else:  # simulated too; the commands on their way are heard until the tick
             link.wait_until(commands, lambda: False, max(0.0, start + t - time.perf_counter()))
         sent[k] = time.perf_counter()
-        for system, context in publish:
-            system.ForcedPublish(context)
+        publish_tick()
         if k == 0 or (lockstep and not lost):  # say it again until it is answered
             until = sent[k] + (spec.start_timeout if k == 0 else spec.lockstep_timeout)
             while not link.wait_until(commands, lambda: answered(t), RESEND_S) \
                     and time.perf_counter() < until:
-                for system, context in publish:
-                    system.ForcedPublish(context)
+                publish_tick()
             if k == 0 and not answered(t):
                 raise BusError(f"no command from the controller within "
                                f"station.start_timeout ({spec.start_timeout:g} s)")
@@ -270,6 +308,7 @@ def run_station(scenario: Scenario, link: Bus, lockstep: bool) -> StationLog:
     log.state, log.torque = (logs[key].data()[:, :count].T for key in ("state", "torque"))
     log.person = logs["person"].data()[:, :count].T if "person" in logs else \
         np.zeros((count, 0))
+    log.truth = logs["truth"].data()[:, :count].T if "truth" in logs else None
     return log
 
 
@@ -300,7 +339,9 @@ def station_process(scenario: Scenario, url: str, suffix: str, lockstep: bool,
     with collector_paused():
         log = run_station(scenario, Bus(url, suffix), lockstep)
     save_log(log_file, {"t": log.t, "state": log.state, "torque": log.torque,
-                        "person": log.person, "sent": np.array(log.sent),
+                        "person": log.person, **({} if log.truth is None else
+                                                 {"truth": log.truth}),
+                        "sent": np.array(log.sent),
                         "round_trip": np.array(log.round_trip), "missed": np.array(log.missed),
                         "traffic": np.array([(w, u) for w, u, _ in log.traffic]).reshape(-1, 2)},
              {"stop_time": log.stop_time, "stop_cause": log.stop_cause,
