@@ -38,6 +38,7 @@ leg's goal.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -122,15 +123,23 @@ class ScaledPath:
     def _cap_speeds(self) -> np.ndarray:
         return self.speed_cap.speeds(self.peak_speed, self.acceleration, self.length)
 
+    @cached_property
+    def _cap_lists(self) -> tuple[list[float], list[float], list[float]]:
+        """The cap's arc, caps and node speeds as Python floats (asked for every tick)."""
+        cap = self.speed_cap
+        return cap.arc.tolist(), cap.cap.tolist(), self._cap_speeds.tolist()
+
     def allowed_speed(self, s: float) -> float:
         """The peak speed, or within a speed cap the node speeds' braking curve at s."""
-        cap = self.speed_cap
-        if cap is None or s >= cap.arc[-1]:
+        if self.speed_cap is None:
             return self.peak_speed
-        k = segment(cap.arc, s)
-        ahead = self._cap_speeds[k + 1]
-        return min(cap.cap[k], self.peak_speed,
-                   math.sqrt(ahead * ahead + 2.0 * self.acceleration * (cap.arc[k + 1] - s)))
+        arc, caps, speeds = self._cap_lists
+        if s >= arc[-1]:
+            return self.peak_speed
+        k = min(max(bisect.bisect_right(arc, s) - 1, 0), len(arc) - 2)  # as segment()
+        ahead = speeds[k + 1]
+        return min(caps[k], self.peak_speed,
+                   math.sqrt(ahead * ahead + 2.0 * self.acceleration * (arc[k + 1] - s)))
 
     # (cached: the path block asks for these every control tick)
     @cached_property
@@ -183,8 +192,29 @@ class ScaledPath:
     def tangent(self, s: float, t: float, return_time: float) -> np.ndarray:
         """p′(s): along the line on the way out and while waiting at the far end (where the
         path may still back off), against it once the way back has begun."""
+        return self.direction * self.heading(s, t, return_time)
+
+    def heading(self, s: float, t: float, return_time: float) -> float:
+        """1 where p′(s) is along the line, −1 where against it (tangent)."""
         back = s > self.length or self.goal(s, t, return_time) > self.length
-        return -self.direction if back else self.direction
+        return -1.0 if back else 1.0
+
+    @cached_property
+    def unit(self) -> tuple[float, float, float]:
+        """û as Python floats (the path block's outputs are built from them every tick)."""
+        return tuple(self.direction.tolist())
+
+    @cached_property
+    def _start(self) -> tuple[float, float, float]:
+        return tuple(np.asarray(self.start, dtype=float).tolist())
+
+    def motion(self, s: float, s_dot: float, s_ddot: float, heading: float) -> np.ndarray:
+        """[p(s), p′(s) ṡ, p′(s) s̈] of the line (p″ = 0), p′ = heading · û."""
+        (x, y, z), (ux, uy, uz) = self._start, self.unit
+        k = self.length - abs(self.length - s)
+        tx, ty, tz = heading * ux, heading * uy, heading * uz
+        return np.array((x + k * ux, y + k * uy, z + k * uz, tx * s_dot, ty * s_dot, tz * s_dot,
+                         tx * s_ddot, ty * s_ddot, tz * s_ddot))
 
     def point(self, s: float) -> np.ndarray:
         """p(s)."""
@@ -236,17 +266,18 @@ def path_state(path: ScaledPath, polynomial: PiecewisePolynomial, state: np.ndar
     if mode == 0.0:  # on schedule (a stop begins from it)
         s, s_dot = path.scheduled(t)
     if mode == 0.0 and stop_deceleration is None:
-        tangent = path.direction if t < path.nominal_return else -path.direction
+        heading = 1.0 if t < path.nominal_return else -1.0
         motion = np.concatenate([polynomial.EvalDerivative(t, k).ravel() for k in range(3)])
-        s_ddot = float(motion[6:] @ tangent)
+        s_ddot = float(motion[6:] @ (path.direction * heading))
     else:
-        tangent = path.tangent(s, t, return_time)
+        heading = path.heading(s, t, return_time)
         s_ddot = path.nominal_acceleration(s, s_dot, t, return_time, period) \
             if stop_deceleration is None else \
             stopping_acceleration(stop_deceleration, s_dot, period)
-        motion = np.concatenate([path.point(s), tangent * s_dot, tangent * s_ddot])
-    return motion, np.concatenate([[s, s_dot, s_ddot, path.end], tangent,
-                                   [path.scheduled(t)[0]]])
+        motion = path.motion(s, s_dot, s_ddot, heading)
+    ux, uy, uz = path.unit
+    return motion, np.array((s, s_dot, s_ddot, path.end, heading * ux, heading * uy,
+                             heading * uz, path.scheduled(t)[0]))
 
 
 def homeward(path: ScaledPath, state: np.ndarray, s_ddot: float, t: float

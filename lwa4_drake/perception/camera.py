@@ -108,12 +108,13 @@ class Camera(LeafSystem):
         def due(frame: float, t: float) -> bool:
             return frame / sensor.rate <= t + TIME_TOLERANCE_S
 
-        def arriving(queue: np.ndarray, t: float) -> np.ndarray:
-            """The slots whose frame arrives by t, oldest first."""
-            ready = np.flatnonzero(queue[:, 0] + sensor.latency <= t + TIME_TOLERANCE_S)
-            return ready[np.argsort(queue[ready, 0])] if ready.size > 1 else ready
+        def arriving(queue: np.ndarray, t: float) -> list[int]:
+            """The slots whose frame arrives by t, oldest first (a loop: there are a few)."""
+            ready = [i for i in range(slots)
+                     if queue[i, 0] + sensor.latency <= t + TIME_TOLERANCE_S]  # (NaN: empty)
+            return sorted(ready, key=lambda i: queue[i, 0]) if len(ready) > 1 else ready
 
-        empty = np.full(slots * slot, np.nan)
+        empty = np.full(FRAME_COUNTS + slots * slot, np.nan)  # (no frame: the counts alone)
 
         def calc(context, out: BasicVector) -> None:
             x, t = context.get_discrete_state_vector().value(), context.get_time()
@@ -121,13 +122,14 @@ class Camera(LeafSystem):
             delivered = arriving(queue, t)
             fresh = capture(sensor, int(x[0]), t, self.true_motion_port.Eval(context)) \
                 if immediate and due(x[0], t) else None
-            if delivered.size == 0 and fresh is None:
-                out.SetFromVector(np.concatenate([x[:FRAME_COUNTS], empty]))
+            if not delivered and fresh is None:
+                empty[:FRAME_COUNTS] = x[:FRAME_COUNTS]
+                out.SetFromVector(empty)
                 return
             frames = np.full((slots, slot), np.nan)
-            frames[:delivered.size] = queue[delivered]
+            frames[:len(delivered)] = queue[delivered]
             if fresh is not None:
-                frames[delivered.size, 0], frames[delivered.size, 1:] = t, fresh
+                frames[len(delivered), 0], frames[len(delivered), 1:] = t, fresh
             out.SetFromVector(np.concatenate([x[:FRAME_COUNTS], frames.ravel()]))
 
         self.DeclareVectorOutputPort(
@@ -139,7 +141,7 @@ class Camera(LeafSystem):
             x, t = context.get_discrete_state_vector().value(), context.get_time()
             queue = x[FRAME_COUNTS:].reshape(slots, slot)
             delivered = arriving(queue, t)
-            if not due(x[0], t) and delivered.size == 0:
+            if not due(x[0], t) and not delivered:
                 return  # no capture and no arrival at this tick: the state stays
             x = x.copy()
             queue = x[FRAME_COUNTS:].reshape(slots, slot)

@@ -27,6 +27,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from lwa4_drake.common.caching import declare_result_cache
+from lwa4_drake.common.jit import jit
 from lwa4_drake.geometry.critical_points import MOTION_SIZE
 from lwa4_drake.perception.camera import (
     FRAME_COUNTS,
@@ -51,6 +52,18 @@ PERCEPTION_LOG_SIZE = 6
 #: The least acceleration (m/s²) a tracker is designed for: a part bounded by 0 (a thigh on
 #: the seat) still gets a filter that follows, its margin the noise's alone.
 MIN_DESIGN_ACCELERATION = 0.1
+
+
+@jit
+def predicted_rows(position: np.ndarray, velocity: np.ndarray, tau: float, m: int, c: int
+                   ) -> np.ndarray:
+    """The tracks predicted τ ahead as motion rows (m × MOTION_SIZE, flat): [p + v τ, v, 0]."""
+    rows = np.zeros(m * MOTION_SIZE)
+    for k in range(m):
+        for i in range(c):
+            rows[k * MOTION_SIZE + i] = position[k * c + i] + velocity[k * c + i] * tau
+            rows[k * MOTION_SIZE + c + i] = velocity[k * c + i]
+    return rows
 
 
 class ObservedScene(LeafSystem):
@@ -116,28 +129,38 @@ class ObservedScene(LeafSystem):
 
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, update)
 
+        def margins(frames: int, held: float) -> tuple[np.ndarray, float]:
+            """Each pair's margin and the largest obstacle's, at `frames` corrected and the
+            horizon `held`."""
+            margin = np.full(m, static_margin(frames, sensor.noise, sensor.sigmas))
+            for (design, bound, obstacles), fixed in zip(groups, at_frame_horizon, strict=True):
+                margin[obstacles] = fixed if held == frame_horizon else design.margin(
+                    held, sensor.sigmas, bound)
+            return margin[pair_obstacle], margin.max(initial=0.0)
+
+        memo: dict[tuple[int, float], tuple[np.ndarray, float]] = {}  # (a tick's are reused)
+        unseen = (np.concatenate([np.full((m, c), UNSEEN_DISTANCE_M),
+                                  np.zeros((m, MOTION_SIZE - c))], axis=1).ravel(),
+                  np.zeros(len(pair_obstacle)))
+
         def estimate(context) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             position, velocity, times = split(context.get_discrete_state_vector().value())
             t = context.get_time()
-            rows = np.zeros((m, MOTION_SIZE))
-            margin = np.zeros(m)
             if np.isnan(times[0]):
-                rows[:, :c] = UNSEEN_DISTANCE_M
-                tau = np.inf
+                (rows, pair_margin), largest, tau = unseen, 0.0, np.inf
             else:
                 tau = t - times[0]
-                rows[:, :c] = (position + velocity * tau).reshape(m, c)
-                rows[:, c:2 * c] = velocity.reshape(m, c)
-                held = min(max(tau, frame_horizon), horizon_cap)
-                margin[:] = static_margin(int(times[2]), sensor.noise, sensor.sigmas)
-                for (design, bound, obstacles), fixed in zip(groups, at_frame_horizon,
-                                                             strict=True):
-                    margin[obstacles] = fixed if held == frame_horizon else design.margin(
-                        held, sensor.sigmas, bound)
+                rows = predicted_rows(position, velocity, tau, m, c)
+                key = (int(times[2]), min(max(tau, frame_horizon), horizon_cap))
+                if key not in memo:
+                    if len(memo) > 1:
+                        memo.clear()
+                    memo[key] = margins(*key)
+                pair_margin, largest = memo[key]
             age = t - times[1] if not np.isnan(times[1]) else np.inf
             stale = float(not age <= sensor.stale_after)
-            return rows.ravel(), margin[pair_obstacle], np.array([stale]), \
-                np.array([stale, age, tau, 0.0, 0.0, margin.max(initial=0.0)])
+            return rows, pair_margin, np.array([stale]), \
+                np.array([stale, age, tau, 0.0, 0.0, largest])
 
         result = declare_result_cache(self, "estimate", estimate,
                                       {self.xd_ticket(), self.time_ticket()})

@@ -46,6 +46,7 @@ URDF's.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,7 +76,9 @@ class TrackerDesign:
     lag_response: np.ndarray
 
     @classmethod
+    @functools.cache  # (its Riccati iterations take some 15 ms; a run designs a dozen)
     def design(cls, period: float, noise: float, max_acceleration: float) -> TrackerDesign:
+        """The steady-state design (the designs are immutable: one a setting, shared)."""
         T, R = period, noise * noise
         F = np.array([[1.0, T], [0.0, 1.0]])
         q = max_acceleration ** 2 * T
@@ -97,8 +100,10 @@ class TrackerDesign:
             noise_covariance += term
             lag_response.append(drift)
             term, drift = A @ term @ A.T, A @ drift
+        lag_response = np.array(lag_response)
+        noise_covariance.flags.writeable = lag_response.flags.writeable = False  # (shared)
         return cls(T, noise, max_acceleration, float(K[0]), float(K[1] * T), noise_covariance,
-                   np.array(lag_response))
+                   lag_response)
 
     def noise_sigma(self, tau: float) -> float:
         """σ_n(τ) (m): the noise's part of the error, τ after the last frame's capture."""
