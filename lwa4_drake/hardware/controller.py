@@ -1,11 +1,12 @@
 """The controller process (`lwa4-sim control`): the scenario's trajectory, objective, law
-and safety filter (simulation/diagram.add_controls), fed from the station's status and
-skeleton channels and publishing a torque command (Drake's lcmt_iiwa_command) for each
-status.
+and safety filter (simulation/diagram.add_controls), its observers and, with perception,
+its trackers, fed from the station's status and its skeleton or cameras' channels and
+publishing a torque command (Drake's lcmt_iiwa_command) for each status.
 
 Its diagram has no continuous state and is stepped by hand, once a status, as a simulator
 would: the subscribers take the newest messages (their forced update; the skeleton, which
-the loop decodes anyway for its utime, is fixed on the diagram's `skeleton` input), the
+the loop decodes anyway for its utime, is fixed on the diagram's `skeleton` input, and each
+camera's frames heard for the tick on its `NAME_frames` input: CameraInlet), the
 command is computed with the context at the status's time (its utime) and published, and
 then, while the next status is awaited, the periodic discrete update (the scaled path's,
 the filter's measured error) is applied at that tick's inputs, and the next tick's path,
@@ -32,7 +33,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from drake import lcmt_iiwa_command, lcmt_iiwa_status, lcmt_scope
+from drake import lcmt_iiwa_status, lcmt_scope
 from pydrake.manipulation import IiwaStatusReceiver
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.lcm import LcmSubscriberSystem
@@ -42,12 +43,14 @@ from lwa4_drake.control.law.kernels import OK
 from lwa4_drake.hardware import bus
 from lwa4_drake.hardware.collector import collector_paused
 from lwa4_drake.hardware.logfile import save_log
+from lwa4_drake.hardware.messages import command_bytes, status_utime
 from lwa4_drake.hardware.station import check_over_lcm, tick_times
 from lwa4_drake.perception.camera import (
     FRAME_COUNTS,
     SensorSettings,
     arrived_frames,
     frames_size,
+    has_arrival,
 )
 from lwa4_drake.person.body import POSE_NAMES
 from lwa4_drake.simulation.diagram import (
@@ -103,10 +106,11 @@ def build_controller(scenario: Scenario, link: bus.Bus) -> tuple[Diagram, Contro
     measured = state.get_output_port()  # the truth is not the controller's to know
     scene = add_model_scene(builder, scenario, measured, skeleton)
     table, chain, q0, tip0 = scene_model(scenario, scene)
+    cameras = camera_settings(scenario, table) if perceived else {}
     frames = None
     if perceived:
         frames = {}
-        for name, sensor in camera_settings(scenario, table).items():
+        for name, sensor in cameras.items():
             inlet = builder.AddNamedSystem(f"{name}_frames", PassThrough(
                 frames_size(sensor, len(table.obstacles))))
             builder.ExportInput(inlet.get_input_port(), f"{name}_frames")
@@ -119,8 +123,7 @@ def build_controller(scenario: Scenario, link: bus.Bus) -> tuple[Diagram, Contro
     diagram.set_name(f"{scenario.name}_controller")
     return diagram, controls, {"status_subscriber": status,
                                "position": receiver.GetOutputPort("position_measured"),
-                               "cameras": {name: camera_settings(scenario, table)[name]
-                                           for name in frames or {}},
+                               "cameras": cameras,
                                "obstacles": len(table.obstacles)}
 
 
@@ -133,14 +136,14 @@ class CameraInlet:
     def __init__(self, sensor: SensorSettings, obstacles: int, port, root) -> None:
         self.sensor, self.obstacles, self.port, self.root = sensor, obstacles, port, root
         self.heard: dict[int, np.ndarray] = {}  # by utime
-        self.given = -2  # the utime given last: a repeat of a tick given is not heard
+        self.given = -1  # the newest message's utime given: its repeats are not heard
         self.counts = np.zeros(FRAME_COUNTS)
         self.empty = True  # the input holds no frame
         self.fix([])
 
     def hear(self, data: bytes) -> None:
         message = lcmt_scope.decode(data)
-        if message.utime > self.given + 1:  # (the station repeats a tick's messages)
+        if message.utime > self.given:  # (the station repeats a tick's messages)
             self.heard[message.utime] = np.asarray(message.value)
 
     def has(self, t: float) -> bool:
@@ -148,13 +151,12 @@ class CameraInlet:
 
     def give(self, t: float) -> None:
         """Fix the frames heard for t or before."""
-        self.given = bus.utime(t)
-        due = sorted(u for u in self.heard if u <= self.given + 1)
+        due = sorted(u for u in self.heard if u <= bus.utime(t) + 1)
         if not due and self.empty:
             return
         messages = [self.heard.pop(u) for u in due]
         if messages:
-            self.counts = messages[-1][:FRAME_COUNTS]
+            self.given, self.counts = due[-1], messages[-1][:FRAME_COUNTS]
         self.fix(messages)
 
     def fix(self, messages: list[np.ndarray]) -> None:
@@ -167,21 +169,11 @@ class CameraInlet:
         vector[:FRAME_COUNTS] = self.counts
         if messages:
             captures, points = np.concatenate(captures), np.concatenate(points)
-            order = np.argsort(captures)[:self.sensor.slots]
+            order = np.argsort(captures)[-self.sensor.slots:]  # (more: the newest)
             slots = vector[FRAME_COUNTS:].reshape(self.sensor.slots, -1)
             slots[:order.size, 0], slots[:order.size, 1:] = captures[order], points[order]
-        self.empty = not messages or np.isnan(vector[FRAME_COUNTS])
+        self.empty = not has_arrival(vector)
         self.port.FixValue(self.root, vector)
-
-
-def command_bytes(t: float, position: np.ndarray, torque: np.ndarray) -> bytes:
-    """The lcmt_iiwa_command answering the status of time t, encoded (IiwaCommandSender's
-    fields: utime truncated, the measured positions, the torques)."""
-    message = lcmt_iiwa_command()
-    message.utime = bus.utime(t)
-    message.num_joints, message.joint_position = len(position), list(position)
-    message.num_torques, message.joint_torque = len(torque), list(torque)
-    return message.encode()
 
 
 def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> ControllerLog:
@@ -199,14 +191,14 @@ def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> Control
     command = link[bus.COMMAND_CHANNEL]
     discrete = root.num_discrete_state_groups() > 0
     heard: list[int] = []  # the statuses' utimes
-    skeletons: dict[int, list[float]] = {}  # the skeletons heard, by utime
+    skeletons: dict[int, np.ndarray] = {}  # the skeletons heard, by utime
     link[bus.STATUS_CHANNEL].Subscribe(bus.STATUS_CHANNEL,
-                  lambda data: heard.append(lcmt_iiwa_status.decode(data).utime))
+                                       lambda data: heard.append(status_utime(data)))
     tracked = scenario.person.enabled and not scenario.perception.enabled
     if tracked:
         def hear_skeleton(data: bytes) -> None:
             message = lcmt_scope.decode(data)
-            skeletons[message.utime] = message.value
+            skeletons[message.utime] = np.asarray(message.value)
 
         link[bus.SKELETON_CHANNEL].Subscribe(bus.SKELETON_CHANNEL, hear_skeleton)
         skeleton_input = diagram.GetInputPort("skeleton")
@@ -225,9 +217,9 @@ def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> Control
             spec.lockstep_timeout if lockstep else spec.status_timeout
 
         def ready() -> bool:
-            """A status of t_k or later (in lockstep with its skeleton; in real time, the
-            first with a skeleton in hand); a repeated status of the tick answered last is
-            answered again, with the same command."""
+            """A status of t_k or later (in lockstep with its skeleton or every camera's
+            message of t_k; in real time, the first with a skeleton in hand); a repeated
+            status of the tick answered last is answered again, with the same command."""
             if last is not None and any(bus.matches(u, times[last]) for u in heard):
                 command.Publish(bus.COMMAND_CHANNEL, answer)
             heard[:] = [u for u in heard if u >= times[k] * 1e6 - 1]
@@ -259,7 +251,8 @@ def run_controller(scenario: Scenario, link: bus.Bus, lockstep: bool) -> Control
         if last is None:
             log.gain = resolve_gain(scenario, controls.objective, root)
             controls.objective.set_gain(controls.objective.GetMyContextFromRoot(root), log.gain)
-        answer = command_bytes(times[j], position.Eval(position_context),
+        # (IiwaCommandSender's fields: utime truncated, the measured positions, the torques)
+        answer = command_bytes(bus.utime(times[j]), position.Eval(position_context),
                                controls.torque.Eval(torque_context))
         command.Publish(bus.COMMAND_CHANNEL, answer)
         log.compute.append(time.perf_counter() - begin)

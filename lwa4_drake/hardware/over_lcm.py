@@ -4,9 +4,9 @@ own), then the usual run folder from their logs, with the message traffic (traff
 and the timing (timing.json; its percentiles in metrics.json, real time only).
 
 The series is the in-process one's (simulation/simulate.collect): the station's state,
-torque, person and true distances, the controller's logs at the same ticks (a tick it did not answer
-repeats its last answer); a run the station stopped has
-status "stopped" and the cause, and metrics.json's "station" says how the arm came to rest.
+torque, person and true distances, the controller's logs at the same ticks (a tick it did
+not answer repeats its last answer); a run the station stopped has status "stopped" and
+the cause, and metrics.json's "station" says how the arm came to rest.
 """
 
 from __future__ import annotations

@@ -10,8 +10,9 @@ camera driver publishes them. The controller tracks them.
 
 The command answering t_k is applied over [t_k+d, t_k+d+1), d = model_error.control_delay
 periods (the in-process DiscreteTimeDelay before the hold; no torque before the first).
-The loop is driven by hand (SPEC §12): AdvanceTo(t_k), a forced publish, then the bus is
-handled until the command that answers t_k (its utime within ±1 µs) or a deadline:
+The loop is driven by hand (SPEC §12): AdvanceTo(t_k) (at t_0 the context Initialize left,
+before the tick's updates, as the in-process logs see it), a forced publish, then the bus
+is handled until the command that answers t_k (its utime within ±1 µs) or a deadline:
   lockstep   the deadline is station.lockstep_timeout of wall time: deterministic, the
              in-process run bit for bit;
   real time  the status goes out on its tick of the wall clock, as a real arm's would,
@@ -59,7 +60,7 @@ from lwa4_drake.hardware.collector import collector_paused
 from lwa4_drake.hardware.logfile import save_log
 from lwa4_drake.hardware.messages import Command, read_command
 from lwa4_drake.robot.limits import joint_limits
-from lwa4_drake.perception.camera import FRAME_COUNTS
+from lwa4_drake.perception.camera import has_arrival
 from lwa4_drake.simulation.diagram import (
     add_true_distances,
     log_ports,
@@ -154,7 +155,8 @@ def build_station(scenario: Scenario, link: Bus) -> tuple[Diagram, dict]:
     publishers = {"status": scope_publisher(builder, link, STATUS_CHANNEL,
                                             sender.get_output_port(), lcmt_iiwa_status)}
     logged = {"state": state, "torque": torque}
-    table, chain, _, _ = scene_model(scenario, scene)
+    if scenario.perception.enabled or logs_true_distances(scenario):
+        table, chain, _, _ = scene_model(scenario, scene)
     cameras = {}
     if scenario.perception.enabled:  # the cameras' frames, not the skeleton
         for name, frames in add_cameras(builder, scenario, table, scene.person).items():
@@ -237,8 +239,8 @@ def run_station(scenario: Scenario, link: Bus, lockstep: bool) -> StationLog:
 
     def publish_tick() -> None:
         for system, context, frames in publish:
-            if frames is None or lockstep or not np.isnan(frames.Eval(
-                    frames.get_system().GetMyContextFromRoot(root))[FRAME_COUNTS]):
+            if frames is None or lockstep or has_arrival(frames.Eval(
+                    frames.get_system().GetMyContextFromRoot(root))):
                 system.ForcedPublish(context)
 
     spec, period = scenario.station, scenario.control.period

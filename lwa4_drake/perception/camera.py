@@ -66,6 +66,11 @@ def frames_size(sensor: SensorSettings, num_obstacles: int) -> int:
     return FRAME_COUNTS + sensor.slots * (1 + num_obstacles * POINT_COORDINATES)
 
 
+def has_arrival(frames: np.ndarray) -> bool:
+    """Whether a `frames` vector holds a frame (its first slot's capture time is not NaN)."""
+    return not np.isnan(frames[FRAME_COUNTS])
+
+
 def arrived_frames(frames: np.ndarray, sensor: SensorSettings, num_obstacles: int
                    ) -> tuple[np.ndarray, np.ndarray]:
     """The `frames` vector's arrivals: capture times (f,) and points (f, m · 6), oldest

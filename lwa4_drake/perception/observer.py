@@ -35,6 +35,7 @@ from lwa4_drake.perception.camera import (
     SensorSettings,
     arrived_frames,
     frames_size,
+    has_arrival,
 )
 from lwa4_drake.perception.tracker import (
     TrackerDesign,
@@ -103,14 +104,13 @@ class ObservedScene(LeafSystem):
         self.DeclareDiscreteState(BasicVector(np.concatenate([np.zeros(tracks),
                                                               [np.nan, np.nan, 0.0]])))
         self.frames_port = self.DeclareVectorInputPort("frames", frames_size(sensor, m))
-        first_slot = FRAME_COUNTS  # the first arrival's capture time, NaN if none
 
         def split(x):
             return x[:m * c], x[m * c:tracks], x[tracks:]
 
         def update(context, discrete_state) -> None:
             frames = self.frames_port.Eval(context)
-            if np.isnan(frames[first_slot]):
+            if not has_arrival(frames):
                 return  # no arrival at this tick: the state stays
             t = context.get_time()
             x = context.get_discrete_state_vector().value().copy()

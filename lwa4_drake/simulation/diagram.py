@@ -31,13 +31,14 @@ With a `model_error:` section (simulation/model_error.py), the plant carries wha
 controller does not know (a payload, scaled masses, friction, torque noise), the control
 reads quantized encoders and its torque comes whole periods late; the logs keep the truth.
 
-With `perception.enabled`, the control sees the scene through an ObservedScene
-(perception/observer.py; simulation/perceived_scene.py wires it): every obstacle's motion,
-static or not, comes from the tracker, the filter's clearances grow by its margin, and a
-stale view stops the path. A second objective block on the truth, which drives nothing,
-gives the logged distances: metrics, figures and the replay judge the truth.
+With `perception.enabled`, the control sees the scene through a camera and an
+ObservedScene, the tracker of its frames (perception/camera.py, perception/observer.py;
+simulation/perceived_scene.py wires them): every obstacle's motion, static or not, comes
+from the tracker, the filter's clearances grow by its margin, and a stale view stops the
+path. A second objective block on the truth, which drives nothing, gives the logged
+distances: metrics, figures and the replay judge the truth.
 
-    truth ──true_motion──► ObservedScene ──estimated_motion──► NullSpaceObjective
+    truth ──true_motion──► Camera ──frames──► ObservedScene ──estimated_motion──► objective
     ObservedScene ──pair_margin──► SafetyFilter;  ──stale──► PathScaling
 (with perception.face, a second ObservedScene watches the head and a FusedView takes the
 head's tracks and margins from it: perception/fused_view.py)
