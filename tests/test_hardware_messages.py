@@ -1,4 +1,5 @@
-"""The controller's hand-packed command and its status reader against Drake's LCM types."""
+"""The hardware path's pieces that need no bus: the controller's hand-packed command and its
+status reader against Drake's LCM types, and the run's report of a process that failed."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import pytest
 from drake import lcmt_iiwa_command, lcmt_iiwa_status
 
 from lwa4_drake.hardware.messages import command_bytes, status_utime
+from lwa4_drake.hardware.over_lcm import error_lines
 
 
 @pytest.mark.parametrize("n", [6, 7])
@@ -34,3 +36,17 @@ def test_status_utime_reads_the_status_and_refuses_another_type():
     assert status_utime(status.encode()) == 123_456_789
     with pytest.raises(ValueError, match="not an lcmt_iiwa_status"):
         status_utime(command_bytes(5, np.zeros(7), np.zeros(7)))
+
+
+def test_each_failed_process_reports_its_own_last_line():
+    """A station that ended with an error and a controller killed by a signal: each says its
+    own line (the station's line was once given as the controller's, and a station that
+    failed first raised a NameError)."""
+    station = b"starting\nlwa4-sim: error: no command within station.start_timeout (60 s)\n"
+    assert error_lines([("station", 2, station), ("controller", 0, b"")]) == \
+        "station: lwa4-sim: error: no command within station.start_timeout (60 s)"
+    assert error_lines([("station", 0, b"fine\n"), ("controller", -9, b"")]) == \
+        "controller: exit status -9"
+    traceback = b"Traceback (most recent call last):\n  File x\nValueError: bad\n"
+    assert error_lines([("station", 1, b"a failed run\n"), ("controller", 1, traceback)]) == \
+        "controller: ValueError: bad"

@@ -115,11 +115,21 @@ def run_pair(scenario: Scenario, work: Path, lockstep: bool, netns: bool | Names
     finally:
         if namespace and namespace is not netns:
             namespace.close()
-    errors = [f"{name}: {lines[-1]}" for name, process, raw in (
-        ("station", station, station_error), ("controller", controller, controller_error))
-        if (process.returncode not in (0, 1) or TRACEBACK in (text := raw.decode(
-            errors="replace"))) and (lines := text.strip().splitlines())]
-    return logs[0], logs[1], "; ".join(errors), policies
+    return logs[0], logs[1], error_lines([("station", station.returncode, station_error), (
+        "controller", controller.returncode, controller_error)]), policies
+
+
+def error_lines(ended: list[tuple[str, int, bytes]]) -> str:
+    """The last stderr line of each (name, exit status, stderr) process that failed: ended
+    on an uncaught exception, or with a status other than 0 and 1 (a signal: its exit
+    status, when it wrote nothing)."""
+    errors = []
+    for name, status, raw in ended:
+        text = raw.decode(errors="replace")
+        if status not in (0, 1) or TRACEBACK in text:
+            lines = text.strip().splitlines()
+            errors.append(f"{name}: {lines[-1] if lines else f'exit status {status}'}")
+    return "; ".join(errors)
 
 
 #: What the station logs, and the series takes from it: the truth.
