@@ -250,8 +250,8 @@ def run_station(scenario: Scenario, link: Bus, lockstep: bool) -> StationLog:
     ticks = tick_times(scenario)
     sent, deadline = np.zeros(len(ticks)), np.full(len(ticks), np.nan)  # perf_counter s
     for k, t in enumerate(ticks):
-        if k == 0:  # Initialize left the context at t = 0 before the tick's updates, as the
-            pass    # in-process logs see it (AdvanceTo(0) would make them)
+        if k == 0:
+            pass  # Initialize's context at t = 0, before the tick's updates (module docstring)
         elif lockstep:
             simulator.AdvanceTo(t)
         elif delay == 0:  # simulated within the last period: the status goes out on its tick
