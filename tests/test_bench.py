@@ -14,7 +14,7 @@ from lwa4_drake.studies.bench import (
     reference_run,
     safety_filter_cost,
     scaling,
-    scene_speed,
+    scenes_speed,
     tick_cost,
 )
 
@@ -77,6 +77,6 @@ def test_safety_filter_cost_reports_each_row_count(overrides):
 def test_the_second_arm_row_runs_the_gen3_and_names_it():
     """`lwa4-sim bench`'s second-arm row: the Gen3's benchmark (its 4 links, one sphere), a
     real-time factor that is its simulated time over its wall time."""
-    row = scene_speed("gen3_benchmark", repeats=1)
+    row = scenes_speed({"second_arm": ("gen3_benchmark", ())}, repeats=1)["second_arm"]
     assert row["robot"] == "kinova_gen3" and row["pairs"] == 4
     assert row["real_time_factor"] == pytest.approx(row["sim_time_s"] / row["wall_time_s"])

@@ -218,7 +218,7 @@ class ScaledPath:
 
     def point(self, s: float) -> np.ndarray:
         """p(s)."""
-        return self.start + (self.length - abs(self.length - s)) * self.direction
+        return self.motion(s, 0.0, 0.0, 1.0)[:3]
 
     def goal(self, s: float, t: float, return_time: float) -> float:
         """The arc length the schedule heads for at (s, t): the far end, then, once it has

@@ -307,15 +307,10 @@ def sweep_speedup(values: tuple[float, ...]) -> dict:
             "cores": cores, "speedup": times[1] / times[cores]}
 
 
-def scene_speed(name: str, repeats: int = 2, overrides: tuple[str, ...] = ()) -> dict:
-    """Wall time of a whole run of a shipped scene, over the simulated time it covers (the
-    allowed delay included): a serving run (the person's 48 pairs, the filter on), or the
-    second arm's benchmark."""
-    return scenes_speed({"run": (name, overrides)}, repeats)["run"]
-
-
 def scenes_speed(scenes: dict[str, tuple[str, tuple[str, ...]]], repeats: int) -> dict:
-    """scene_speed of each (scene, overrides), interleaved round by round."""
+    """For each key's (shipped scene, overrides): the wall time of a whole run over the
+    simulated time it covers (the allowed delay included), the runs interleaved round by
+    round."""
     scenarios = {key: load_scenario(name, list(overrides))
                  for key, (name, overrides) in scenes.items()}
     pairs = {key: build_diagram(scenario)[1].pair_table.num_pairs
