@@ -1,5 +1,6 @@
 """The posture graph (simulation/posture_graph.py): a passage where the greedy chain stops, a
-block where a wall stands across the path, and every edge held to d_s by Drake's own query."""
+block where a wall stands across the path, every edge held to d_s by Drake's own query, and
+the campaign verdict's denser graph finding a passage the planner's misses."""
 
 from __future__ import annotations
 
@@ -8,12 +9,14 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 
 from lwa4_drake.simulation.diagram import line_displacement
-from lwa4_drake.simulation.posture_graph import LAYERS, MAX_STEP_RAD, PostureGraph
+from lwa4_drake.simulation.posture_graph import LAYERS, MAX_STEP_RAD, PostureGraph, graph_plan
 from lwa4_drake.simulation.posture_plan import plan_postures
 from lwa4_drake.simulation.posture_search import PostureSearch
 from lwa4_drake.simulation.scenario import load_scenario
 from lwa4_drake.simulation.scene import add_scene
+from lwa4_drake.studies.campaign.methods import method_overrides
 from lwa4_drake.studies.campaign.scenes import write_scene
+from lwa4_drake.studies.path_feasibility import path_passage
 
 #: Scene 27 of the 200-scene campaign (seed 0): the greedy chain stops at a pinch before the
 #: path's end (at 0.25 of 0.46 m), though a posture keeps d_s at every point; q0's piece of
@@ -99,3 +102,17 @@ def test_a_wall_across_the_path_is_reported_as_a_block():
     found = PostureGraph(walled).search_path(tip0, line_displacement(walled, tip0))
     assert not found.passage
     assert found.plan.arc[-1] < 0.2 - 0.04 and found.postures_solved > found.layers
+
+
+def test_the_verdicts_denser_graph_finds_a_passage_the_planners_misses(tmp_path):
+    """Scene 52 of the 200-scene campaign (seed 0): the planner's graph (six postures a
+    layer, three generators) reaches no chain to the path's end; the campaign's verdict
+    (twelve, six: studies/path_feasibility.py) finds one, through a self-motion."""
+    scenario = load_scenario(write_scene(0, 52, tmp_path),
+                             method_overrides("exp_vm20+safety+limits"))
+    search = PostureSearch(scenario)
+    tip0 = search.chain(scenario.q0, np.zeros(scenario.q0.size)).tip
+    assert not graph_plan(scenario, tip0, line_displacement(scenario, tip0), search).passage
+    found = path_passage(scenario)
+    assert found.passage and found.walk_steps > 0
+    assert np.array_equal(found.plan.postures[0], scenario.q0)

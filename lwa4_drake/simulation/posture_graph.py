@@ -119,8 +119,10 @@ class PostureGraph:
     `seed` (module docstring); `search_path` builds it along one line."""
 
     def __init__(self, scenario: Scenario, search: PostureSearch | None = None,
-                 seed: int = 0) -> None:
+                 seed: int = 0, nodes_per_layer: int = NODES_PER_LAYER,
+                 random_seeds: int = RANDOM_SEEDS) -> None:
         self.scenario = scenario
+        self.nodes_per_layer, self.random_seeds = nodes_per_layer, random_seeds
         self.search = search or PostureSearch(scenario)
         self.rng = np.random.default_rng(seed)
         self.path_speed = scenario.trajectory.peak_speed
@@ -162,8 +164,8 @@ class PostureGraph:
     def _grow(self, points: np.ndarray, first: list[np.ndarray]) -> list[list[np.ndarray]]:
         """Nodes at `points` (the first layer `first`), each joined to the layer before by a
         clear edge: seeded by that layer's nodes (as they are and spread) and, where that
-        leaves it short, by RANDOM_SEEDS uniform postures; at most NODES_PER_LAYER a layer,
-        the clearest. Ends at the first layer with none, padded with empty layers."""
+        leaves it short, by `random_seeds` uniform postures; at most `nodes_per_layer` a
+        layer, the clearest. Ends at the first layer with none, padded with empty layers."""
         layers = [first]
         for point in points[1:]:
             found: list[tuple[float, np.ndarray]] = []
@@ -178,13 +180,13 @@ class PostureGraph:
                 for seed in self._seeds(p):
                     self.postures_solved += 1
                     add(self._solve(point, seed))
-            for _ in range(RANDOM_SEEDS if len(found) < NODES_PER_LAYER else 0):
+            for _ in range(self.random_seeds if len(found) < self.nodes_per_layer else 0):
                 self.postures_solved += 1
                 add(self._solve(point, self.search.random_posture(self.rng)))
             if not found:
                 break
             found.sort(key=lambda node: -node[0])
-            layers.append([q for _, q in found[:NODES_PER_LAYER]])
+            layers.append([q for _, q in found[:self.nodes_per_layer]])
         return layers + [[] for _ in range(len(points) - len(layers))]
 
     def walk(self, point: np.ndarray, start: np.ndarray, goal: np.ndarray
@@ -307,14 +309,17 @@ class PostureGraph:
 
 
 def graph_plan(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray,
-               search: PostureSearch | None = None, seeds: int = GRAPH_SEEDS) -> GraphSearch:
+               search: PostureSearch | None = None, seeds: int = GRAPH_SEEDS,
+               nodes_per_layer: int = NODES_PER_LAYER, random_seeds: int = RANDOM_SEEDS
+               ) -> GraphSearch:
     """The graph along the line from tip0 by `displacement`, grown from seeds 0, 1, ... until
     one finds a passage (at most `seeds`); else the one that reached furthest. `seeds` in
     the result counts those tried."""
     search = search or PostureSearch(scenario)
     best = None
     for seed in range(seeds):
-        found = PostureGraph(scenario, search, seed).search_path(tip0, displacement)
+        found = PostureGraph(scenario, search, seed, nodes_per_layer, random_seeds
+                             ).search_path(tip0, displacement)
         if best is None or found.last_layer > best.last_layer or found.passage:
             best = found
         if found.passage:

@@ -21,6 +21,15 @@ from lwa4_drake.simulation.posture_search import PostureSearch
 from lwa4_drake.simulation.scenario import Scenario
 
 
+#: The verdict's second graph: postures a layer, uniform seeds of a short layer and random
+#: generators. Denser than a run's planner, which keeps posture_graph's defaults (6, 4, 3)
+#: for its planning time at the run's start: those missed the passages of the 200-scene
+#: campaign's scenes 52 and 72, which these find (each a self-motion of 15-20 steps).
+VERDICT_NODES_PER_LAYER = 12
+VERDICT_RANDOM_SEEDS = 8
+VERDICT_GRAPH_SEEDS = 6
+
+
 @dataclass(frozen=True)
 class Feasibility:
     """The check's verdict: blocked, and where (the first arc length with no posture)."""
@@ -54,8 +63,14 @@ def path_feasibility(scenario: Scenario, points: int = 25, restarts: int = 10,
 
 
 def path_passage(scenario: Scenario) -> GraphSearch:
-    """The posture graph along the scenario's line (the way out), from q0, over its seeds
-    (simulation/posture_graph.py): a chain found proves a passage."""
+    """The posture graph along the scenario's line (the way out), from q0 (simulation/
+    posture_graph.py): a run's planner's, and where it finds no chain a denser one
+    (VERDICT_*), whose evidence is then reported. A chain found by either proves a passage
+    (the denser graph's draws are others: it is no superset of the sparser one's)."""
     search = PostureSearch(scenario)
     tip0 = search.chain(scenario.q0, np.zeros(scenario.q0.size)).tip
-    return graph_plan(scenario, tip0, line_displacement(scenario, tip0), search)
+    displacement = line_displacement(scenario, tip0)
+    found = graph_plan(scenario, tip0, displacement, search)
+    return found if found.passage else graph_plan(
+        scenario, tip0, displacement, search, VERDICT_GRAPH_SEEDS, VERDICT_NODES_PER_LAYER,
+        VERDICT_RANDOM_SEEDS)
