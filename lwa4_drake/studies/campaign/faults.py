@@ -34,6 +34,8 @@ FAULT_LEVELS: dict[str, tuple[str, ...]] = {
     "latency0": (*SENSING, "perception.latency=0.0"),
     "latency150": (*SENSING, "perception.latency=0.15"),
     "dropout0.2": (*SENSING, "perception.dropout=0.2"),
+    # a body camera of the depth cameras' class (RealSense: 60-90 Hz, 20-33 ms), its slower end
+    "depth60": (*SENSING, "perception.rate=60", "perception.latency=0.033"),
     "payload": PAYLOAD,
     "friction": FRICTION,
     "payload+friction": (*PAYLOAD, *FRICTION),
