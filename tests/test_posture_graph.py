@@ -106,8 +106,9 @@ def test_a_wall_across_the_path_is_reported_as_a_block():
 
 def test_the_verdicts_denser_graph_finds_a_passage_the_planners_misses(tmp_path):
     """Scene 52 of the 200-scene campaign (seed 0): the planner's graph (six postures a
-    layer, three generators) reaches no chain to the path's end; the campaign's verdict
-    (twelve, six: studies/path_feasibility.py) finds one, through a self-motion."""
+    layer, four uniform seeds, three generators) reaches no chain to the path's end; the
+    campaign's verdict (twelve, eight, six: studies/path_feasibility.py) finds one, through
+    a self-motion."""
     scenario = load_scenario(write_scene(0, 52, tmp_path),
                              method_overrides("exp_vm20+safety+limits"))
     search = PostureSearch(scenario)

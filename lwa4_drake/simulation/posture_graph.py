@@ -116,7 +116,9 @@ class GraphSearch:
 
 class PostureGraph:
     """The graph of the scenario's arm among its spheres, grown from the random generator of
-    `seed` (module docstring); `search_path` builds it along one line."""
+    `seed` with at most `nodes_per_layer` postures a layer and `random_seeds` uniform seeds
+    of a short layer (module docstring: NODES_PER_LAYER and RANDOM_SEEDS, the defaults);
+    `search_path` builds it along one line."""
 
     def __init__(self, scenario: Scenario, search: PostureSearch | None = None,
                  seed: int = 0, nodes_per_layer: int = NODES_PER_LAYER,
@@ -313,8 +315,9 @@ def graph_plan(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray,
                nodes_per_layer: int = NODES_PER_LAYER, random_seeds: int = RANDOM_SEEDS
                ) -> GraphSearch:
     """The graph along the line from tip0 by `displacement`, grown from seeds 0, 1, ... until
-    one finds a passage (at most `seeds`); else the one that reached furthest. `seeds` in
-    the result counts those tried."""
+    one finds a passage (at most `seeds`), each with `nodes_per_layer` and `random_seeds`
+    (PostureGraph); else the one that reached furthest. `seeds` in the result counts those
+    tried."""
     search = search or PostureSearch(scenario)
     best = None
     for seed in range(seeds):

@@ -24,7 +24,7 @@ from lwa4_drake.simulation.scenario import Scenario
 #: The verdict's second graph: postures a layer, uniform seeds of a short layer and random
 #: generators. Denser than a run's planner, which keeps posture_graph's defaults (6, 4, 3)
 #: for its planning time at the run's start: those missed the passages of the 200-scene
-#: campaign's scenes 52 and 72, which these find (each a self-motion of 15-20 steps).
+#: campaign's scenes 52 and 72, which these find (self-motions of 15 and 19 steps).
 VERDICT_NODES_PER_LAYER = 12
 VERDICT_RANDOM_SEEDS = 8
 VERDICT_GRAPH_SEEDS = 6
