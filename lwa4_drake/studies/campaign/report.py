@@ -331,7 +331,7 @@ def write_report(rows: Sequence[dict], out: Path, arm: str = "lwa4") -> Path:
         *[f"![{name}](figures/{name})" for name in FIGURES],
         "",
         "A row is rerun alone with `lwa4-sim run scenes/SCENE.yaml --set KEY=VALUE ...` and "
-        "the method's overrides (`lwa4_drake/campaign/methods.py`).",
+        "the method's overrides (`lwa4_drake/studies/campaign/methods.py`).",
         "",
     ])
     path = out / "campaign.md"
