@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import bisect
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -60,11 +61,12 @@ ARRIVAL_TOLERANCE_M = 1e-9
 APPROACH_SEGMENTS = 10
 
 
-def segment(arc: np.ndarray, s: float) -> int:
-    """k with arc[k] <= s < arc[k+1] on a grid of two or more arc lengths (the first or last
-    segment outside it)."""
-    # (plain ints: np.clip on a scalar costs microseconds, and the path block asks each tick)
-    return min(max(int(np.searchsorted(arc, s, side="right")) - 1, 0), arc.size - 2)
+def segment(arc: Sequence[float], s: float) -> int:
+    """k with arc[k] <= s < arc[k+1] on a grid of two or more arc lengths, an array or a list
+    (the first or last segment outside it)."""
+    # (bisect and plain ints: np.searchsorted and np.clip on a scalar cost microseconds, and
+    # the path block asks each tick)
+    return min(max(bisect.bisect_right(arc, s) - 1, 0), len(arc) - 2)
 
 
 @dataclass(frozen=True)
@@ -136,7 +138,7 @@ class ScaledPath:
         arc, caps, speeds = self._cap_lists
         if s >= arc[-1]:
             return self.peak_speed
-        k = min(max(bisect.bisect_right(arc, s) - 1, 0), len(arc) - 2)  # as segment()
+        k = segment(arc, s)
         ahead = speeds[k + 1]
         return min(caps[k], self.peak_speed,
                    math.sqrt(ahead * ahead + 2.0 * self.acceleration * (arc[k + 1] - s)))
