@@ -9,7 +9,13 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 
 from lwa4_drake.simulation.diagram import line_displacement
-from lwa4_drake.simulation.posture_graph import LAYERS, MAX_STEP_RAD, PostureGraph, graph_plan
+from lwa4_drake.simulation.posture_graph import (
+    GRAPH_SEEDS,
+    LAYERS,
+    MAX_STEP_RAD,
+    PostureGraph,
+    graph_plan,
+)
 from lwa4_drake.simulation.posture_plan import plan_postures
 from lwa4_drake.simulation.posture_search import PostureSearch
 from lwa4_drake.simulation.scenario import load_scenario
@@ -117,3 +123,19 @@ def test_the_verdicts_denser_graph_finds_a_passage_the_planners_misses(tmp_path)
     found = path_passage(scenario)
     assert found.passage and found.walk_steps > 0
     assert np.array_equal(found.plan.postures[0], scenario.q0)
+
+
+def test_the_planner_takes_the_quickest_passage_of_its_generators(tmp_path):
+    """Scene 53 of the 200-scene campaign (seed 0): the first chain the generators find takes
+    over 13 s within the joint speeds, more than the run allows, and another under 9 s. The
+    planner's graph keeps the quickest passage of its generators, the verdict the first."""
+    scenario = load_scenario(write_scene(0, 53, tmp_path), method_overrides("plan+safety+limits"))
+    search = PostureSearch(scenario)
+    tip0 = search.chain(scenario.q0, np.zeros(scenario.q0.size)).tip
+    displacement = line_displacement(scenario, tip0)
+    first = graph_plan(scenario, tip0, displacement, search)
+    quickest = graph_plan(scenario, tip0, displacement, search, quickest=True)
+    assert first.passage and first.seeds < GRAPH_SEEDS
+    assert quickest.passage and quickest.seeds == GRAPH_SEEDS
+    assert quickest.time < first.time - 2.0
+    assert np.array_equal(quickest.plan.postures[0], scenario.q0)

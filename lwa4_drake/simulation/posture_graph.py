@@ -312,19 +312,27 @@ class PostureGraph:
 
 def graph_plan(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray,
                search: PostureSearch | None = None, seeds: int = GRAPH_SEEDS,
-               nodes_per_layer: int = NODES_PER_LAYER, random_seeds: int = RANDOM_SEEDS
-               ) -> GraphSearch:
+               nodes_per_layer: int = NODES_PER_LAYER, random_seeds: int = RANDOM_SEEDS,
+               quickest: bool = False) -> GraphSearch:
     """The graph along the line from tip0 by `displacement`, grown from seeds 0, 1, ... until
     one finds a passage (at most `seeds`), each with `nodes_per_layer` and `random_seeds`
-    (PostureGraph); else the one that reached furthest. `seeds` in the result counts those
-    tried."""
+    (PostureGraph); with `quickest`, from all `seeds`, keeping the passage of least time (the
+    generators' chains differ by seconds: a planner's choice). Else the one that reached
+    furthest. `seeds` in the result counts those tried."""
     search = search or PostureSearch(scenario)
     best = None
     for seed in range(seeds):
         found = PostureGraph(scenario, search, seed, nodes_per_layer, random_seeds
                              ).search_path(tip0, displacement)
-        if best is None or found.last_layer > best.last_layer or found.passage:
+        if best is None or _better(found, best):
             best = found
-        if found.passage:
+        if found.passage and not quickest:
             break
     return dataclasses.replace(best, seeds=seed + 1)
+
+
+def _better(found: GraphSearch, best: GraphSearch) -> bool:
+    """A passage over none, the quicker of two passages, the furthest of two ends."""
+    if found.passage != best.passage:
+        return found.passage
+    return found.time < best.time if found.passage else found.last_layer > best.last_layer

@@ -86,13 +86,13 @@ def plan_postures(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray
 def plan_along_path(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray
                     ) -> PosturePlan:
     """The first of the CHAINS to reach the path's end, or where each stops before it, the
-    posture graph's quickest chain (simulation/posture_graph.py) where it finds a passage;
-    else whichever plan reaches furthest."""
+    posture graph's quickest chain (simulation/posture_graph.py, the quickest passage of its
+    GRAPH_SEEDS generators) where it finds a passage; else whichever plan reaches furthest."""
     search = PostureSearch(scenario)
     plans = []
     for margins_m, timed in CHAINS:
         plans.append(plan_postures(scenario, tip0, displacement, search, margins_m, timed))
         if plans[-1].complete:
             return plans[-1]
-    graph = graph_plan(scenario, tip0, displacement, search).plan
+    graph = graph_plan(scenario, tip0, displacement, search, quickest=True).plan
     return graph if graph.complete else max([*plans, graph], key=lambda plan: plan.arc[-1])
