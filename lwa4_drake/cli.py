@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 from lwa4_drake.common.errors import ScenarioError, one_line
+from lwa4_drake.common.threads import one_blas_thread
 
 EXIT_USAGE = 2
 EXIT_RUN_FAILED = 1
@@ -350,6 +351,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    one_blas_thread()  # before any command loads numpy (common/threads.py)
     try:
         args = build_parser().parse_args(argv)
     except SystemExit as stop:  # --help (0) or a one-line usage error (2)

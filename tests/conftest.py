@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from lwa4_drake.common.threads import one_blas_thread
+
+one_blas_thread()  # before numpy loads: the numbers of `lwa4-sim` and of the campaigns' workers
+
 from dataclasses import dataclass
 
 import numpy as np
