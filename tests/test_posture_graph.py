@@ -8,11 +8,14 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
 
+from lwa4_drake.control.objective.guide import PosturePlan
+from lwa4_drake.simulation import posture_graph
 from lwa4_drake.simulation.diagram import line_displacement
 from lwa4_drake.simulation.posture_graph import (
     GRAPH_SEEDS,
     LAYERS,
     MAX_STEP_RAD,
+    GraphSearch,
     PostureGraph,
     graph_plan,
 )
@@ -139,3 +142,27 @@ def test_the_planner_takes_the_quickest_passage_of_its_generators(tmp_path):
     assert quickest.passage and quickest.seeds == GRAPH_SEEDS
     assert quickest.time < first.time - 2.0
     assert np.array_equal(quickest.plan.postures[0], scenario.q0)
+
+
+@pytest.mark.parametrize("quickest, expected", [(False, (5.0, 1)), (True, (3.0, 4))])
+def test_graph_plan_keeps_the_first_passage_or_the_quickest(monkeypatch, quickest, expected):
+    """Generators whose graphs give a passage of 5 s, none, one of 3 s and one of 4 s: the
+    first passage, or with `quickest` the 3 s one (not the last), each with the seeds tried;
+    with no passage at all, the graph that reached furthest."""
+    outcomes = [(True, 5.0, LAYERS), (False, 1.0, 7), (True, 3.0, LAYERS), (True, 4.0, LAYERS)]
+
+    class Outcomes:
+        def __init__(self, scenario, search, seed, nodes_per_layer, random_seeds):
+            self.seed = seed
+
+        def search_path(self, tip0, displacement):
+            complete, time, last = outcomes[self.seed]
+            plan = PosturePlan(np.zeros(2), np.zeros((2, 7)), np.zeros(2), complete)
+            return GraphSearch(plan, last, LAYERS, time, 0, 1, 0, 0, 0)
+
+    monkeypatch.setattr(posture_graph, "PostureGraph", Outcomes)
+    found = graph_plan(None, np.zeros(3), np.ones(3), object(), 4, quickest=quickest)
+    assert (found.time, found.seeds) == expected
+    outcomes[:] = [(False, 1.0, 3), (False, 1.0, 9), (False, 1.0, 5)]
+    found = graph_plan(None, np.zeros(3), np.ones(3), object(), 3, quickest=quickest)
+    assert (found.passage, found.last_layer, found.seeds) == (False, 9, 3)

@@ -1,1 +1,3 @@
-"""Below every idea: user errors, atomic writes, names, guarded YAML input, the compiled-kernel (numba) policy, small dense linear algebra, Drake cache-entry helpers, one BLAS thread a process."""
+"""Below every idea: user errors, atomic writes, names, guarded YAML input, the
+compiled-kernel (numba) policy, small dense linear algebra, Drake cache-entry helpers, one
+BLAS thread a process."""

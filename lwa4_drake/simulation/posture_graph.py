@@ -316,8 +316,8 @@ def graph_plan(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray,
                quickest: bool = False) -> GraphSearch:
     """The graph along the line from tip0 by `displacement`, grown from seeds 0, 1, ... until
     one finds a passage (at most `seeds`), each with `nodes_per_layer` and `random_seeds`
-    (PostureGraph); with `quickest`, from all `seeds`, keeping the passage of least time (the
-    generators' chains differ by seconds: a planner's choice). Else the one that reached
+    (PostureGraph); with `quickest`, from all `seeds`, keeping the passage of least time (a
+    planner's: the generators' chains can differ by seconds). Else the one that reached
     furthest. `seeds` in the result counts those tried."""
     search = search or PostureSearch(scenario)
     best = None

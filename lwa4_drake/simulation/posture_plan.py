@@ -86,8 +86,8 @@ def plan_postures(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray
 def plan_along_path(scenario: Scenario, tip0: np.ndarray, displacement: np.ndarray
                     ) -> PosturePlan:
     """The first of the CHAINS to reach the path's end, or where each stops before it, the
-    posture graph's quickest chain (simulation/posture_graph.py, the quickest passage of its
-    GRAPH_SEEDS generators) where it finds a passage; else whichever plan reaches furthest."""
+    quickest passage of the posture graph's GRAPH_SEEDS generators (simulation/
+    posture_graph.py) where it finds one; else whichever plan reaches furthest."""
     search = PostureSearch(scenario)
     plans = []
     for margins_m, timed in CHAINS:
