@@ -24,8 +24,8 @@ LAW_OWN = 1 + CHAIN_CONSTANTS
 
 
 @jit
-def nominal_tick(state, motion, obstacle_motion, gain, disturbance, pull, dynamics, full,
-                 objective, speed_limits, law):
+def nominal_terms(state, motion, obstacle_motion, gain, disturbance, pull, dynamics, full,
+                  objective, speed_limits, law):
     """(τ, q̈, controller_log, the objective vector (the objective block's), the clearance
     vector, M, C(q, q̇)q̇, J, status) of the objective and the law: the blocks'
     NullSpaceObjective and TaskSpaceController at `state` = [q; q̇], the chain's kinematics
@@ -56,16 +56,28 @@ def nominal_tick(state, motion, obstacle_motion, gain, disturbance, pull, dynami
 
 
 @jit
+def nominal_tick(state, motion, obstacle_motion, gain, disturbance, pull, dynamics, full,
+                 objective, speed_limits, law):
+    """(τ, q̈, controller_log, the objective vector, status): what the block outputs of
+    nominal_terms (each array returned to Python is boxed, at some 0.4 µs)."""
+    torque, qddot, log, vector, _, _, _, _, status = nominal_terms(
+        state, motion, obstacle_motion, gain, disturbance, pull, dynamics, full, objective,
+        speed_limits, law)
+    return torque, qddot, log, vector, status
+
+
+@jit
 def filtered_tick(state, motion, obstacle_motion, gain, disturbance, pull, dynamics, full,
                   objective, speed_limits, law, clearances, path, margin, acceleration_error,
                   safety):
-    """nominal_tick's tick through the safety filter: (its nine results, safety_filter's
-    result). `clearances` d_s per pair, `margin` the tracker's per pair (zeros: none), `path`
-    the path_state (empty: none), `acceleration_error` ε̂ (zeros: none), `safety`
-    safety_filter's constants (control/safety/system.py filter_constants)."""
-    nominal = nominal_tick(state, motion, obstacle_motion, gain, disturbance, pull, dynamics,
-                           full, objective, speed_limits, law)
-    torque, qddot, _, _, clearance, M, bias, J, _ = nominal
-    return nominal, safety_filter(state, model_vector(M, bias, J), qddot, torque, clearance,
-                                  clearances + margin, path, margin, acceleration_error,
-                                  *safety)
+    """nominal_terms's tick through the safety filter: (controller_log, the objective
+    vector, status, safety_filter's result). `clearances` d_s per pair, `margin` the
+    tracker's per pair (zeros: none), `path` the path_state (empty: none),
+    `acceleration_error` ε̂ (zeros: none), `safety` safety_filter's constants
+    (control/safety/system.py filter_constants)."""
+    torque, qddot, log, vector, clearance, M, bias, J, status = nominal_terms(
+        state, motion, obstacle_motion, gain, disturbance, pull, dynamics, full, objective,
+        speed_limits, law)
+    return log, vector, status, safety_filter(
+        state, model_vector(M, bias, J), qddot, torque, clearance, clearances + margin, path,
+        margin, acceleration_error, *safety)

@@ -133,17 +133,16 @@ class CompiledController(LeafSystem):
             path = no_path if self.path_port is None else self.path_port.Eval(context)
             pull = no_path if plan is None else plan.pull(state, path, posture_gain)
             if not filtered:
-                torque, qddot, log, vector, _, _, _, _, status = nominal_tick(
+                torque, qddot, log, vector, status = nominal_tick(
                     state, motion, obstacles, gain, disturbance, pull, constants, full,
                     objective, speed_limits, law)
                 return CompiledTick(torque, vector, log, no_path, no_path, qddot, status)
             margin = no_margin if self.margin_port is None else self.margin_port.Eval(context)
-            nominal, result = filtered_tick(
+            log, vector, status, result = filtered_tick(
                 state, motion, obstacles, gain, disturbance, pull, constants, full, objective,
                 speed_limits, law, clearances, path, margin, measured(context), arguments)
             torque, safety_log, s_ddot, qddot = filter_outputs(result, path, extended)
-            return CompiledTick(torque, nominal[3], nominal[2], safety_log, s_ddot, qddot,
-                                nominal[8])
+            return CompiledTick(torque, vector, log, safety_log, s_ddot, qddot, status)
 
         self._tick = declare_result_cache(self, "compiled_tick", compute)
 
